@@ -1,0 +1,25 @@
+cmake_minimum_required(VERSION 3.16...3.31)
+# C is enabled because VTK's CMake config (pulled in through PCL) asks for MPI's C component.
+project(layerscan VERSION 0.1.0 LANGUAGES C CXX)
+
+option(LAYERSCAN_BUILD_PYTHON "Build the layerscan._core Python extension" OFF)
+option(LAYERSCAN_BUILD_TESTS "Build the C++ tests (GoogleTest, ctest)" OFF)
+option(LAYERSCAN_INSTALL_CPP "Install headers, library and the CMake package" ON)
+option(LAYERSCAN_WERROR "Treat warnings as errors" OFF)
+option(LAYERSCAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+include(GNUInstallDirs)
+find_package(Threads REQUIRED)
+
+add_subdirectory(cpp)
+if(LAYERSCAN_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()
+if(LAYERSCAN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,50 @@
+# The two set-up commands of README.md: `make demo` and `make test`. Both install what they need
+# on first use (Debian packages, .venv/ with the package) and are quick when run again.
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+APT_PACKAGES := libpcl-dev libopenni2-dev libeigen3-dev libgtest-dev pkg-config
+SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMakeLists.txt pyproject.toml 2>/dev/null)
+CPP_BUILD := build/cpp
+CMAKE := $(VENV)/bin/cmake
+
+.PHONY: demo test test-cpp test-python deps install bench clean
+
+demo: install
+	$(VENV)/bin/layerscan demo --output demo.png
+
+test: test-cpp test-python
+
+deps: $(VENV)/.deps
+$(VENV)/.deps:
+	@if ! dpkg -s $(APT_PACKAGES) >/dev/null 2>&1; then \
+	  echo "installing Debian packages: $(APT_PACKAGES)"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $(APT_PACKAGES); \
+	fi
+	@python3 -c 'import venv, ensurepip' 2>/dev/null || \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv python3-dev)
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja pytest matplotlib
+	touch $@
+
+install: $(VENV)/.installed
+$(VENV)/.installed: $(VENV)/.deps $(SOURCES)
+	$(VENV)/bin/pip install -q --no-build-isolation .
+	touch $@
+
+test-cpp: $(VENV)/.deps
+	$(CMAKE) -S . -B $(CPP_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAYERSCAN_BUILD_TESTS=ON \
+	  -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > $(CPP_BUILD).configure.log 2>&1 \
+	  || (cat $(CPP_BUILD).configure.log; exit 1)
+	$(CMAKE) --build $(CPP_BUILD)
+	cd $(CPP_BUILD) && ../../$(VENV)/bin/ctest --output-on-failure --no-tests=error
+
+test-python: install
+	$(PY) -m pytest
+
+bench: install
+	$(PY) tests/bench/bench_extractor.py
+
+clean:
+	rm -rf build $(VENV) demo.png

@@ -1,0 +1,12 @@
+# layerscan._core: type translation between numpy/Python and layerscan::core, nothing more.
+find_package(Python REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+
+pybind11_add_module(_core MODULE
+  module.cpp
+  bind_config.cpp
+  bind_description.cpp
+  bind_extractor.cpp)
+target_link_libraries(_core PRIVATE layerscan::core)
+layerscan_set_warnings(_core)
+install(TARGETS _core LIBRARY DESTINATION layerscan COMPONENT python)

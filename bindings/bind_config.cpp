@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "bindings.hpp"
+#include "layerscan/config.hpp"
+#include "layerscan/depth_image.hpp"
+
+namespace layerscan::bindings {
+
+namespace {
+
+std::string field_doc(const char* unit, const char* doc, double default_value) {
+  std::ostringstream s;
+  s << doc << " [" << unit << "], default " << default_value;
+  return s.str();
+}
+
+/// Keyword construction: start from the C++ defaults, set each keyword through its property
+/// (so types are checked by the property), then validate the whole.
+ExtractorConfig config_from_kwargs(const py::dict& kwargs) {
+  py::object self = py::cast(ExtractorConfig{});
+  for (const auto& item : kwargs) {
+    const auto name = item.first.cast<std::string>();
+    const auto& fields = config_fields();
+    const bool known = name == "layer_heights" ||
+                       std::any_of(fields.begin(), fields.end(),
+                                   [&](const ConfigFieldInfo& f) { return f.name == name; });
+    if (!known) throw py::type_error("ExtractorConfig has no field '" + name + "'");
+    self.attr(name.c_str()) = item.second;
+  }
+  ExtractorConfig c = self.cast<ExtractorConfig>();
+  validate(c);
+  return c;
+}
+
+}  // namespace
+
+void bind_config(py::module_& m) {
+  py::class_<ExtractorConfig> cfg(m, "ExtractorConfig",
+                                  "Every parameter of the extractor (metres, radians, readings). "
+                                  "Keyword construction; unset fields keep their defaults.");
+  cfg.def(py::init([](const py::kwargs& kw) { return config_from_kwargs(kw); }))
+      .def_readwrite("layer_heights", &ExtractorConfig::layer_heights,
+                     "N+1 strictly increasing heights of the cutting planes [m]; layer i holds "
+                     "layer_heights[i] <= z < layer_heights[i+1]")
+      .def_property_readonly("num_layers", &ExtractorConfig::num_layers)
+      .def_property_readonly("num_readings", &ExtractorConfig::num_readings)
+      .def("validate", [](const ExtractorConfig& c) { validate(c); },
+           "Raise ValueError naming the first invalid field.")
+      .def_static("fields", [] {
+        py::list out;
+        for (const auto& f : config_fields())
+          out.append(py::dict(py::arg("name") = f.name, py::arg("type") = f.type,
+                              py::arg("unit") = f.unit, py::arg("doc") = f.doc,
+                              py::arg("default") = f.default_value));
+        return out;
+      }, "The scalar fields: name, type, unit, doc, default (layer_heights aside).")
+      .def(py::pickle([](const ExtractorConfig& c) { return py::cast(c).attr("to_dict")(); },
+                      [](const py::dict& d) { return config_from_kwargs(d); }));
+#define LAYERSCAN_BIND_FIELD(type, name, value, unit, doc) \
+  cfg.def_readwrite(#name, &ExtractorConfig::name, field_doc(unit, doc, value).c_str());
+  LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_BIND_FIELD)
+#undef LAYERSCAN_BIND_FIELD
+  cfg.def("to_dict", [](const ExtractorConfig& c) {
+    py::object self = py::cast(c);
+    py::dict d;
+    d["layer_heights"] = c.layer_heights;
+    for (const auto& f : config_fields()) d[f.name.c_str()] = self.attr(f.name.c_str());
+    return d;
+  }, "The configuration as a plain dict (JSON-ready).");
+  cfg.def("__repr__", [](const ExtractorConfig& c) {
+    return "ExtractorConfig(" + py::repr(py::cast(c).attr("to_dict")()).cast<std::string>() + ")";
+  });
+
+  py::class_<Intrinsics>(m, "Intrinsics", "Pinhole intrinsics of the depth camera [pixels].")
+      .def(py::init([](double fx, double fy, double cx, double cy) {
+             Intrinsics k{fx, fy, cx, cy};
+             validate(k);
+             return k;
+           }),
+           py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"))
+      .def_readonly("fx", &Intrinsics::fx)
+      .def_readonly("fy", &Intrinsics::fy)
+      .def_readonly("cx", &Intrinsics::cx)
+      .def_readonly("cy", &Intrinsics::cy)
+      .def("__repr__", [](const Intrinsics& k) {
+        std::ostringstream s;
+        s << "Intrinsics(fx=" << k.fx << ", fy=" << k.fy << ", cx=" << k.cx << ", cy=" << k.cy
+          << ")";
+        return s.str();
+      });
+}
+
+}  // namespace layerscan::bindings

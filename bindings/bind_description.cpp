@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "layerscan/description.hpp"
+
+namespace layerscan::bindings {
+
+void bind_description(py::module_& m) {
+  py::class_<Scan>(m, "Scan", "A 2-D laser scan (ROS LaserScan convention, metres, radians).")
+      .def_readonly("angle_min", &Scan::angle_min)
+      .def_readonly("angle_increment", &Scan::angle_increment)
+      .def_readonly("range_min", &Scan::range_min)
+      .def_readonly("range_max", &Scan::range_max)
+      .def_property_readonly(
+          "ranges", [](py::object self) { return readonly_view(self.cast<const Scan&>().ranges, self); },
+          "float32 (M,) read-only view [m]; readings with no return hold range_max")
+      .def_property_readonly(
+          "no_return",
+          [](py::object self) {
+            return readonly_view(self.cast<const Scan&>().no_return, self).attr("view")("bool");
+          },
+          "bool (M,) read-only view: True where the reading saw nothing")
+      .def_property_readonly("angles", [](const Scan& s) {
+        py::array_t<double> a(s.size());
+        auto v = a.mutable_unchecked<1>();
+        for (int j = 0; j < s.size(); ++j) v(j) = s.angle(j);
+        return a;
+      }, "float64 (M,) bearing of each reading [rad]")
+      .def("__len__", &Scan::size);
+
+  py::class_<ScanPoint>(m, "ScanPoint", "A reading singled out as a breakpoint or rupture point.")
+      .def_readonly("x", &ScanPoint::x)
+      .def_readonly("y", &ScanPoint::y)
+      .def_readonly("index", &ScanPoint::index);
+
+  py::class_<LineSegment>(m, "LineSegment", "x cos(alpha) + y sin(alpha) = d, d >= 0 (metres, radians).")
+      .def_readonly("alpha", &LineSegment::alpha)
+      .def_readonly("d", &LineSegment::d)
+      .def_readonly("start", &LineSegment::start)
+      .def_readonly("end", &LineSegment::end)
+      .def_readonly("covariance", &LineSegment::covariance, "2x2 covariance of (alpha, d)")
+      .def_readonly("first", &LineSegment::first)
+      .def_readonly("last", &LineSegment::last)
+      .def_property_readonly("length", &LineSegment::length);
+
+  py::class_<CurveSegment>(m, "CurveSegment", "A curve segment fitted by a circle.")
+      .def_readonly("center", &CurveSegment::center)
+      .def_readonly("radius", &CurveSegment::radius)
+      .def_readonly("start", &CurveSegment::start)
+      .def_readonly("end", &CurveSegment::end)
+      .def_readonly("cornerity", &CurveSegment::cornerity)
+      .def_readonly("first", &CurveSegment::first)
+      .def_readonly("last", &CurveSegment::last);
+
+  py::enum_<CornerKind>(m, "CornerKind")
+      .value("real", CornerKind::Real)
+      .value("virtual", CornerKind::Virtual);
+
+  py::class_<Corner>(m, "Corner", "A real or virtual corner.")
+      .def_readonly("x", &Corner::x)
+      .def_readonly("y", &Corner::y)
+      .def_readonly("kind", &Corner::kind)
+      .def_readonly("angle", &Corner::angle)
+      .def_readonly("index", &Corner::index);
+
+  py::class_<Layer>(m, "Layer", "One virtual laser and its landmarks.")
+      .def_readonly("z_min", &Layer::z_min)
+      .def_readonly("z_max", &Layer::z_max)
+      .def_readonly("scan", &Layer::scan)
+      .def_property_readonly(
+          "curvature",
+          [](py::object self) { return readonly_view(self.cast<const Layer&>().curvature, self); },
+          "float64 (M,) signed adaptive curvature kappa per reading [rad]; NaN where undefined")
+      .def_readonly("breakpoints", &Layer::breakpoints)
+      .def_readonly("rupture_points", &Layer::rupture_points)
+      .def_readonly("lines", &Layer::lines)
+      .def_readonly("curves", &Layer::curves)
+      .def_readonly("corners", &Layer::corners)
+      .def_readonly("time_ms", &Layer::time_ms);
+
+  py::class_<Description>(m, "Description", "The multi-layer description of one frame.")
+      .def_readonly("layers", &Description::layers)
+      .def_readonly("timing_ms", &Description::timing_ms);
+}
+
+}  // namespace layerscan::bindings

@@ -1,0 +1,107 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include "bindings.hpp"
+#include "layerscan/extractor.hpp"
+#include "layerscan/virtual_laser.hpp"
+
+namespace layerscan::bindings {
+
+namespace {
+
+std::string shape_of(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+std::string dtype_of(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
+
+Description process_points(const Extractor& ex, const py::array& points) {
+  if (points.ndim() != 2 || points.shape(1) != 3)
+    throw py::value_error("points: expected shape (N, 3), got " + shape_of(points));
+  if (points.dtype().is(py::dtype::of<float>())) {
+    const auto p = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(points);
+    Eigen::Map<const PointsXYZf> map(p.data(), p.shape(0), 3);
+    py::gil_scoped_release release;
+    return ex.process_points(map);
+  }
+  if (points.dtype().is(py::dtype::of<double>())) {
+    const auto p = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(points);
+    Eigen::Map<const PointsXYZd> map(p.data(), p.shape(0), 3);
+    py::gil_scoped_release release;
+    return ex.process_points(map);
+  }
+  throw py::value_error("points: expected dtype float32 or float64, got " + dtype_of(points));
+}
+
+Eigen::Matrix4d extrinsic(const py::array& T) {
+  if (T.ndim() != 2 || T.shape(0) != 4 || T.shape(1) != 4)
+    throw py::value_error("T_base_camera: expected shape (4, 4), got " + shape_of(T));
+  return T.cast<Eigen::Matrix4d>();
+}
+
+Description process_depth(const Extractor& ex, const py::array& depth, const Intrinsics& k,
+                          const py::array& T, const py::object& depth_scale) {
+  if (depth.ndim() != 2)
+    throw py::value_error("depth: expected shape (H, W), got " + shape_of(depth));
+  const Eigen::Matrix4d T_base_camera = extrinsic(T);
+  DepthImage view;
+  py::array contiguous;
+  if (depth.dtype().is(py::dtype::of<std::uint16_t>())) {
+    contiguous = py::array_t<std::uint16_t, py::array::c_style>::ensure(depth);
+    view.encoding = DepthEncoding::UInt16;
+    view.scale = 0.001;
+  } else if (depth.dtype().is(py::dtype::of<float>())) {
+    contiguous = py::array_t<float, py::array::c_style>::ensure(depth);
+    view.encoding = DepthEncoding::Float32;
+    view.scale = 1.0;
+  } else {
+    throw py::value_error("depth: expected dtype uint16 (millimetres) or float32 (metres), got " +
+                          dtype_of(depth));
+  }
+  if (!depth_scale.is_none()) view.scale = depth_scale.cast<double>();
+  view.data = contiguous.data();
+  view.height = static_cast<int>(contiguous.shape(0));
+  view.width = static_cast<int>(contiguous.shape(1));
+  view.row_stride = contiguous.strides(0);
+  py::gil_scoped_release release;
+  return ex.process(view, k, T_base_camera);
+}
+
+Layer process_scan(const Extractor& ex, const py::array& ranges, double angle_min,
+                   double angle_increment, const py::object& range_max) {
+  if (ranges.ndim() != 1)
+    throw py::value_error("ranges: expected shape (M,), got " + shape_of(ranges));
+  if (!(ranges.dtype().kind() == 'f'))
+    throw py::value_error("ranges: expected a float dtype, got " + dtype_of(ranges));
+  const auto r = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(ranges);
+  const double rmax = range_max.is_none() ? ex.config().range_max : range_max.cast<double>();
+  Scan scan = make_scan(std::vector<float>(r.data(), r.data() + r.size()), angle_min,
+                        angle_increment, ex.config().range_min, rmax);
+  py::gil_scoped_release release;
+  return ex.process_scan(scan);
+}
+
+}  // namespace
+
+void bind_extractor(py::module_& m) {
+  py::class_<Extractor>(m, "Extractor", "The multi-layer curvature extractor.")
+      .def(py::init<ExtractorConfig>(), py::arg("config") = ExtractorConfig{})
+      .def_property_readonly("config", &Extractor::config)
+      .def("process_points", &process_points, py::arg("points"),
+           "Describe an (N, 3) float32/float64 cloud in the base frame [m] (PassThrough slicing).")
+      .def("process_depth", &process_depth, py::arg("depth"), py::arg("intrinsics"),
+           py::arg("T_base_camera"), py::arg("depth_scale") = py::none(),
+           "Describe an (H, W) depth image: uint16 (depth_scale 0.001 m per unit unless given) or "
+           "float32 metres; T_base_camera maps the optical frame to the base frame.")
+      .def("process_scan", &process_scan, py::arg("ranges"), py::arg("angle_min"),
+           py::arg("angle_increment"), py::arg("range_max") = py::none(),
+           "Segment one real 2-D scan: ranges [m] at angle_min + j * angle_increment [rad]. "
+           "NaN, inf, 0 and ranges outside [range_min, range_max) are no return.");
+}
+
+}  // namespace layerscan::bindings

@@ -1,0 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "bindings.hpp"
+#include "layerscan/version.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "layerscan C++ core: multi-layer curvature description of RGB-D data";
+  m.attr("__version__") = LAYERSCAN_VERSION;
+  layerscan::bindings::bind_config(m);
+  layerscan::bindings::bind_description(m);
+  layerscan::bindings::bind_extractor(m);
+}

@@ -1,0 +1,50 @@
+# layerscan::core, the C++ library: no Python in it.
+include(cmake/layerscan_warnings.cmake)
+
+find_package(Eigen3 3.3 REQUIRED CONFIG)
+find_package(PCL 1.10 REQUIRED CONFIG COMPONENTS common filters)
+
+configure_file(include/layerscan/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/layerscan/version.hpp @ONLY)
+
+add_library(layerscan_core STATIC
+  src/config.cpp
+  src/depth_image.cpp
+  src/depth_projection.cpp
+  src/extractor.cpp
+  src/passthrough_slicer.cpp
+  src/segmentation.cpp
+  src/thread_pool.cpp
+  src/virtual_laser.cpp)
+add_library(layerscan::core ALIAS layerscan_core)
+set_target_properties(layerscan_core PROPERTIES EXPORT_NAME core OUTPUT_NAME layerscan_core
+                                                POSITION_INDEPENDENT_CODE ON)
+target_compile_features(layerscan_core PUBLIC cxx_std_17)
+target_include_directories(layerscan_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(layerscan_core PUBLIC Eigen3::Eigen PRIVATE pcl_common pcl_filters Threads::Threads)
+# PCL headers are used only in the .cpp files, so PCL stays out of the public interface.
+target_include_directories(layerscan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+layerscan_set_warnings(layerscan_core)
+layerscan_set_sanitizers(layerscan_core)
+
+if(LAYERSCAN_INSTALL_CPP)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS layerscan_core EXPORT layerscanTargets COMPONENT dev
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY include/layerscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
+          FILES_MATCHING PATTERN "*.hpp")
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/layerscan/version.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/layerscan COMPONENT dev)
+  set(config_dir ${CMAKE_INSTALL_LIBDIR}/cmake/layerscan)
+  install(EXPORT layerscanTargets NAMESPACE layerscan:: DESTINATION ${config_dir} COMPONENT dev)
+  configure_package_config_file(cmake/layerscanConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/layerscanConfig.cmake INSTALL_DESTINATION ${config_dir})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/layerscanConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/layerscanConfig.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/layerscanConfigVersion.cmake
+          DESTINATION ${config_dir} COMPONENT dev)
+endif()

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ExtractorConfig: every parameter of the method in one plain struct (metres, radians, readings).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "layerscan/config_fields.hpp"
+
+namespace layerscan {
+
+struct ExtractorConfig {
+  /// Heights of the cutting planes P_0 < P_1 < ... < P_N (m, base frame, ground z = 0): N layers,
+  /// layer i holds the points with layer_heights[i] <= z < layer_heights[i + 1] (section III).
+  std::vector<double> layer_heights{0.1, 0.3, 0.5, 0.7, 0.9, 1.1};
+
+#define LAYERSCAN_DECLARE_FIELD(type, name, value, unit, doc) type name = value;
+  LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_DECLARE_FIELD)
+#undef LAYERSCAN_DECLARE_FIELD
+
+  /// Number of layers N.
+  int num_layers() const { return static_cast<int>(layer_heights.size()) - 1; }
+  /// Number of readings per virtual scan: round((angle_max - angle_min) / angle_increment) + 1.
+  int num_readings() const;
+};
+
+/// Throws std::invalid_argument whose message starts with the offending field's name.
+void validate(const ExtractorConfig& config);
+
+/// One documented scalar field of ExtractorConfig, for bindings and generated docs.
+struct ConfigFieldInfo {
+  std::string name;
+  std::string type;
+  std::string unit;
+  std::string doc;
+  double default_value;
+};
+
+/// The scalar fields in declaration order (layer_heights is documented on its own).
+const std::vector<ConfigFieldInfo>& config_fields();
+
+}  // namespace layerscan

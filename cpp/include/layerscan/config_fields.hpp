@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The one table of ExtractorConfig's scalar fields: type, name, default, unit, meaning.
+// ExtractorConfig (config.hpp) declares its members from it, the Python binding documents them
+// from it, and the docs' parameter table is generated from it: a default lives nowhere else.
+#pragma once
+
+// X(type, name, default, unit, doc)
+#define LAYERSCAN_CONFIG_FIELDS(X)                                                             \
+  /* Virtual lasers, paper section III (ROS sensor_msgs/LaserScan conventions). */             \
+  X(double, angle_min, -0.55, "rad", "bearing of reading 0, counter-clockwise from +x")        \
+  X(double, angle_max, 0.55, "rad", "bearing of the last reading")                             \
+  X(double, angle_increment, 0.005, "rad", "angle between consecutive readings")               \
+  X(double, range_min, 0.3, "m", "points nearer than this (after projection) are dropped")     \
+  X(double, range_max, 5.0, "m", "points at or beyond are dropped; empty readings read this")  \
+  X(double, depth_min, 0.0, "m", "depth pixels at or below this are no measurement")           \
+  X(double, depth_max, 10.0, "m", "depth pixels beyond this are no measurement")               \
+  X(int, num_threads, 0, "threads", "worker threads for the layers; 0 = one per core")         \
+  /* Adaptive breakpoint detector [13], paper section IV.A. */                                 \
+  X(double, lambda, 0.17453292519943295, "rad", "worst incidence angle of a surface (10 deg)") \
+  X(double, sigma_r, 0.01, "m", "range noise of a reading")                                    \
+  X(int, min_cluster_size, 3, "readings", "smaller clusters carry no landmarks")               \
+  /* Adaptive curvature, paper section IV.B, eqs. 1-3. */                                      \
+  X(double, u_k, 0.04, "m", "eq. 1 tolerance: chord may be this much shorter than the arc")    \
+  X(int, k_min, 3, "readings", "smallest K_f, K_b")                                            \
+  X(int, k_max, 15, "readings", "largest K_f, K_b")                                            \
+  /* Landmarks, paper section IV.C. */                                                         \
+  X(double, theta_min, 0.05, "rad", "|kappa| below this is straight (line readings)")          \
+  X(int, l_min, 10, "readings", "fewest readings of a line or curve segment")                  \
+  X(double, u_c, 0.5, "1", "eq. 4 cornerity index above which a run is a curve")               \
+  X(double, corner_threshold, 0.35, "rad", "a |kappa| peak above this is a real corner")       \
+  X(double, virtual_corner_min_angle, 0.5235987755982988, "rad", "lines must cross at >= this") \
+  X(double, virtual_corner_max_angle, 2.6179938779914944, "rad", "lines must cross at <= this") \
+  X(double, virtual_corner_max_distance, 1.0, "m", "virtual corner within this of both lines' ends")

@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The multi-layer extractor (paper Fig. 3): virtual lasers, segmentation, landmarks.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "layerscan/config.hpp"
+#include "layerscan/depth_image.hpp"
+#include "layerscan/description.hpp"
+
+namespace pcl {
+struct PointXYZ;
+template <typename PointT>
+class PointCloud;
+}  // namespace pcl
+
+namespace layerscan {
+
+/// Points in the base frame, one per row (m).
+using PointsXYZf = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using PointsXYZd = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+/// Thread-safe: concurrent calls share the worker threads one frame at a time.
+class Extractor {
+ public:
+  /// Throws std::invalid_argument (naming the field) for an invalid configuration.
+  explicit Extractor(ExtractorConfig config = {});
+  ~Extractor();
+  Extractor(Extractor&&) noexcept;
+  Extractor& operator=(Extractor&&) noexcept;
+
+  const ExtractorConfig& config() const { return config_; }
+
+  /// A cloud in the base frame (z up, ground z = 0), sliced by pcl::PassThrough.
+  /// Non-finite points are ignored.
+  Description process(const pcl::PointCloud<pcl::PointXYZ>& cloud) const;
+
+  /// A depth image from a camera whose optical frame maps to the base frame by T_base_camera:
+  /// the fused path, one pass over the pixels.
+  Description process(const DepthImage& depth, const Intrinsics& intrinsics,
+                      const Eigen::Matrix4d& T_base_camera) const;
+
+  /// Points in the base frame (one per row), sliced by pcl::PassThrough.
+  Description process_points(const Eigen::Ref<const PointsXYZf>& points) const;
+  Description process_points(const Eigen::Ref<const PointsXYZd>& points) const;
+
+  /// Segmentation and landmarks of one real 2-D laser scan (section IV).
+  Layer process_scan(const Scan& scan) const;
+
+ private:
+  struct Impl;
+  /// Scans of accumulated per-layer ranges, then their landmarks, layers in parallel.
+  Description describe(const std::vector<float>& ranges, double slicing_ms) const;
+
+  ExtractorConfig config_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace layerscan

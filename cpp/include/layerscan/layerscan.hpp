@@ -1,0 +1,11 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Everything a C++ user of layerscan::core needs.
+#pragma once
+
+#include "layerscan/config.hpp"
+#include "layerscan/depth_image.hpp"
+#include "layerscan/description.hpp"
+#include "layerscan/extractor.hpp"
+#include "layerscan/segmentation.hpp"
+#include "layerscan/version.hpp"
+#include "layerscan/virtual_laser.hpp"

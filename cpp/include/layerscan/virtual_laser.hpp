@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Virtual lasers (paper section III): points of one height band, projected to the ground
+// (z := 0), binned in polar coordinates; each reading keeps the nearest point.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "layerscan/config.hpp"
+#include "layerscan/description.hpp"
+
+namespace layerscan {
+
+/// The polar grid of a virtual scan. Reading j sits at angle_min + j * angle_increment and
+/// takes the bearings within half an increment of it (ROS LaserScan convention).
+class ScanBinner {
+ public:
+  explicit ScanBinner(const ExtractorConfig& config);
+
+  int num_readings() const { return num_readings_; }
+
+  /// Reading index of bearing phi (rad), or -1 outside the field of view.
+  int bin(double phi) const {
+    const double j = std::floor((phi - angle_min_) * inv_increment_ + 0.5);
+    return (j >= 0 && j < num_readings_) ? static_cast<int>(j) : -1;
+  }
+
+  /// True when a projected range r (m) may become a reading: range_min <= r < range_max.
+  bool in_range(double r) const { return r >= range_min_ && r < range_max_; }
+
+  /// Adds the projected point (x, y) (m) to ranges (num_readings() floats): min range per bin.
+  void add(float* ranges, double x, double y) const {
+    const double r = std::hypot(x, y);
+    if (!in_range(r)) return;  // also rejects NaN
+    const int j = bin(std::atan2(y, x));
+    if (j >= 0 && static_cast<float>(r) < ranges[j]) ranges[j] = static_cast<float>(r);
+  }
+
+  /// Value of a reading that nothing has hit yet.
+  static constexpr float empty() { return std::numeric_limits<float>::infinity(); }
+  /// A buffer of num_readings() empty readings.
+  std::vector<float> empty_ranges() const {
+    return std::vector<float>(static_cast<std::size_t>(num_readings_), empty());
+  }
+
+  /// The scan of an accumulated buffer: empty readings become range_max with no_return set.
+  Scan make_scan(const float* ranges) const;
+
+ private:
+  double angle_min_, angle_increment_, inv_increment_, range_min_, range_max_;
+  int num_readings_;
+};
+
+/// Index of the band holding height z (layer_heights[i] <= z < layer_heights[i+1]), or -1.
+inline int band_of(double z, const std::vector<double>& heights) {
+  if (!(z >= heights.front() && z < heights.back())) return -1;
+  int i = 0;
+  while (z >= heights[static_cast<std::size_t>(i) + 1]) ++i;
+  return i;
+}
+
+/// A scan from the ranges of a real 2-D laser: NaN, inf, values <= 0, below range_min or at or
+/// beyond range_max are no return (and read range_max).
+Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_increment,
+               double range_min, double range_max);
+
+}  // namespace layerscan

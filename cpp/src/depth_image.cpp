@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "layerscan/depth_image.hpp"
+
+#include <Eigen/LU>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace layerscan {
+
+DepthImage DepthImage::uint16(const std::uint16_t* data, int width, int height, double scale) {
+  return {data, width, height, static_cast<std::ptrdiff_t>(width) * 2, DepthEncoding::UInt16,
+          scale};
+}
+
+DepthImage DepthImage::float32(const float* data, int width, int height, double scale) {
+  return {data, width, height, static_cast<std::ptrdiff_t>(width) * 4, DepthEncoding::Float32,
+          scale};
+}
+
+void validate(const Intrinsics& k) {
+  auto positive = [](double v, const char* name) {
+    if (!(std::isfinite(v) && v > 0))
+      throw std::invalid_argument(std::string(name) + ": focal length must be positive and finite");
+  };
+  positive(k.fx, "fx");
+  positive(k.fy, "fy");
+  if (!std::isfinite(k.cx)) throw std::invalid_argument("cx: must be finite");
+  if (!std::isfinite(k.cy)) throw std::invalid_argument("cy: must be finite");
+}
+
+void validate(const DepthImage& d) {
+  if (d.width <= 0 || d.height <= 0)
+    throw std::invalid_argument("depth: image is empty (" + std::to_string(d.height) + "x" +
+                                std::to_string(d.width) + ")");
+  if (d.data == nullptr) throw std::invalid_argument("depth: no pixel data");
+  const std::ptrdiff_t pixel = d.encoding == DepthEncoding::UInt16 ? 2 : 4;
+  if (d.row_stride < pixel * d.width)
+    throw std::invalid_argument("depth: row stride is smaller than a row");
+  if (!(std::isfinite(d.scale) && d.scale > 0))
+    throw std::invalid_argument("depth_scale: must be positive and finite");
+}
+
+void validate_rigid(const Eigen::Matrix4d& T, const char* name) {
+  const std::string n(name);
+  if (!T.allFinite()) throw std::invalid_argument(n + ": must be finite");
+  if (!T.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1), 1e-9))
+    throw std::invalid_argument(n + ": last row must be [0, 0, 0, 1]");
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+  if (!(R.transpose() * R).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || R.determinant() < 0)
+    throw std::invalid_argument(n + ": rotation part must be orthonormal with determinant +1");
+}
+
+}  // namespace layerscan

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "layerscan/extractor.hpp"
+
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <chrono>
+#include <mutex>
+#include <optional>
+
+#include "depth_projection.hpp"
+#include "layerscan/segmentation.hpp"
+#include "layerscan/virtual_laser.hpp"
+#include "passthrough_slicer.hpp"
+#include "thread_pool.hpp"
+
+namespace layerscan {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// Element-wise minimum of b into a.
+void min_into(std::vector<float>& a, const std::vector<float>& b) {
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (b[i] < a[i]) a[i] = b[i];
+}
+
+}  // namespace
+
+struct Extractor::Impl {
+  explicit Impl(const ExtractorConfig& c) : binner(c), pool(c.num_threads) {}
+  ScanBinner binner;
+  ThreadPool pool;
+  std::mutex projector_mutex;
+  std::optional<DepthProjector> projector;  // the cache of per-pixel constants
+  std::vector<std::vector<float>> partial;  // per-worker ranges of the fused path
+};
+
+Extractor::Extractor(ExtractorConfig config) : config_(std::move(config)) {
+  validate(config_);
+  impl_ = std::make_unique<Impl>(config_);
+}
+
+Extractor::~Extractor() = default;
+Extractor::Extractor(Extractor&&) noexcept = default;
+Extractor& Extractor::operator=(Extractor&&) noexcept = default;
+
+Description Extractor::describe(const std::vector<float>& ranges, double slicing_ms) const {
+  const auto t0 = Clock::now();
+  const int layers = config_.num_layers();
+  const int readings = impl_->binner.num_readings();
+  Description out;
+  out.layers.resize(static_cast<std::size_t>(layers));
+  impl_->pool.parallel_for(layers, [&](int i) {
+    const auto t_layer = Clock::now();
+    Layer& layer = out.layers[static_cast<std::size_t>(i)];
+    layer.z_min = config_.layer_heights[static_cast<std::size_t>(i)];
+    layer.z_max = config_.layer_heights[static_cast<std::size_t>(i) + 1];
+    layer.scan = impl_->binner.make_scan(ranges.data() + static_cast<std::ptrdiff_t>(i) * readings);
+    describe_layer(layer, config_);
+    layer.time_ms = ms_since(t_layer);
+  });
+  const double segmentation_ms = ms_since(t0);
+  out.timing_ms["virtual_laser"] = slicing_ms;
+  out.timing_ms["segmentation"] = segmentation_ms;
+  out.timing_ms["total"] = slicing_ms + segmentation_ms;
+  return out;
+}
+
+Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) const {
+  const auto t0 = Clock::now();
+  const auto ranges = slice_with_passthrough(cloud, config_);
+  return describe(ranges, ms_since(t0));
+}
+
+Description Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
+                               const Eigen::Matrix4d& T_base_camera) const {
+  validate(depth);
+  validate(intrinsics);
+  validate_rigid(T_base_camera);
+  const auto t0 = Clock::now();
+  const std::size_t size = static_cast<std::size_t>(config_.num_layers()) *
+                           static_cast<std::size_t>(impl_->binner.num_readings());
+  std::vector<float> ranges;
+  {
+    // One frame at a time owns the cached per-pixel constants and the per-worker buffers.
+    std::lock_guard<std::mutex> lock(impl_->projector_mutex);
+    auto& projector = impl_->projector;
+    if (!projector || !projector->matches(intrinsics, T_base_camera, depth.width, depth.height))
+      projector.emplace(config_, intrinsics, T_base_camera, depth.width, depth.height);
+    const int chunks = std::min(impl_->pool.size(), depth.height);
+    auto& partial = impl_->partial;
+    partial.resize(static_cast<std::size_t>(chunks));
+    impl_->pool.parallel_for(chunks, [&](int c) {
+      auto& buffer = partial[static_cast<std::size_t>(c)];
+      buffer.assign(size, ScanBinner::empty());
+      const int begin = depth.height * c / chunks, end = depth.height * (c + 1) / chunks;
+      projector->project(depth, begin, end, buffer.data());
+    });
+    ranges = partial[0];  // a copy: the buffers stay allocated for the next frame
+    for (int c = 1; c < chunks; ++c) min_into(ranges, partial[static_cast<std::size_t>(c)]);
+  }
+  return describe(ranges, ms_since(t0));
+}
+
+namespace {
+
+template <typename Points>
+pcl::PointCloud<pcl::PointXYZ> to_cloud(const Points& points) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  cloud.resize(static_cast<std::size_t>(points.rows()));
+  for (Eigen::Index i = 0; i < points.rows(); ++i) {
+    auto& p = cloud[static_cast<std::size_t>(i)];
+    p.x = static_cast<float>(points(i, 0));
+    p.y = static_cast<float>(points(i, 1));
+    p.z = static_cast<float>(points(i, 2));
+  }
+  cloud.is_dense = false;  // PassThrough then drops non-finite points
+  return cloud;
+}
+
+}  // namespace
+
+Description Extractor::process_points(const Eigen::Ref<const PointsXYZf>& points) const {
+  return process(to_cloud(points));
+}
+
+Description Extractor::process_points(const Eigen::Ref<const PointsXYZd>& points) const {
+  return process(to_cloud(points));
+}
+
+Layer Extractor::process_scan(const Scan& scan) const {
+  const auto t0 = Clock::now();
+  Layer layer;
+  layer.scan = scan;
+  describe_layer(layer, config_);
+  layer.time_ms = ms_since(t0);
+  return layer;
+}
+
+}  // namespace layerscan

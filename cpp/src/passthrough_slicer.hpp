@@ -1,0 +1,23 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Section III on PCL clouds: pcl::PassThrough cuts the cloud into height bands, each band is
+// projected to the ground and binned. The only part of the core that sees PCL's filters.
+#pragma once
+
+#include <vector>
+
+#include "layerscan/config.hpp"
+
+namespace pcl {
+struct PointXYZ;
+template <typename PointT>
+class PointCloud;
+}  // namespace pcl
+
+namespace layerscan {
+
+/// Ranges of every layer (num_layers x num_readings, row-major), empty readings left at
+/// ScanBinner::empty(). The cloud is in the base frame.
+std::vector<float> slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                          const ExtractorConfig& config);
+
+}  // namespace layerscan

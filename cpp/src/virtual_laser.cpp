@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "layerscan/virtual_laser.hpp"
+
+#include <stdexcept>
+
+namespace layerscan {
+
+ScanBinner::ScanBinner(const ExtractorConfig& c)
+    : angle_min_(c.angle_min),
+      angle_increment_(c.angle_increment),
+      inv_increment_(1.0 / c.angle_increment),
+      range_min_(c.range_min),
+      range_max_(c.range_max),
+      num_readings_(c.num_readings()) {}
+
+Scan ScanBinner::make_scan(const float* ranges) const {
+  Scan s;
+  s.angle_min = angle_min_;
+  s.angle_increment = angle_increment_;
+  s.range_min = range_min_;
+  s.range_max = range_max_;
+  s.ranges.assign(ranges, ranges + num_readings_);
+  s.no_return.resize(s.ranges.size());
+  for (std::size_t j = 0; j < s.ranges.size(); ++j) {
+    const bool none = s.ranges[j] == empty();
+    s.no_return[j] = none ? 1 : 0;
+    if (none) s.ranges[j] = static_cast<float>(range_max_);
+  }
+  return s;
+}
+
+Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_increment,
+               double range_min, double range_max) {
+  if (!std::isfinite(angle_min)) throw std::invalid_argument("angle_min: must be finite");
+  if (!(angle_increment > 0) || !std::isfinite(angle_increment))
+    throw std::invalid_argument("angle_increment: must be positive and finite");
+  if (!(range_min >= 0) || !std::isfinite(range_min))
+    throw std::invalid_argument("range_min: must be finite and >= 0");
+  if (!(range_max > range_min) || !std::isfinite(range_max))
+    throw std::invalid_argument("range_max: must be finite and greater than range_min");
+  Scan s;
+  s.angle_min = angle_min;
+  s.angle_increment = angle_increment;
+  s.range_min = range_min;
+  s.range_max = range_max;
+  s.ranges = ranges;
+  s.no_return.resize(ranges.size());
+  for (std::size_t j = 0; j < ranges.size(); ++j) {
+    const float r = ranges[j];
+    const bool ok = std::isfinite(r) && r > 0 && r >= range_min && r < range_max;
+    s.no_return[j] = ok ? 0 : 1;
+    if (!ok) s.ranges[j] = static_cast<float>(range_max);
+  }
+  return s;
+}
+
+Eigen::Vector2d Scan::point(int j) const {
+  const double r = ranges[static_cast<std::size_t>(j)];
+  const double a = angle(j);
+  return {r * std::cos(a), r * std::sin(a)};
+}
+
+}  // namespace layerscan

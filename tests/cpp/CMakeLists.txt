@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+find_package(PCL 1.10 REQUIRED CONFIG COMPONENTS common filters)
+include(GoogleTest)
+
+function(layerscan_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE layerscan::core GTest::gtest_main pcl_common)
+  target_include_directories(${name} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  layerscan_set_warnings(${name})
+  layerscan_set_sanitizers(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+layerscan_add_test(test_config)
+layerscan_add_test(test_virtual_laser)
+
+# The installed CMake package: install into a prefix, then configure, build and run the example
+# consumer against it.
+add_test(NAME install_consumer_example
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/cpp/examples/consumer
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+                 -DBUILD_TYPE=$<CONFIG>
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.cmake)

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "layerscan/config.hpp"
+#include "layerscan/extractor.hpp"
+
+using layerscan::ExtractorConfig;
+
+namespace {
+
+/// Expects validate() to reject the config with a message starting with field.
+void expect_rejected(const std::function<void(ExtractorConfig&)>& change, const std::string& field) {
+  ExtractorConfig c;
+  change(c);
+  try {
+    layerscan::validate(c);
+    FAIL() << "accepted an invalid " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(field + ":", 0), 0u) << e.what();
+  }
+}
+
+}  // namespace
+
+TEST(Config, DefaultsAreValid) {
+  const ExtractorConfig c;
+  EXPECT_NO_THROW(layerscan::validate(c));
+  EXPECT_EQ(c.num_layers(), 5);
+  EXPECT_EQ(c.num_readings(), 221);  // (0.55 - -0.55) / 0.005 + 1
+}
+
+TEST(Config, RejectsBadLayerHeights) {
+  expect_rejected([](auto& c) { c.layer_heights = {0.5}; }, "layer_heights");
+  expect_rejected([](auto& c) { c.layer_heights = {}; }, "layer_heights");
+  expect_rejected([](auto& c) { c.layer_heights = {0.1, 0.5, 0.3}; }, "layer_heights");
+  expect_rejected([](auto& c) { c.layer_heights = {0.1, 0.1}; }, "layer_heights");
+  expect_rejected([](auto& c) { c.layer_heights = {0.1, NAN}; }, "layer_heights");
+  expect_rejected([](auto& c) { c.layer_heights = {0.1, INFINITY}; }, "layer_heights");
+}
+
+TEST(Config, RejectsBadAnglesAndRanges) {
+  expect_rejected([](auto& c) { c.angle_max = c.angle_min; }, "angle_max");
+  expect_rejected([](auto& c) { c.angle_increment = 0; }, "angle_increment");
+  expect_rejected([](auto& c) { c.angle_increment = -0.01; }, "angle_increment");
+  expect_rejected([](auto& c) { c.angle_min = NAN; }, "angle_min");
+  expect_rejected([](auto& c) { c.range_max = c.range_min; }, "range_max");
+  expect_rejected([](auto& c) { c.range_max = INFINITY; }, "range_max");
+  expect_rejected([](auto& c) { c.range_min = -1; }, "range_min");
+  expect_rejected([](auto& c) { c.num_threads = -1; }, "num_threads");
+  expect_rejected([](auto& c) { c.k_max = c.k_min - 1; }, "k_max");
+}
+
+TEST(Config, ExtractorValidatesItsConfig) {
+  ExtractorConfig c;
+  c.layer_heights = {1.0, 0.5};
+  EXPECT_THROW(layerscan::Extractor{c}, std::invalid_argument);
+}
+
+TEST(Config, FieldTableMatchesTheStruct) {
+  const ExtractorConfig c;
+  const auto& fields = layerscan::config_fields();
+  ASSERT_FALSE(fields.empty());
+  EXPECT_EQ(fields.front().name, "angle_min");
+  EXPECT_DOUBLE_EQ(fields.front().default_value, c.angle_min);
+  for (const auto& f : fields) {
+    EXPECT_FALSE(f.unit.empty()) << f.name;
+    EXPECT_FALSE(f.doc.empty()) << f.name;
+  }
+}

@@ -1,0 +1,186 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Virtual lasers from points and depth images against analytic geometry."""
+
+import gc
+import json
+
+import numpy as np
+import pytest
+from conftest import HEIGHTS, KINECT, back_project, level_camera, pitched_camera, wall_points
+
+import layerscan
+
+
+def test_wall_at_known_distance_from_points(extractor):
+    desc = extractor.process_points(wall_points(2.0, -1.5, 1.5, 0.0, 1.2))
+    assert len(desc.layers) == 5
+    for layer in desc.layers:
+        scan = layer.scan
+        assert scan.ranges.dtype == np.float32 and scan.ranges.shape == (221,)
+        assert not scan.no_return.any()
+        np.testing.assert_allclose(scan.ranges, 2.0 / np.cos(scan.angles), atol=6e-3)
+    assert [(l.z_min, l.z_max) for l in desc.layers] == list(zip(HEIGHTS[:-1], HEIGHTS[1:]))
+
+
+def test_float32_and_float64_points_agree(extractor):
+    pts = wall_points(2.0, -1.5, 1.5, 0.0, 1.2)
+    a = extractor.process_points(pts)
+    b = extractor.process_points(pts.astype(np.float32))
+    c = extractor.process_points(np.asfortranarray(pts))
+    for la, lb, lc in zip(a.layers, b.layers, c.layers):
+        np.testing.assert_array_equal(la.scan.ranges, lb.scan.ranges)
+        np.testing.assert_array_equal(la.scan.ranges, lc.scan.ranges)
+
+
+def test_box_in_one_band_is_absent_from_the_others(extractor):
+    pts = np.vstack([wall_points(3.0, -2, 2, 0, 1.2), wall_points(1.5, -0.15, 0.15, 0, 0.25, 0.003)])
+    desc = extractor.process_points(pts)
+    ahead = 110
+    assert desc.layers[0].scan.ranges[ahead] == pytest.approx(1.5, abs=1e-3)
+    for layer in desc.layers[1:]:
+        assert layer.scan.ranges[ahead] == pytest.approx(3.0, abs=1e-3)
+
+
+def test_empty_readings_read_range_max(extractor):
+    pts = np.vstack([wall_points(2.0, 0.1, 1.5, 0, 1.2), [[np.nan, 0, 0.5], [np.inf, 0, 0.5]]])
+    for layer in extractor.process_points(pts).layers:
+        scan = layer.scan
+        left = scan.angles > 0.06
+        right = scan.angles < 0
+        assert scan.no_return[right].all() and not scan.no_return[left].any()
+        assert (scan.ranges[right] == scan.range_max).all()
+
+
+def test_empty_cloud_gives_empty_scans(extractor):
+    desc = extractor.process_points(np.zeros((0, 3)))
+    assert all(layer.scan.no_return.all() for layer in desc.layers)
+
+
+def test_wall_at_known_distance_from_depth(extractor):
+    K = layerscan.Intrinsics(**KINECT)
+    for depth, scale in [(np.full((480, 640), 2000, np.uint16), None),
+                         (np.full((480, 640), 2.0, np.float32), None),
+                         (np.full((480, 640), 20, np.uint16), 0.1)]:
+        desc = extractor.process_depth(depth, K, level_camera(0.5), depth_scale=scale)
+        for layer in desc.layers:
+            scan = layer.scan
+            seen = np.abs(scan.angles) < np.arctan(319.5 / 525) - 0.003
+            assert not scan.no_return[seen].any()
+            np.testing.assert_allclose(scan.ranges[seen], 2 / np.cos(scan.angles[seen]), atol=4e-3)
+
+
+def test_invalid_depth_makes_no_points(extractor):
+    K = layerscan.Intrinsics(**KINECT)
+    bad = np.array([0.0, np.nan, np.inf, -np.inf, -1.0, 11.0], np.float32)
+    depth = np.resize(bad, (480, 640)).astype(np.float32)
+    for layer in extractor.process_depth(depth, K, level_camera(0.5)).layers:
+        assert layer.scan.no_return.all()
+    zeros = np.zeros((480, 640), np.uint16)
+    for layer in extractor.process_depth(zeros, K, level_camera(0.5)).layers:
+        assert layer.scan.no_return.all()
+
+
+def _clutter(rng, K, T, cfg, eps=1e-4):
+    """A far wall with random boxes; pixels within eps of a band, reading or range edge removed."""
+    depth = np.full((480, 640), 4.5, np.float32)
+    for _ in range(12):
+        u0, v0 = rng.integers(0, 640), rng.integers(0, 480)
+        du, dv = rng.integers(20, 140, size=2)
+        depth[v0:v0 + dv, u0:u0 + du] = rng.uniform(0.5, 4.0) + 0.001 * np.arange(du)[: 640 - u0]
+    p = back_project(depth, K, T)
+    r = np.hypot(p[:, 0], p[:, 1])
+    t = (np.arctan2(p[:, 1], p[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5
+    near = np.abs(t - np.round(t)) * cfg.angle_increment * r < eps
+    near |= np.min(np.abs(p[:, 2:3] - np.array(cfg.layer_heights)[None]), axis=1) < eps
+    near |= (np.abs(r - cfg.range_min) < eps) | (np.abs(r - cfg.range_max) < eps)
+    depth.reshape(-1)[near] = 0
+    return depth
+
+
+@pytest.mark.parametrize("T", [pitched_camera(0.8, 0.2), pitched_camera(0.8, 0.15, x=0.2, y=-0.1)],
+                         ids=["under-camera", "off-origin"])
+def test_fused_depth_path_agrees_with_passthrough(extractor, config, T):
+    K = layerscan.Intrinsics(**KINECT)
+    depth = _clutter(np.random.default_rng(5), KINECT, T, config)
+    fused = extractor.process_depth(depth, K, T)
+    sliced = extractor.process_points(back_project(depth, KINECT, T))
+    hits = 0
+    for a, b in zip(fused.layers, sliced.layers):
+        np.testing.assert_array_equal(a.scan.no_return, b.scan.no_return)
+        np.testing.assert_allclose(a.scan.ranges, b.scan.ranges, atol=1e-4)
+        hits += int((~a.scan.no_return).sum())
+    assert hits > 500
+
+
+def test_non_contiguous_depth_is_accepted(extractor):
+    K = layerscan.Intrinsics(**KINECT)
+    big = np.full((480, 1280), 2000, np.uint16)
+    a = extractor.process_depth(big[:, ::2], K, level_camera(0.5))
+    b = extractor.process_depth(np.ascontiguousarray(big[:, ::2]), K, level_camera(0.5))
+    for la, lb in zip(a.layers, b.layers):
+        np.testing.assert_array_equal(la.scan.ranges, lb.scan.ranges)
+
+
+@pytest.mark.parametrize(
+    "points, message",
+    [
+        (np.zeros((10, 2)), r"points: expected shape \(N, 3\), got \(10, 2\)"),
+        (np.zeros(30), r"points: expected shape \(N, 3\), got \(30,\)"),
+        (np.zeros((10, 3), np.int32), "points: expected dtype float32 or float64, got int32"),
+    ],
+)
+def test_bad_points_raise_value_error(extractor, points, message):
+    with pytest.raises(ValueError, match=message):
+        extractor.process_points(points)
+
+
+def test_bad_depth_inputs_raise_value_error(extractor):
+    K = layerscan.Intrinsics(**KINECT)
+    T = level_camera(0.5)
+    with pytest.raises(ValueError, match="depth: expected shape"):
+        extractor.process_depth(np.zeros((4, 4, 3), np.uint16), K, T)
+    with pytest.raises(ValueError, match="depth: expected dtype uint16"):
+        extractor.process_depth(np.zeros((4, 4), np.int32), K, T)
+    with pytest.raises(ValueError, match="depth: image is empty"):
+        extractor.process_depth(np.zeros((0, 4), np.uint16), K, T)
+    with pytest.raises(ValueError, match="T_base_camera: expected shape"):
+        extractor.process_depth(np.zeros((4, 4), np.uint16), K, np.eye(3))
+    with pytest.raises(ValueError, match="T_base_camera: rotation"):
+        extractor.process_depth(np.zeros((4, 4), np.uint16), K, 2 * np.eye(4) - np.diag([0, 0, 0, 1]))
+    bad = T.copy()
+    bad[0, 3] = np.nan
+    with pytest.raises(ValueError, match="T_base_camera: must be finite"):
+        extractor.process_depth(np.zeros((4, 4), np.uint16), K, bad)
+    with pytest.raises(ValueError, match="depth_scale"):
+        extractor.process_depth(np.zeros((4, 4), np.uint16), K, T, depth_scale=-1.0)
+
+
+def test_scan_arrays_are_read_only_views_that_outlive_the_description(extractor):
+    desc = extractor.process_points(wall_points(2.0, -1.5, 1.5, 0.0, 1.2))
+    ranges = desc.layers[0].scan.ranges
+    expected = ranges.copy()
+    with pytest.raises(ValueError):
+        ranges[0] = 1.0
+    del desc
+    gc.collect()
+    np.testing.assert_array_equal(ranges, expected)
+
+
+def test_to_dict_follows_the_schema_and_is_json(extractor):
+    desc = extractor.process_points(wall_points(2.0, -1.5, 1.5, 0.0, 1.2))
+    d = json.loads(json.dumps(desc.to_dict()))
+    assert set(d) == {"layers", "timing_ms"}
+    layer = d["layers"][1]
+    assert set(layer) == {"z_min", "z_max", "scan", "breakpoints", "rupture_points", "lines",
+                          "curves", "corners"}
+    assert set(layer["scan"]) == {"angle_min", "angle_increment", "range_max", "ranges"}
+    assert layer["z_min"] == 0.3 and len(layer["scan"]["ranges"]) == 221
+    assert {"virtual_laser", "segmentation", "total"} <= set(d["timing_ms"])
+
+
+def test_threads_do_not_change_the_result():
+    pts = np.vstack([wall_points(3.0, -2, 2, 0, 1.2), wall_points(1.5, -0.15, 0.15, 0, 0.6)])
+    one = layerscan.Extractor(layerscan.ExtractorConfig(layer_heights=HEIGHTS, num_threads=1))
+    two = layerscan.Extractor(layerscan.ExtractorConfig(layer_heights=HEIGHTS, num_threads=2))
+    for a, b in zip(one.process_points(pts).layers, two.process_points(pts).layers):
+        np.testing.assert_array_equal(a.scan.ranges, b.scan.ranges)
