@@ -6,7 +6,8 @@ pybind11_add_module(_core MODULE
   module.cpp
   bind_config.cpp
   bind_description.cpp
-  bind_extractor.cpp)
-target_link_libraries(_core PRIVATE layerscan::core)
+  bind_extractor.cpp
+  bind_sim.cpp)
+target_link_libraries(_core PRIVATE layerscan::core layerscan::sim)
 layerscan_set_warnings(_core)
 install(TARGETS _core LIBRARY DESTINATION layerscan COMPONENT python)

@@ -36,6 +36,19 @@ void bind_description(py::module_& m) {
       .def_readonly("index", &ScanPoint::index);
 
   py::class_<LineSegment>(m, "LineSegment", "x cos(alpha) + y sin(alpha) = d, d >= 0 (metres, radians).")
+      .def(py::init([](double alpha, double d, const Eigen::Vector2d& start,
+                       const Eigen::Vector2d& end, int first, int last) {
+             LineSegment s;
+             s.alpha = alpha;
+             s.d = d;
+             s.start = start;
+             s.end = end;
+             s.first = first;
+             s.last = last;
+             return s;
+           }),
+           py::arg("alpha"), py::arg("d"), py::arg("start"), py::arg("end"), py::arg("first") = 0,
+           py::arg("last") = 0)
       .def_readonly("alpha", &LineSegment::alpha)
       .def_readonly("d", &LineSegment::d)
       .def_readonly("start", &LineSegment::start)
@@ -46,6 +59,13 @@ void bind_description(py::module_& m) {
       .def_property_readonly("length", &LineSegment::length);
 
   py::class_<CurveSegment>(m, "CurveSegment", "A curve segment fitted by a circle.")
+      .def(py::init([](const Eigen::Vector2d& center, double radius) {
+             CurveSegment c;
+             c.center = center;
+             c.radius = radius;
+             return c;
+           }),
+           py::arg("center"), py::arg("radius"))
       .def_readonly("center", &CurveSegment::center)
       .def_readonly("radius", &CurveSegment::radius)
       .def_readonly("start", &CurveSegment::start)
@@ -59,6 +79,11 @@ void bind_description(py::module_& m) {
       .value("virtual", CornerKind::Virtual);
 
   py::class_<Corner>(m, "Corner", "A real or virtual corner.")
+      .def(py::init([](double x, double y, CornerKind kind, double angle, int index) {
+             return Corner{x, y, kind, angle, index};
+           }),
+           py::arg("x"), py::arg("y"), py::arg("kind") = CornerKind::Real, py::arg("angle") = 0.0,
+           py::arg("index") = -1)
       .def_readonly("x", &Corner::x)
       .def_readonly("y", &Corner::y)
       .def_readonly("kind", &Corner::kind)

@@ -14,6 +14,7 @@ namespace py = pybind11;
 void bind_config(py::module_& m);
 void bind_description(py::module_& m);
 void bind_extractor(py::module_& m);
+void bind_sim(py::module_& m);
 
 /// A read-only numpy view of vec that keeps owner (the Python object holding vec) alive.
 template <typename T>

@@ -8,7 +8,12 @@ configure_file(include/layerscan/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/layerscan/version.hpp @ONLY)
 
 add_library(layerscan_core STATIC
+  src/breakpoints.cpp
+  src/circle_fit.cpp
   src/config.cpp
+  src/curvature.cpp
+  src/landmarks.cpp
+  src/line_fit.cpp
   src/depth_image.cpp
   src/depth_projection.cpp
   src/extractor.cpp
@@ -30,9 +35,17 @@ target_include_directories(layerscan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 layerscan_set_warnings(layerscan_core)
 layerscan_set_sanitizers(layerscan_core)
 
+# layerscan::sim, the RGB-D scene simulator (ray casting, noise models) used to judge accuracy.
+add_library(layerscan_sim STATIC src/sim/raycast.cpp)
+add_library(layerscan::sim ALIAS layerscan_sim)
+set_target_properties(layerscan_sim PROPERTIES EXPORT_NAME sim POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(layerscan_sim PUBLIC layerscan_core)
+layerscan_set_warnings(layerscan_sim)
+layerscan_set_sanitizers(layerscan_sim)
+
 if(LAYERSCAN_INSTALL_CPP)
   include(CMakePackageConfigHelpers)
-  install(TARGETS layerscan_core EXPORT layerscanTargets COMPONENT dev
+  install(TARGETS layerscan_core layerscan_sim EXPORT layerscanTargets COMPONENT dev
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/layerscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
           FILES_MATCHING PATTERN "*.hpp")

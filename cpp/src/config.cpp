@@ -45,6 +45,7 @@ void validate(const ExtractorConfig& c) {
   require(c.lambda > 0 && c.lambda < M_PI / 2, "lambda", "must lie in (0, pi/2)");
   require(c.sigma_r >= 0, "sigma_r", "must be >= 0");
   require(c.min_cluster_size >= 1, "min_cluster_size", "must be >= 1");
+  require(c.smoothing >= 0, "smoothing", "must be >= 0");
   require(c.u_k >= 0, "u_k", "must be >= 0");
   require(c.k_min >= 1, "k_min", "must be >= 1");
   require(c.k_max >= c.k_min, "k_max", "must be >= k_min");
@@ -53,6 +54,8 @@ void validate(const ExtractorConfig& c) {
   require(c.u_c > 0 && c.u_c <= 1, "u_c", "must lie in (0, 1]");
   require(c.corner_threshold >= c.theta_min && c.corner_threshold < M_PI, "corner_threshold",
           "must lie in [theta_min, pi)");
+  require(c.line_merge_angle >= 0, "line_merge_angle", "must be >= 0");
+  require(c.line_merge_distance >= 0, "line_merge_distance", "must be >= 0");
   require(c.virtual_corner_min_angle > 0 && c.virtual_corner_min_angle <= M_PI / 2,
           "virtual_corner_min_angle", "must lie in (0, pi/2]");
   require(c.virtual_corner_max_angle >= M_PI / 2 && c.virtual_corner_max_angle < M_PI,

@@ -13,6 +13,7 @@ endfunction()
 
 layerscan_add_test(test_config)
 layerscan_add_test(test_virtual_laser)
+layerscan_add_test(test_segmentation)
 
 # The installed CMake package: install into a prefix, then configure, build and run the example
 # consumer against it.

@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Section IV.A: the adaptive breakpoint detector of Borges & Aldon [13] splits a scan into
+// clusters of consecutive readings; their ends are breakpoints (a jump to another surface) or
+// rupture points (next to readings with no return).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "layerscan/config.hpp"
+#include "layerscan/description.hpp"
+
+namespace layerscan {
+
+enum class ClusterEnd { ScanBorder, Breakpoint, Rupture };
+
+/// Readings first..last (inclusive), all with a return, no jump between neighbours.
+struct Cluster {
+  int first = 0, last = 0;
+  ClusterEnd first_end = ClusterEnd::ScanBorder, last_end = ClusterEnd::ScanBorder;
+  int size() const { return last - first + 1; }
+};
+
+/// Largest distance two neighbouring readings of one surface may lie apart: the adaptive
+/// threshold D_max = r_{n-1} sin(dphi) / sin(lambda - dphi) + 3 sigma_r.
+double breakpoint_threshold(double previous_range, double delta_phi, const ExtractorConfig& config);
+
+/// Clusters of the scan in reading order (points[j] is reading j in Cartesian coordinates).
+std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
+                                     const ExtractorConfig& config);
+
+}  // namespace layerscan

@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Section IV.C.2: the circle of a curve segment, algebraic (Kasa) fit refined geometrically.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "layerscan/description.hpp"
+
+namespace layerscan {
+
+/// Fits points[first..last]; empty when the points are (nearly) collinear or too few.
+std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& points, int first,
+                                       int last);
+
+}  // namespace layerscan

@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Section IV.C.1: line segments in normal form, fitted by total least squares, with the
+// covariance of (alpha, d) (Arras & Siegwart style, isotropic point noise).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "layerscan/description.hpp"
+
+namespace layerscan {
+
+/// Fits points[first..last]; end points are the projections of the first and last point.
+/// sigma (m) is the noise of one point. Empty when fewer than 2 distinct points.
+std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& points, int first,
+                                    int last, double sigma);
+
+/// Point where two lines in normal form cross; empty when (nearly) parallel.
+std::optional<Eigen::Vector2d> intersect(const LineSegment& a, const LineSegment& b);
+
+/// Angle between the two lines' directions, in [0, pi/2].
+double angle_between(const LineSegment& a, const LineSegment& b);
+
+}  // namespace layerscan

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "layerscan/breakpoints.hpp"
+
+#include <cmath>
+
+namespace layerscan {
+
+double breakpoint_threshold(double previous_range, double delta_phi, const ExtractorConfig& c) {
+  // Borges & Aldon: the farthest a surface seen at incidence lambda can move between two beams.
+  return previous_range * std::sin(delta_phi) / std::sin(c.lambda - delta_phi) + 3.0 * c.sigma_r;
+}
+
+std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
+                                     const ExtractorConfig& config) {
+  std::vector<Cluster> clusters;
+  const double dphi = std::abs(scan.angle_increment);
+  int previous = -1;  // last reading with a return
+  for (int j = 0; j < scan.size(); ++j) {
+    if (!scan.valid(j)) continue;
+    if (previous < 0) {
+      clusters.push_back({j, j, j > 0 ? ClusterEnd::Rupture : ClusterEnd::ScanBorder});
+    } else if (j - previous > 1) {  // no-return readings in between
+      clusters.back().last_end = ClusterEnd::Rupture;
+      clusters.push_back({j, j, ClusterEnd::Rupture});
+    } else if ((points[j] - points[previous]).norm() >
+               breakpoint_threshold(scan.ranges[previous], dphi, config)) {
+      clusters.back().last_end = ClusterEnd::Breakpoint;
+      clusters.push_back({j, j, ClusterEnd::Breakpoint});
+    } else {
+      clusters.back().last = j;
+    }
+    previous = j;
+  }
+  if (!clusters.empty() && clusters.back().last < scan.size() - 1)
+    clusters.back().last_end = ClusterEnd::Rupture;
+  return clusters;
+}
+
+}  // namespace layerscan

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "layerscan/curvature.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace layerscan {
+
+int adaptive_support(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& arc, int i,
+                     int first, int last, int step, const ExtractorConfig& c) {
+  const int room = step > 0 ? last - i : i - first;  // readings available on that side
+  const int k_max = std::min(c.k_max, room);
+  const int k_min = std::min(c.k_min, room);
+  int k = k_min;
+  // Grow the window while the chord stays as long as the scan between its ends (eq. 1).
+  while (k < k_max) {
+    const int j = i + step * (k + 1);
+    const double chord = (p[j] - p[i]).norm();
+    const double length = std::abs(arc[j] - arc[i]);
+    if (!(chord > length - c.u_k)) break;
+    ++k;
+  }
+  return k;
+}
+
+Curvature adaptive_curvature(const std::vector<Eigen::Vector2d>& p,
+                             const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
+  const std::size_t n = p.size();
+  Curvature out;
+  out.kappa.assign(n, std::numeric_limits<double>::quiet_NaN());
+  out.k_forward.assign(n, 0);
+  out.k_backward.assign(n, 0);
+  std::vector<double> arc(n, 0.0);
+  for (const auto& cl : clusters) {
+    if (cl.size() < c.min_cluster_size) continue;
+    arc[cl.first] = 0;
+    for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] = arc[j - 1] + (p[j] - p[j - 1]).norm();
+    // Readings nearer a cluster end than k_min have too little support on one side: kappa stays
+    // undefined there rather than amplifying noise.
+    for (int i = cl.first + c.k_min; i <= cl.last - c.k_min; ++i) {
+      const int kf = adaptive_support(p, arc, i, cl.first, cl.last, +1, c);
+      const int kb = adaptive_support(p, arc, i, cl.first, cl.last, -1, c);
+      out.k_forward[i] = kf;
+      out.k_backward[i] = kb;
+      const Eigen::Vector2d f = p[i + kf] - p[i];  // eq. 2
+      const Eigen::Vector2d b = p[i - kb] - p[i];
+      const double nf = f.norm(), nb = b.norm();
+      if (nf <= 0 || nb <= 0) continue;
+      const double cosine = std::clamp(f.dot(b) / (nf * nb), -1.0, 1.0);
+      const double cross = f.x() * b.y() - f.y() * b.x();
+      // Eq. 3 gives the angle between f and b (pi on a straight line); kappa is its signed
+      // deviation from straight, so that thresholds like theta_min apply (ALGORITHM_NOTES).
+      out.kappa[i] = (cross >= 0 ? 1.0 : -1.0) * (M_PI - std::acos(cosine));
+    }
+  }
+  return out;
+}
+
+}  // namespace layerscan

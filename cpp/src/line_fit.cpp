@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "layerscan/line_fit.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace layerscan {
+
+std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int first, int last,
+                                    double sigma) {
+  const int n = last - first + 1;
+  if (n < 2) return std::nullopt;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (int j = first; j <= last; ++j) mean += p[j];
+  mean /= n;
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (int j = first; j <= last; ++j) {
+    const Eigen::Vector2d q = p[j] - mean;
+    scatter += q * q.transpose();
+  }
+  // Total least squares: the normal is the direction of least spread.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+  Eigen::Vector2d normal = eig.eigenvectors().col(0);
+  double d = normal.dot(mean);
+  if (d < 0) {
+    normal = -normal;
+    d = -d;
+  }
+  LineSegment s;
+  s.alpha = std::atan2(normal.y(), normal.x());
+  s.d = d;
+  const Eigen::Vector2d tangent(-normal.y(), normal.x());
+  auto project = [&](const Eigen::Vector2d& q) { return d * normal + tangent.dot(q) * tangent; };
+  s.start = project(p[first]);
+  s.end = project(p[last]);
+  if ((s.end - s.start).norm() <= 0) return std::nullopt;
+  s.first = first;
+  s.last = last;
+  // Covariance: residual e_j = t_j dalpha - dd with t_j the tangential coordinate, so
+  // cov = sigma^2 (J^T J)^-1 with J rows [t_j, -1].
+  Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
+  for (int j = first; j <= last; ++j) {
+    const double t = tangent.dot(p[j]);
+    info(0, 0) += t * t;
+    info(0, 1) -= t;
+  }
+  info(1, 0) = info(0, 1);
+  info(1, 1) = n;
+  s.covariance = sigma * sigma * info.inverse();
+  return s;
+}
+
+std::optional<Eigen::Vector2d> intersect(const LineSegment& a, const LineSegment& b) {
+  Eigen::Matrix2d A;
+  A << std::cos(a.alpha), std::sin(a.alpha), std::cos(b.alpha), std::sin(b.alpha);
+  const double det = A.determinant();
+  if (std::abs(det) < 1e-9) return std::nullopt;
+  return A.inverse() * Eigen::Vector2d(a.d, b.d);
+}
+
+double angle_between(const LineSegment& a, const LineSegment& b) {
+  double diff = std::fmod(std::abs(a.alpha - b.alpha), M_PI);
+  return diff > M_PI / 2 ? M_PI - diff : diff;
+}
+
+}  // namespace layerscan

@@ -1,0 +1,167 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Scene files (JSON, or YAML when PyYAML is installed), the bundled scenes, and a seeded
+generator of random indoor scenes."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from .._core import sim as _sim
+
+
+@dataclass
+class SceneSpec:
+    """A scene and the camera that looks at it, as read from a scene file."""
+
+    name: str
+    scene: _sim.Scene
+    camera_height: float = 0.6  # m
+    camera_pitch: float = 0.0  # rad, positive looks down
+    camera_roll: float = 0.0  # rad
+    description: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def camera(self) -> _sim.Camera:
+        """The Kinect-like camera (VGA, f = 525) of this scene."""
+        return _sim.Camera.kinect(self.camera_height, self.camera_pitch, self.camera_roll)
+
+    def to_dict(self) -> dict:
+        s = self.scene
+        return {
+            "name": self.name,
+            "description": self.description,
+            "camera": {"height": self.camera_height, "pitch": self.camera_pitch,
+                       "roll": self.camera_roll},
+            "walls": [{"start": list(map(float, w.start)), "end": list(map(float, w.end)),
+                       "height": w.height} for w in s.walls],
+            "boxes": [{"center": list(map(float, b.center)), "size": list(map(float, b.size)),
+                       "yaw": b.yaw, "height": b.height} for b in s.boxes],
+            "cylinders": [{"center": list(map(float, c.center)), "radius": c.radius,
+                           "height": c.height} for c in s.cylinders],
+            "floor": s.floor,
+            "ceiling": s.ceiling,
+        }
+
+
+def _require(d: dict, key: str, where: str):
+    if key not in d:
+        raise ValueError(f"{where}: missing '{key}'")
+    return d[key]
+
+
+def _xy(v, where: str) -> list[float]:
+    a = np.asarray(v, dtype=float)
+    if a.shape != (2,) or not np.isfinite(a).all():
+        raise ValueError(f"{where}: expected two finite numbers, got {v!r}")
+    return a.tolist()
+
+
+def _positive(v, where: str) -> float:
+    x = float(v)
+    if not (math.isfinite(x) and x > 0):
+        raise ValueError(f"{where}: must be a positive number, got {v!r}")
+    return x
+
+
+def scene_from_dict(d: dict) -> SceneSpec:
+    """Builds a scene from the dictionary form of a scene file; ValueError names bad entries."""
+    if not isinstance(d, dict):
+        raise ValueError("scene: expected a mapping at the top level")
+    s = _sim.Scene()
+    s.walls = [_sim.Wall(_xy(_require(w, "start", f"walls[{i}]"), f"walls[{i}].start"),
+                         _xy(_require(w, "end", f"walls[{i}]"), f"walls[{i}].end"),
+                         _positive(w.get("height", 2.5), f"walls[{i}].height"))
+               for i, w in enumerate(d.get("walls", []))]
+    s.boxes = [_sim.Box(_xy(_require(b, "center", f"boxes[{i}]"), f"boxes[{i}].center"),
+                        _xy(_require(b, "size", f"boxes[{i}]"), f"boxes[{i}].size"),
+                        float(b.get("yaw", 0.0)),
+                        _positive(_require(b, "height", f"boxes[{i}]"), f"boxes[{i}].height"))
+               for i, b in enumerate(d.get("boxes", []))]
+    s.cylinders = [_sim.Cylinder(_xy(_require(c, "center", f"cylinders[{i}]"), f"cylinders[{i}].center"),
+                                 _positive(_require(c, "radius", f"cylinders[{i}]"), f"cylinders[{i}].radius"),
+                                 _positive(_require(c, "height", f"cylinders[{i}]"), f"cylinders[{i}].height"))
+                   for i, c in enumerate(d.get("cylinders", []))]
+    for i, b in enumerate(s.boxes):
+        if min(b.size) <= 0:
+            raise ValueError(f"boxes[{i}].size: must be positive")
+    s.floor = bool(d.get("floor", True))
+    s.ceiling = float(d.get("ceiling", 0.0) or 0.0)
+    cam = d.get("camera", {})
+    return SceneSpec(name=str(d.get("name", "scene")), scene=s,
+                     camera_height=float(cam.get("height", 0.6)),
+                     camera_pitch=float(cam.get("pitch", 0.0)),
+                     camera_roll=float(cam.get("roll", 0.0)),
+                     description=str(d.get("description", "")))
+
+
+def load_scene(source: str | Path) -> SceneSpec:
+    """A scene from a .json/.yaml file, or a bundled scene by name (see bundled_scenes())."""
+    path = Path(source)
+    if not path.exists():
+        bundled = resources.files("layerscan") / "data" / "scenes" / f"{source}.json"
+        if not bundled.is_file():
+            raise FileNotFoundError(f"no scene file or bundled scene named '{source}' "
+                                    f"(bundled: {', '.join(bundled_scenes())})")
+        return scene_from_dict(json.loads(bundled.read_text()))
+    text = path.read_text()
+    try:
+        if path.suffix.lower() in (".yaml", ".yml"):
+            import yaml  # optional dependency
+
+            data = yaml.safe_load(text)
+        else:
+            data = json.loads(text)
+    except (json.JSONDecodeError, ValueError) as e:
+        raise ValueError(f"{path}: not a valid scene file: {e}") from e
+    return scene_from_dict(data)
+
+
+def bundled_scenes() -> list[str]:
+    """Names of the scenes shipped with the package."""
+    folder = resources.files("layerscan") / "data" / "scenes"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".json"))
+
+
+def _far_from(p, placed, gap) -> bool:
+    return all(np.hypot(p[0] - q[0], p[1] - q[1]) > gap + r for q, r in placed)
+
+
+def random_scene(seed: int) -> SceneSpec:
+    """A random room (walls on three sides, the robot at the open side looking in) with 1-3
+    boxes and 0-2 cylinders of random sizes and heights; the same seed gives the same scene."""
+    rng = np.random.default_rng(seed)
+    depth, half = rng.uniform(4.0, 6.5), rng.uniform(1.8, 3.2)
+    back = -0.5
+    s = _sim.Scene()
+    s.walls = [_sim.Wall([back, -half], [depth, -half], 2.5), _sim.Wall([depth, -half], [depth, half], 2.5),
+               _sim.Wall([depth, half], [back, half], 2.5)]
+    placed: list[tuple[tuple[float, float], float]] = []
+    boxes, cylinders = [], []
+    for _ in range(int(rng.integers(1, 4))):
+        for _attempt in range(50):
+            size = rng.uniform(0.35, 1.0, size=2)
+            c = (rng.uniform(1.5, depth - 0.8), rng.uniform(-half + 0.7, half - 0.7))
+            r = 0.5 * float(np.hypot(*size))
+            if _far_from(c, placed, r + 0.4) and abs(c[1]) < c[0] * 0.5:
+                placed.append((c, r))
+                height = float(rng.choice([rng.uniform(0.2, 0.6), rng.uniform(0.8, 2.0)]))
+                boxes.append(_sim.Box(list(c), size.tolist(), float(rng.uniform(-0.8, 0.8)), height))
+                break
+    for _ in range(int(rng.integers(0, 3))):
+        for _attempt in range(50):
+            radius = float(rng.uniform(0.15, 0.35))
+            c = (rng.uniform(1.5, depth - 0.8), rng.uniform(-half + 0.6, half - 0.6))
+            if _far_from(c, placed, radius + 0.4) and abs(c[1]) < c[0] * 0.5:
+                placed.append((c, radius))
+                cylinders.append(_sim.Cylinder(list(c), radius, float(rng.uniform(0.8, 2.2))))
+                break
+    s.boxes, s.cylinders = boxes, cylinders
+    return SceneSpec(name=f"random_{seed}", scene=s, camera_height=float(rng.uniform(0.5, 0.8)),
+                     camera_pitch=float(rng.uniform(0.0, 0.1)),
+                     description=f"random indoor scene, seed {seed}")

@@ -1,0 +1,144 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""TruePos / FalsePos of detected landmarks against ground truth (ALGORITHM_NOTES, "Judging
+accuracy", after Nguyen et al. 2005). One definition for tests, benchmarks and users."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+LINE_ANGLE = math.radians(5.0)  # rad: directions may differ by at most this
+LINE_OFFSET = 0.06  # m: detected midpoint to the true line
+LINE_OVERLAP = 0.5  # of the shorter segment
+CORNER_DISTANCE = 0.10  # m
+CIRCLE_CENTER = 0.10  # m, or r/2 if larger
+TYPES = ("lines", "corners", "virtual_corners", "circles")
+
+
+@dataclass
+class Tally:
+    """Counts of one landmark type: truth, detections counted, matches, and match errors."""
+
+    truth: int = 0
+    detected: int = 0
+    matched: int = 0
+    errors: list = field(default_factory=list)  # position error of each match (m)
+    angle_errors: list = field(default_factory=list)  # lines: direction error (rad)
+
+    def add(self, other: "Tally") -> None:
+        self.truth += other.truth
+        self.detected += other.detected
+        self.matched += other.matched
+        self.errors += other.errors
+        self.angle_errors += other.angle_errors
+
+    @property
+    def true_pos(self) -> float | None:
+        return self.matched / self.truth if self.truth else None
+
+    @property
+    def false_pos(self) -> float | None:
+        return (self.detected - self.matched) / self.detected if self.detected else None
+
+    def summary(self) -> dict:
+        out = {"true_pos": self.true_pos, "false_pos": self.false_pos, "truth": self.truth,
+               "detected": self.detected, "matched": self.matched}
+        if self.errors:
+            out["mean_error_m"] = float(np.mean(self.errors))
+        if self.angle_errors:
+            out["mean_angle_error_rad"] = float(np.mean(self.angle_errors))
+        return out
+
+
+def _direction(seg):
+    v = np.asarray(seg.end, float) - np.asarray(seg.start, float)
+    return v / max(np.linalg.norm(v), 1e-12)
+
+
+def line_match_cost(det, true) -> float | None:
+    """Offset of det's midpoint from the true line when the segments match, else None."""
+    ut, ud = _direction(true), _direction(det)
+    angle = math.acos(min(1.0, abs(float(np.dot(ut, ud)))))
+    if angle > LINE_ANGLE:
+        return None
+    a, b = np.asarray(true.start, float), np.asarray(true.end, float)
+    ds, de = np.asarray(det.start, float), np.asarray(det.end, float)
+    mid = 0.5 * (ds + de)
+    normal = np.array([-ut[1], ut[0]])
+    offset = abs(float(np.dot(mid - a, normal)))
+    if offset > LINE_OFFSET:
+        return None
+    t = sorted([0.0, float(np.dot(b - a, ut))])
+    s = sorted([float(np.dot(ds - a, ut)), float(np.dot(de - a, ut))])
+    overlap = min(t[1], s[1]) - max(t[0], s[0])
+    shorter = min(t[1] - t[0], s[1] - s[0])
+    if overlap < LINE_OVERLAP * shorter:
+        return None
+    return offset
+
+
+def _greedy(costs):
+    """One-to-one matching of (cost, i_det, i_true) triples, cheapest first."""
+    used_d, used_t, pairs = set(), set(), []
+    for cost, i, j in sorted(costs):
+        if i not in used_d and j not in used_t:
+            used_d.add(i)
+            used_t.add(j)
+            pairs.append((i, j, cost))
+    return pairs
+
+
+def _point(p):
+    return np.array([p.x, p.y]) if hasattr(p, "x") else np.asarray(p, float)
+
+
+def score_layer(layer, truth) -> dict[str, Tally]:
+    """Tallies per landmark type of one detected layer against its LayerTruth. Detections near
+    an object whose top lies in the band count neither way."""
+    out = {}
+
+    def counted(items, where):
+        return [x for x in items if not truth.is_ignored(where(x))]
+
+    lines = counted(layer.lines, lambda s: 0.5 * (np.asarray(s.start) + np.asarray(s.end)))
+    costs = [(c, i, j) for i, s in enumerate(lines) for j, t in enumerate(truth.lines)
+             if (c := line_match_cost(s, t)) is not None]
+    pairs = _greedy(costs)
+    tl = Tally(truth=len(truth.lines), detected=len(lines), matched=len(pairs))
+    for i, j, c in pairs:
+        tl.errors.append(c)
+        ud, ut = _direction(lines[i]), _direction(truth.lines[j])
+        tl.angle_errors.append(math.acos(min(1.0, abs(float(np.dot(ud, ut))))))
+    out["lines"] = tl
+
+    for key, kind, true_list in (("corners", "real", truth.corners),
+                                 ("virtual_corners", "virtual", truth.virtual_corners)):
+        det = counted([c for c in layer.corners if c.kind.name == kind], _point)
+        costs = [(d, i, j) for i, c in enumerate(det) for j, t in enumerate(true_list)
+                 if (d := float(np.linalg.norm(_point(c) - _point(t)))) <= CORNER_DISTANCE]
+        pairs = _greedy(costs)
+        out[key] = Tally(truth=len(true_list), detected=len(det), matched=len(pairs),
+                         errors=[c for _, _, c in pairs])
+
+    det = counted(layer.curves, lambda c: np.asarray(c.center))
+    costs = []
+    for i, c in enumerate(det):
+        for j, t in enumerate(truth.circles):
+            d = float(np.linalg.norm(np.asarray(c.center) - np.asarray(t.center)))
+            if d <= max(CIRCLE_CENTER, t.radius / 2) and abs(c.radius - t.radius) <= t.radius / 2:
+                costs.append((d, i, j))
+    pairs = _greedy(costs)
+    out["circles"] = Tally(truth=len(truth.circles), detected=len(det), matched=len(pairs),
+                           errors=[c for _, _, c in pairs])
+    return out
+
+
+def score_description(description, truths) -> dict[str, Tally]:
+    """Tallies over all layers of a description against their truths."""
+    total = {k: Tally() for k in TYPES}
+    for layer, truth in zip(description.layers, truths):
+        for k, t in score_layer(layer, truth).items():
+            total[k].add(t)
+    return total

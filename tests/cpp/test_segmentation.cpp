@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Section IV on analytic scans: breakpoints, curvature, lines, curves, corners.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "layerscan/breakpoints.hpp"
+#include "layerscan/circle_fit.hpp"
+#include "layerscan/extractor.hpp"
+#include "layerscan/landmarks.hpp"
+#include "layerscan/line_fit.hpp"
+#include "scans.hpp"
+
+using layerscan::CornerKind;
+using layerscan::Extractor;
+using Eigen::Vector2d;
+
+namespace {
+
+int count(const layerscan::Layer& layer, CornerKind kind) {
+  int n = 0;
+  for (const auto& c : layer.corners) n += c.kind == kind;
+  return n;
+}
+
+}  // namespace
+
+TEST(Segmentation, StraightWallGivesOneLine) {
+  const auto scan = scans::cast(-0.6, 0.6, 0.005, {{Vector2d(2, -3), Vector2d(2, 3)}});
+  const auto layer = Extractor().process_scan(scan);
+  ASSERT_EQ(layer.lines.size(), 1u);
+  EXPECT_NEAR(layer.lines[0].alpha, 0.0, 0.5 * M_PI / 180);
+  EXPECT_NEAR(layer.lines[0].d, 2.0, 0.01);
+  EXPECT_TRUE(layer.corners.empty());
+  EXPECT_TRUE(layer.curves.empty());
+}
+
+TEST(Segmentation, LCornerGivesARealCornerAtTheIntersection) {
+  const auto scan = scans::cast(-0.3, 1.2, 0.005,
+                                {{Vector2d(3, -2), Vector2d(3, 1)}, {Vector2d(3, 1), Vector2d(-1, 1)}});
+  const auto layer = Extractor().process_scan(scan);
+  ASSERT_EQ(layer.lines.size(), 2u);
+  ASSERT_EQ(count(layer, CornerKind::Real), 1);
+  EXPECT_NEAR(layer.corners[0].x, 3.0, 0.02);
+  EXPECT_NEAR(layer.corners[0].y, 1.0, 0.02);
+}
+
+TEST(Segmentation, CylinderGivesACircle) {
+  const auto scan = scans::cast(-0.5, 0.5, 0.005, {{Vector2d(4, -3), Vector2d(4, 3)}},
+                                {{Vector2d(2.0, 0.2), 0.3}});
+  const auto layer = Extractor().process_scan(scan);
+  ASSERT_EQ(layer.curves.size(), 1u);
+  EXPECT_NEAR((layer.curves[0].center - Vector2d(2.0, 0.2)).norm(), 0.0, 0.02);
+  EXPECT_NEAR(layer.curves[0].radius, 0.3, 0.02);
+  EXPECT_EQ(layer.breakpoints.size(), 4u);
+}
+
+TEST(Segmentation, OccludedCornerGivesAVirtualCorner) {
+  const auto scan = scans::cast(-0.4, 1.0, 0.005,
+                                {{Vector2d(3, -2), Vector2d(3, 1)},
+                                 {Vector2d(3, 1), Vector2d(-1, 1)},
+                                 {Vector2d(1.5, 0.3), Vector2d(1.5, 0.7)}});
+  const auto layer = Extractor().process_scan(scan);
+  bool found = false;
+  for (const auto& c : layer.corners)
+    found |= c.kind == CornerKind::Virtual && std::hypot(c.x - 3, c.y - 1) < 0.02;
+  EXPECT_TRUE(found);
+}
+
+TEST(Segmentation, EmptyAndSingleReadingScansGiveNothing) {
+  const Extractor ex;
+  for (const std::vector<float>& r : {std::vector<float>{}, std::vector<float>{1.0f},
+                                      std::vector<float>(50, NAN), std::vector<float>(50, 0.0f)}) {
+    const auto layer = ex.process_scan(layerscan::make_scan(r, 0.0, 0.01, 0.1, 5.0));
+    EXPECT_TRUE(layer.lines.empty() && layer.corners.empty() && layer.curves.empty());
+    EXPECT_TRUE(layer.breakpoints.empty());
+    EXPECT_EQ(layer.curvature.size(), r.size());
+  }
+}
+
+TEST(Segmentation, BreakpointThresholdGrowsWithRange) {
+  const layerscan::ExtractorConfig c;
+  const double near = layerscan::breakpoint_threshold(1.0, 0.005, c);
+  const double far = layerscan::breakpoint_threshold(4.0, 0.005, c);
+  EXPECT_GT(far, near);
+  EXPECT_NEAR(near, 1.0 * std::sin(0.005) / std::sin(c.lambda - 0.005) + 3 * c.sigma_r, 1e-12);
+}
+
+TEST(Segmentation, LineFitRecoversNormalFormAndCovariance) {
+  std::vector<Vector2d> p;
+  for (int i = 0; i <= 20; ++i) p.emplace_back(1.0 + 0.05 * i, -2.0 + 0.05 * i);  // y = x - 3
+  const auto s = layerscan::fit_line(p, 0, 20, 0.01);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_NEAR(s->d, 3.0 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(std::cos(s->alpha) * 1.0 + std::sin(s->alpha) * -2.0, s->d, 1e-9);
+  EXPECT_GT(s->covariance(0, 0), 0);
+  EXPECT_GT(s->covariance(1, 1), 0);
+}
+
+TEST(Segmentation, CircleFitRecoversCentreAndRadius) {
+  std::vector<Vector2d> p;
+  for (int i = 0; i <= 30; ++i) {
+    const double t = -1.0 + 2.0 * i / 30;
+    p.emplace_back(2.0 + 0.4 * std::cos(M_PI + t), 1.0 + 0.4 * std::sin(M_PI + t));
+  }
+  const auto c = layerscan::fit_circle(p, 0, 30);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_NEAR((c->center - Vector2d(2, 1)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(c->radius, 0.4, 1e-6);
+  std::vector<Vector2d> line{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
+  EXPECT_FALSE(layerscan::fit_circle(line, 0, 3).has_value());
+}

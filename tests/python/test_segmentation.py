@@ -1,0 +1,177 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Segmentation and landmarks (paper section IV) on analytic scans with known answers."""
+
+import math
+
+import numpy as np
+import pytest
+from scans import angles, cast
+
+import layerscan
+
+INC = 0.005
+
+
+@pytest.fixture
+def ex():
+    return layerscan.Extractor(layerscan.ExtractorConfig(range_max=8.0))
+
+
+def scan_of(ex, a, r):
+    return ex.process_scan(r, float(a[0]), INC)
+
+
+def reals(layer):
+    return [c for c in layer.corners if c.kind == layerscan.CornerKind.real]
+
+
+def virtuals(layer):
+    return [c for c in layer.corners if c.kind == layerscan.CornerKind.virtual]
+
+
+def test_straight_wall_gives_one_line(ex):
+    a = angles(-0.6, 0.6)
+    layer = scan_of(ex, a, cast(a, [((2.0, -3.0), (2.0, 3.0))]))
+    assert len(layer.lines) == 1
+    line = layer.lines[0]
+    assert abs(math.degrees(line.alpha)) < 0.5
+    assert line.d == pytest.approx(2.0, abs=0.01)
+    assert line.start[1] == pytest.approx(2 * math.tan(-0.6), abs=0.02)
+    assert line.end[1] == pytest.approx(2 * math.tan(0.6), abs=0.02)
+    assert not layer.corners and not layer.curves and not layer.breakpoints
+    cov = np.asarray(line.covariance)
+    assert cov.shape == (2, 2) and np.allclose(cov, cov.T) and np.all(np.linalg.eigvalsh(cov) > 0)
+
+
+def test_curvature_function_is_exposed(ex):
+    a = angles(-0.6, 0.6)
+    layer = scan_of(ex, a, cast(a, [((2.0, -3.0), (2.0, 3.0))]))
+    k = layer.curvature
+    assert k.shape == a.shape and k.dtype == np.float64
+    assert np.isnan(k[0]) and np.isnan(k[-1])  # undefined at the cluster ends
+    assert np.nanmax(np.abs(k)) < 0.02  # straight everywhere
+
+
+def test_l_corner_gives_one_real_corner_at_the_intersection(ex):
+    a = angles(-0.3, 1.2)
+    layer = scan_of(ex, a, cast(a, [((3.0, -2.0), (3.0, 1.0)), ((3.0, 1.0), (-1.0, 1.0))]))
+    assert len(layer.lines) == 2
+    corners = reals(layer)
+    assert len(corners) == 1
+    assert math.hypot(corners[0].x - 3.0, corners[0].y - 1.0) < 0.02
+    assert corners[0].angle == pytest.approx(math.pi / 2, abs=0.02)
+    assert not virtuals(layer)
+
+
+def test_cylinder_gives_a_circle(ex):
+    a = angles(-0.5, 0.5)
+    layer = scan_of(ex, a, cast(a, [((4.0, -3.0), (4.0, 3.0))], [((2.0, 0.2), 0.3)]))
+    assert len(layer.curves) == 1
+    c = layer.curves[0]
+    assert math.hypot(c.center[0] - 2.0, c.center[1] - 0.2) < 0.02
+    assert c.radius == pytest.approx(0.3, abs=0.02)
+    assert c.cornerity > 0.5
+    assert len(layer.breakpoints) == 4  # the wall jumps to the cylinder and back
+    assert len(layer.lines) == 2 and all(abs(l.d - 4.0) < 0.01 for l in layer.lines)
+
+
+def test_occluded_corner_gives_collinear_lines_breakpoints_and_a_virtual_corner(ex):
+    a = angles(-0.4, 1.0)
+    walls = [((3.0, -2.0), (3.0, 1.0)), ((3.0, 1.0), (-1.0, 1.0))]
+    occluder = ((1.5, 0.3), (1.5, 0.7))  # hides the corner at (3, 1)
+    wall_occluder = ((2.0, -0.5), (2.0, -0.3))  # splits the first wall in two
+    layer = scan_of(ex, a, cast(a, walls + [occluder, wall_occluder]))
+    on_first_wall = [l for l in layer.lines if abs(l.d - 3.0) < 0.01 and abs(l.alpha) < 0.01]
+    assert len(on_first_wall) == 2  # collinear pieces either side of the small occluder
+    jump = [b for b in layer.breakpoints]
+    assert len(jump) >= 6  # both occluders, both sides
+    v = virtuals(layer)
+    assert any(math.hypot(c.x - 3.0, c.y - 1.0) < 0.02 for c in v)
+    assert not any(math.hypot(c.x - 3.0, c.y - 1.0) < 0.1 for c in reals(layer))
+
+
+def test_no_return_readings_give_rupture_points(ex):
+    a = angles(-0.6, 0.6)
+    r = cast(a, [((2.0, -3.0), (2.0, 3.0))])
+    r[100:130] = np.inf  # nothing seen there
+    layer = scan_of(ex, a, r)
+    assert [p.index for p in layer.rupture_points] == [99, 130]
+    assert not layer.breakpoints
+    assert len(layer.lines) == 2
+
+
+def test_range_max_readings_are_no_return(ex):
+    a = angles(-0.6, 0.6)
+    r = cast(a, [((2.0, -3.0), (2.0, 3.0))])
+    r[:40] = 8.0  # exactly range_max
+    layer = scan_of(ex, a, r)
+    assert [p.index for p in layer.rupture_points] == [40]
+
+
+def test_tiny_clusters_give_nothing(ex):
+    a = angles(-0.6, 0.6)
+    r = np.full(len(a), np.inf, np.float32)
+    r[50:52] = 1.0
+    r[150] = 3.0
+    layer = scan_of(ex, a, r)
+    for name in ("lines", "curves", "corners", "breakpoints", "rupture_points"):
+        assert getattr(layer, name) == [], name
+
+
+@pytest.mark.parametrize("r", [np.array([], np.float32), np.array([1.0], np.float32),
+                               np.full(200, np.nan, np.float32), np.zeros(200, np.float32),
+                               np.full(200, np.inf, np.float32)])
+def test_degenerate_scans_return_empty_results(ex, r):
+    layer = ex.process_scan(r, -0.5, INC)
+    assert layer.lines == [] and layer.corners == [] and layer.curves == []
+    assert layer.curvature.shape == r.shape
+
+
+def test_bad_scan_inputs_raise_value_error(ex):
+    with pytest.raises(ValueError, match="ranges: expected shape"):
+        ex.process_scan(np.zeros((3, 3), np.float32), 0.0, INC)
+    with pytest.raises(ValueError, match="ranges: expected a float dtype"):
+        ex.process_scan(np.zeros(3, np.int64), 0.0, INC)
+    with pytest.raises(ValueError, match="angle_increment"):
+        ex.process_scan(np.ones(3, np.float32), 0.0, 0.0)
+    with pytest.raises(ValueError, match="angle_min"):
+        ex.process_scan(np.ones(3, np.float32), math.nan, INC)
+
+
+def _rotate(p, t):
+    c, s = math.cos(t), math.sin(t)
+    return np.array([c * p[0] - s * p[1], s * p[0] + c * p[1]])
+
+
+def test_landmarks_rotate_with_the_scan(ex):
+    a = angles(-0.4, 1.0)
+    walls = [((3.0, -2.0), (3.0, 1.0)), ((3.0, 1.0), (-1.0, 1.0))]
+    r = cast(a, walls + [((1.5, 0.3), (1.5, 0.7))], [((2.0, -0.8), 0.25)])
+    base = ex.process_scan(r, -0.4, INC)
+    for turn in (0.3, -1.1, 2.5):
+        rot = ex.process_scan(r, -0.4 + turn, INC)
+        assert len(rot.lines) == len(base.lines)
+        assert len(rot.corners) == len(base.corners)
+        assert len(rot.curves) == len(base.curves)
+        for l0, l1 in zip(base.lines, rot.lines):
+            np.testing.assert_allclose(_rotate(l0.start, turn), l1.start, atol=1e-4)
+            np.testing.assert_allclose(_rotate(l0.end, turn), l1.end, atol=1e-4)
+            assert l1.d == pytest.approx(l0.d, abs=1e-4)
+        for c0, c1 in zip(base.corners, rot.corners):
+            np.testing.assert_allclose(_rotate((c0.x, c0.y), turn), (c1.x, c1.y), atol=1e-4)
+            assert c0.kind == c1.kind
+        for c0, c1 in zip(base.curves, rot.curves):
+            np.testing.assert_allclose(_rotate(c0.center, turn), c1.center, atol=1e-4)
+
+
+def test_virtual_layers_carry_landmarks(ex):
+    """The same segmentation runs on every virtual laser of a depth frame."""
+    from layerscan import sim
+
+    spec = sim.load_scene("paper_room")
+    depth, _ = sim.render(spec.scene, spec.camera())
+    cam = spec.camera()
+    desc = layerscan.Extractor().process_depth(depth, cam.intrinsics, cam.T_base_camera)
+    assert all(len(layer.curvature) == len(layer.scan.ranges) for layer in desc.layers)
+    assert sum(len(layer.lines) for layer in desc.layers) >= 5
+    assert any(layer.curves for layer in desc.layers)
