@@ -71,6 +71,7 @@ void bind_description(py::module_& m) {
       .def_readonly("start", &CurveSegment::start)
       .def_readonly("end", &CurveSegment::end)
       .def_readonly("cornerity", &CurveSegment::cornerity)
+      .def_readonly("residual", &CurveSegment::residual)
       .def_readonly("first", &CurveSegment::first)
       .def_readonly("last", &CurveSegment::last);
 

@@ -6,6 +6,7 @@
 
 #include "bindings.hpp"
 #include "layerscan/extractor.hpp"
+#include "layerscan/breakpoints.hpp"
 #include "layerscan/landmarks.hpp"
 #include "layerscan/virtual_laser.hpp"
 
@@ -103,6 +104,9 @@ void bind_extractor(py::module_& m) {
            py::arg("angle_increment"), py::arg("range_max") = py::none(),
            "Segment one real 2-D scan: ranges [m] at angle_min + j * angle_increment [rad]. "
            "NaN, inf, 0 and ranges outside [range_min, range_max) are no return.");
+  m.def("breakpoint_threshold", &breakpoint_threshold, py::arg("previous_range"),
+        py::arg("delta_phi"), py::arg("config"),
+        "The adaptive breakpoint detector's D_max (section IV.A) after a reading at previous_range.");
   m.def("find_virtual_corners", &find_virtual_corners, py::arg("lines"), py::arg("real_corners"),
         py::arg("angle_min"), py::arg("angle_max"), py::arg("config"),
         "The virtual-corner rule of section IV.C.3 on line segments in scan order (the ground "

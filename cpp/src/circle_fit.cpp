@@ -62,6 +62,12 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   s.end = onto(p[last]);
   s.first = first;
   s.last = last;
+  double sum = 0;
+  for (int j = first; j <= last; ++j) {
+    const double e = (p[j] - s.center).norm() - r;
+    sum += e * e;
+  }
+  s.residual = std::sqrt(sum / n);
   return s;
 }
 

@@ -52,6 +52,8 @@ void validate(const ExtractorConfig& c) {
   require(c.theta_min > 0 && c.theta_min < M_PI, "theta_min", "must lie in (0, pi)");
   require(c.l_min >= 2, "l_min", "must be >= 2");
   require(c.u_c > 0 && c.u_c <= 1, "u_c", "must lie in (0, 1]");
+  require(c.curve_max_residual > 0, "curve_max_residual", "must be positive");
+  require(c.noise_tolerance >= 0, "noise_tolerance", "must be >= 0");
   require(c.corner_threshold >= c.theta_min && c.corner_threshold < M_PI, "corner_threshold",
           "must lie in [theta_min, pi)");
   require(c.line_merge_angle >= 0, "line_merge_angle", "must be >= 0");

@@ -30,8 +30,42 @@ std::vector<Run> runs(int first, int last, Pred pred) {
   return out;
 }
 
+/// Runs whose gaps are at most max_gap readings joined into one (a noise dip inside a curve).
+std::vector<Run> bridged(const std::vector<Run>& in, int max_gap) {
+  std::vector<Run> out;
+  for (const Run& r : in) {
+    if (!out.empty() && r.first - out.back().last - 1 <= max_gap)
+      out.back().last = r.last;
+    else
+      out.push_back(r);
+  }
+  return out;
+}
+
 double interior_angle(const LineSegment& a, const LineSegment& b) {
   return M_PI - angle_between(a, b);  // pi for collinear lines, pi/2 for a square corner
+}
+
+/// True when, on both sides of reading i and within 2 k_max readings, the curvature comes back
+/// to straight (|kappa| < theta_min) for k_min readings in a row: a corner is a peak bounded by
+/// straight scan (section IV.C.3), while the peaks of a noisy curve are not.
+bool bounded_by_straight_runs(const Curvature& k, int i, const ExtractorConfig& c) {
+  const int n = static_cast<int>(k.kappa.size());
+  for (int step : {-1, +1}) {
+    int straight = 0;
+    bool found = false;
+    for (int j = i + step, seen = 0; j >= 0 && j < n && seen < 2 * c.k_max && !found;
+         j += step, ++seen) {
+      if (std::isnan(k.kappa[j])) {  // the cluster ends: a face too short to be straight
+        found = straight > 0;
+        break;
+      }
+      straight = std::abs(k.kappa[j]) < c.theta_min ? straight + 1 : 0;
+      found = straight >= c.k_min;
+    }
+    if (!found) return false;
+  }
+  return true;
 }
 
 /// Real corners of one gap between line runs: peaks of |kappa| above corner_threshold that are
@@ -52,7 +86,7 @@ std::vector<int> corner_peaks(const Curvature& k, Run gap, const std::vector<Run
       const double w = std::abs(k.kappa[j]);
       is_max = !(w > v || (w == v && j < i));  // first of equal maxima wins
     }
-    if (is_max) peaks.push_back(i);
+    if (is_max && bounded_by_straight_runs(k, i, c)) peaks.push_back(i);
   }
   return peaks;
 }
@@ -108,17 +142,19 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     for (Gap& gap : gaps) {
       // IV.C.2: curves are same-sign runs of |kappa| >= theta_min, l_min long, eq. 4 above U_c.
       for (int sign : {+1, -1})
-        for (const Run& r : runs(gap.run.first, gap.run.last,
-                                 [&](int j) { return sign * k.kappa[j] >= c.theta_min; })) {
+        for (const Run& r : bridged(runs(gap.run.first, gap.run.last,
+                                         [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
+                                    c.k_min)) {
           // Like a line, a curve reaching the last defined reading runs on to the cluster end.
           const Run arc{r.first == lo ? cl.first : r.first, r.last == hi ? cl.last : r.last};
           const double ci = cornerity_index(k.kappa, r.first, r.last);
-          if (arc.size() >= c.l_min && ci > c.u_c)
-            if (auto s = fit_circle(p, arc.first, arc.last)) {
-              s->cornerity = ci;
-              layer.curves.push_back(*s);
-              gap.curves.push_back(r);
-            }
+          if (arc.size() < c.l_min || ci <= c.u_c) continue;
+          // A curved run is no corner even when its circle fits badly (a noisy column).
+          gap.curves.push_back(r);
+          if (auto s = fit_circle(p, arc.first, arc.last); s && s->residual <= c.curve_max_residual) {
+            s->cornerity = ci;
+            layer.curves.push_back(*s);
+          }
         }
       gap.peaks = corner_peaks(k, gap.run, gap.curves, c);
     }

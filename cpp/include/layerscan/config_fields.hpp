@@ -17,17 +17,19 @@
   X(int, num_threads, 0, "threads", "worker threads for the layers; 0 = one per core")         \
   /* Adaptive breakpoint detector [13], paper section IV.A. */                                 \
   X(double, lambda, 0.17453292519943295, "rad", "worst incidence angle of a surface (10 deg)") \
-  X(double, sigma_r, 0.01, "m", "range noise of a reading")                                    \
+  X(double, sigma_r, 0.005, "m", "range noise of a reading")                                    \
   X(int, min_cluster_size, 3, "readings", "smaller clusters carry no landmarks")               \
   X(int, smoothing, 1, "readings", "half-width of the range median filter before eq. 1; 0 = off") \
   /* Adaptive curvature, paper section IV.B, eqs. 1-3. */                                      \
   X(double, u_k, 0.01, "m", "eq. 1 tolerance: chord may be this much shorter than the arc")    \
+  X(double, noise_tolerance, 0.6, "1", "share of sigma_r's expected arc excess added to U_k")  \
   X(int, k_min, 4, "readings", "smallest K_f, K_b")                                            \
   X(int, k_max, 25, "readings", "largest K_f, K_b")                                            \
   /* Landmarks, paper section IV.C. */                                                         \
   X(double, theta_min, 0.18, "rad", "|kappa| below this is straight (line readings)")          \
   X(int, l_min, 10, "readings", "fewest readings of a line or curve segment")                  \
-  X(double, u_c, 0.5, "1", "eq. 4 cornerity index above which a run is a curve")               \
+  X(double, u_c, 0.6, "1", "eq. 4 cornerity index above which a run is a curve")              \
+  X(double, curve_max_residual, 0.01, "m", "RMS circle-fit residual above which it is no curve") \
   X(double, corner_threshold, 0.6, "rad", "a |kappa| peak above this is a real corner")       \
   X(double, line_merge_angle, 0.05, "rad", "neighbouring lines closer in direction are merged") \
   X(double, line_merge_distance, 0.05, "m", "... and closer than this in d")                   \

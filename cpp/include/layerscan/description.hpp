@@ -52,6 +52,7 @@ struct CurveSegment {
   Eigen::Vector2d start = Eigen::Vector2d::Zero();   ///< m, arc end at the first reading
   Eigen::Vector2d end = Eigen::Vector2d::Zero();     ///< m, arc end at the last reading
   double cornerity = 0;  ///< eq. 4 cornerity index of the run
+  double residual = 0;   ///< m, RMS distance of the readings to the circle
   int first = 0, last = 0;
 };
 

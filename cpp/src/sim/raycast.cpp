@@ -116,8 +116,10 @@ void kinect_noise(Rendering& r, const Noise& noise, std::mt19937_64& rng) {
       }
       const double sigma = noise.sigma + 0.0019 * (z - 0.4) * (z - 0.4);
       const double noisy = z + sigma * gauss(rng);
-      const double step = 2.85e-3 * noisy * noisy;
-      r.depth[p] = static_cast<float>(std::round(noisy / step) * step);
+      // Disparity (1 / z) is quantised evenly, so depth steps grow as 2.85e-3 z^2.
+      constexpr double q = 2.85e-3;
+      const double disparity = std::round(1.0 / (noisy * q)) * q;
+      r.depth[p] = disparity > 0 ? static_cast<float>(1.0 / disparity) : 0.0f;
     }
 }
 

@@ -14,7 +14,7 @@ from .._core import sim as _sim
 from .scenes import SceneSpec
 
 WALL, BOX, CYLINDER, FLOOR, CEILING = 1, 2, 3, 4, 5
-MIN_CORNER_READINGS = 3  # readings each face needs beside a vertex for a visible real corner
+MIN_CORNER_READINGS = 5  # readings each face needs beside a vertex for a visible real corner
 
 
 def decode(labels: np.ndarray):
@@ -65,8 +65,12 @@ def _point_segment_distance(p, a, b) -> float:
     return float(np.linalg.norm(p - (a + t * ab)))
 
 
+def _cross(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
 def _inside(p, poly) -> bool:
-    return all(np.cross(poly[(i + 1) % len(poly)] - poly[i], p - poly[i]) >= 0
+    return all(_cross(poly[(i + 1) % len(poly)] - poly[i], p - poly[i]) >= 0
                for i in range(len(poly)))
 
 
@@ -138,7 +142,9 @@ def perfect_readings(depth, labels, camera, config, z_min, z_max):
     first[1:] = j[1:] != j[:-1]
     readings = np.zeros(m, np.int64)
     readings[j[first]] = lab[first]
-    return readings
+    ranges = np.full(m, np.inf)
+    ranges[j[first]] = r[order][first]
+    return readings, ranges
 
 
 def _runs(readings):
@@ -150,9 +156,29 @@ def _runs(readings):
     return runs
 
 
+def _split_at_jumps(readings, ranges, config):
+    """Readings with runs of one face cut where neighbouring true points lie farther apart than
+    the adaptive breakpoint threshold (a face seen at grazing incidence is not a surface to the
+    detector either); each piece gets its own key (piece << 40 | label) so _runs separates them."""
+    a = config.angle_min + config.angle_increment * np.arange(len(ranges))
+    r = np.where(np.isfinite(ranges), ranges, 0.0)
+    p = np.stack([r * np.cos(a), r * np.sin(a)], 1)
+    keyed = readings.astype(np.int64).copy()
+    piece = 0
+    for j in range(len(readings)):
+        if readings[j] <= 0:
+            continue
+        same = j > 0 and readings[j] == readings[j - 1]
+        if not same or float(np.linalg.norm(p[j] - p[j - 1])) > _core.breakpoint_threshold(
+                float(ranges[j - 1]), config.angle_increment, config):
+            piece += 1
+        keyed[j] = readings[j] + (piece << 40)
+    return keyed
+
+
 def layer_truth(spec: SceneSpec, config, depth, labels, z_min, z_max) -> LayerTruth:
     scene = spec.scene
-    readings = perfect_readings(depth, labels, spec.camera(), config, z_min, z_max)
+    readings, ranges = perfect_readings(depth, labels, spec.camera(), config, z_min, z_max)
     truth = LayerTruth(z_min, z_max, readings)
     ignored_labels = set()
     for i, b in enumerate(scene.boxes):
@@ -170,11 +196,12 @@ def layer_truth(spec: SceneSpec, config, depth, labels, z_min, z_max) -> LayerTr
             readings[j] = -1
 
     angle = lambda j: config.angle_min + j * config.angle_increment  # noqa: E731
-    runs = _runs(readings)
+    runs = _runs(_split_at_jumps(readings, ranges, config))
     planar = []  # (run, label triple) of visible planar faces, in scan order
     for first, last, lab in runs:
         if lab <= 0:
             continue
+        lab &= (1 << 40) - 1
         kd, ix, fc = lab >> 24, (lab >> 8) & 0xFFFF, lab & 0xFF
         n = last - first + 1
         if kd in (WALL, BOX) and fc < 4:
