@@ -6,6 +6,7 @@ option(LAYERSCAN_BUILD_PYTHON "Build the layerscan._core Python extension" OFF)
 option(LAYERSCAN_BUILD_TESTS "Build the C++ tests (GoogleTest, ctest)" OFF)
 option(LAYERSCAN_INSTALL_CPP "Install headers, library and the CMake package" ON)
 option(LAYERSCAN_WERROR "Treat warnings as errors" OFF)
+option(LAYERSCAN_WITH_OPENNI2 "Build the OpenNI2 grabber (layerscan::openni2)" ON)
 option(LAYERSCAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 set(CMAKE_CXX_STANDARD 17)

@@ -7,7 +7,8 @@ pybind11_add_module(_core MODULE
   bind_config.cpp
   bind_description.cpp
   bind_extractor.cpp
-  bind_sim.cpp)
-target_link_libraries(_core PRIVATE layerscan::core layerscan::sim)
+  bind_sim.cpp
+  bind_grabber.cpp)
+target_link_libraries(_core PRIVATE layerscan::core layerscan::sim layerscan::openni2)
 layerscan_set_warnings(_core)
 install(TARGETS _core LIBRARY DESTINATION layerscan COMPONENT python)

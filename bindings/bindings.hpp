@@ -15,6 +15,7 @@ void bind_config(py::module_& m);
 void bind_description(py::module_& m);
 void bind_extractor(py::module_& m);
 void bind_sim(py::module_& m);
+void bind_grabber(py::module_& m);
 
 /// A read-only numpy view of vec that keeps owner (the Python object holding vec) alive.
 template <typename T>

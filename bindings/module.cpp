@@ -9,4 +9,5 @@ PYBIND11_MODULE(_core, m) {
   layerscan::bindings::bind_description(m);
   layerscan::bindings::bind_extractor(m);
   layerscan::bindings::bind_sim(m);
+  layerscan::bindings::bind_grabber(m);
 }

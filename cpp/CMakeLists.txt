@@ -9,6 +9,7 @@ configure_file(include/layerscan/version.hpp.in
 
 add_library(layerscan_core STATIC
   src/breakpoints.cpp
+  src/camera_pose.cpp
   src/circle_fit.cpp
   src/config.cpp
   src/curvature.cpp
@@ -43,12 +44,29 @@ target_link_libraries(layerscan_sim PUBLIC layerscan_core)
 layerscan_set_warnings(layerscan_sim)
 layerscan_set_sanitizers(layerscan_sim)
 
+# layerscan::openni2, live capture through OpenNI2 (which has no CMake config: pkg-config).
+if(LAYERSCAN_WITH_OPENNI2)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
+  add_library(layerscan_openni2 STATIC src/openni2/openni2_grabber.cpp)
+  add_library(layerscan::openni2 ALIAS layerscan_openni2)
+  set_target_properties(layerscan_openni2 PROPERTIES EXPORT_NAME openni2 POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(layerscan_openni2 PUBLIC layerscan_core Threads::Threads
+                                          PRIVATE PkgConfig::OPENNI2)
+  layerscan_set_warnings(layerscan_openni2)
+  layerscan_set_sanitizers(layerscan_openni2)
+  set(LAYERSCAN_EXPORTED_TARGETS layerscan_core layerscan_sim layerscan_openni2)
+else()
+  set(LAYERSCAN_EXPORTED_TARGETS layerscan_core layerscan_sim)
+endif()
+
 if(LAYERSCAN_INSTALL_CPP)
   include(CMakePackageConfigHelpers)
-  install(TARGETS layerscan_core layerscan_sim EXPORT layerscanTargets COMPONENT dev
+  install(TARGETS ${LAYERSCAN_EXPORTED_TARGETS} EXPORT layerscanTargets COMPONENT dev
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/layerscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
           FILES_MATCHING PATTERN "*.hpp")
+  set(LAYERSCAN_PACKAGE_WITH_OPENNI2 ${LAYERSCAN_WITH_OPENNI2})
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/layerscan/version.hpp
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/layerscan COMPONENT dev)
   set(config_dir ${CMAKE_INSTALL_LIBDIR}/cmake/layerscan)

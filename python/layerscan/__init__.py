@@ -12,33 +12,47 @@ from ._core import (
     CornerKind,
     CurveSegment,
     Description,
+    DeviceInfo,
     Extractor,
     ExtractorConfig,
+    GrabbedFrame,
+    GrabberError,
     Intrinsics,
     Layer,
     LineSegment,
+    OpenNI2Grabber,
     Scan,
     ScanPoint,
     __version__,
+    camera_pose,
+    list_devices,
 )
 from ._serialize import description_to_dict, layer_to_dict
+from .capture import run as _run
 
 Description.to_dict = description_to_dict
 Layer.to_dict = layer_to_dict
+OpenNI2Grabber.run = _run
 
 __all__ = [
     "Corner",
     "CornerKind",
     "CurveSegment",
     "Description",
+    "DeviceInfo",
     "Extractor",
     "ExtractorConfig",
+    "GrabbedFrame",
+    "GrabberError",
     "Intrinsics",
     "Layer",
     "LineSegment",
+    "OpenNI2Grabber",
     "Scan",
     "ScanPoint",
     "__version__",
+    "camera_pose",
     "description_to_dict",
     "layer_to_dict",
+    "list_devices",
 ]

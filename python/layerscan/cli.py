@@ -6,29 +6,134 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 
 from . import _core
 
 
+def _config(path) -> _core.ExtractorConfig:
+    """ExtractorConfig from a JSON file of field: value (unset fields keep their defaults)."""
+    if not path:
+        return _core.ExtractorConfig()
+    with open(path) as f:
+        try:
+            fields = json.load(f)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}: not valid JSON: {e}") from e
+    if not isinstance(fields, dict):
+        raise ValueError(f"{path}: expected an object of ExtractorConfig fields")
+    try:
+        return _core.ExtractorConfig(**fields)
+    except TypeError as e:
+        raise ValueError(f"{path}: {e}") from e
+
+
+def _play(source, config, T, args, picture=None, scene=None, title=None) -> int:
+    """Runs a grabber over source, printing a line per frame and the last frame's table."""
+    from .report import landmark_table
+
+    last, n, t0 = None, 0, time.perf_counter()
+    out = open(args.json, "w") if getattr(args, "json", None) else None
+    try:
+        with _core.OpenNI2Grabber(source, config=config, T_base_camera=T,
+                                  realtime=getattr(args, "realtime", False),
+                                  repeat=getattr(args, "repeat", False),
+                                  record=getattr(args, "record", None)) as g:
+            k = g.intrinsics
+            print(f"source: {source or 'first OpenNI2 device'} ({g.width}x{g.height} @ {g.fps:g} Hz, "
+                  f"fx {k.fx:.1f} fy {k.fy:.1f}"
+                  + (f", {g.frame_count} frames)" if g.is_file else ")"))
+            for frame in g:
+                n += 1
+                last = frame
+                d = frame.description
+                counts = [sum(len(getattr(l, a)) for l in d.layers) for a in ("lines", "curves", "corners")]
+                print(f"frame {frame.index:5d}  t={frame.timestamp:8.3f} s  lines {counts[0]:3d}  "
+                      f"curves {counts[1]:3d}  corners {counts[2]:3d}  {d.timing_ms['total']:6.2f} ms")
+                if out:
+                    out.write(json.dumps({"index": frame.index, "timestamp": frame.timestamp,
+                                          **d.to_dict()}) + "\n")
+                if args.frames and n >= args.frames:
+                    break
+            dropped = g.dropped
+    finally:
+        if out:
+            out.close()
+    elapsed = time.perf_counter() - t0
+    if last is None:
+        print("no frame was captured")
+        return 1
+    print(f"\n{n} frames in {elapsed:.2f} s ({n / elapsed:.1f} frames/s), {dropped} dropped")
+    print(f"landmarks of frame {last.index}:")
+    print(landmark_table(last.description))
+    if picture:
+        from .plotting import plot_description
+
+        plot_description(last.description, picture, scene=scene, title=title)
+        print(f"picture written to {picture}")
+    return 0
+
+
+def _bundled_recording() -> str:
+    from importlib import resources
+
+    return str(resources.files("layerscan") / "data" / "recordings" / "paper_room.oni")
+
+
 def _cmd_demo(args) -> int:
     from . import sim
-    from .plotting import plot_description
-    from .report import landmark_table
+
+    spec = sim.load_scene("paper_room")
+    print(f"scene '{spec.name}': {spec.description}")
+    print("playing the bundled Kinect-like recording through the OpenNI2 grabber\n")
+    T = _core.camera_pose(spec.camera_height, spec.camera_pitch, spec.camera_roll)
+    return _play(_bundled_recording(), _core.ExtractorConfig(), T, args, picture=args.output,
+                 scene=spec.scene, title="layerscan demo: the bundled paper-like scene")
+
+
+def _cmd_run(args) -> int:
+    source = None if args.source == "kinect" else args.source
+    T = _core.camera_pose(args.height, args.pitch, args.roll)
+    return _play(source, _config(args.config), T, args, picture=args.picture)
+
+
+def _cmd_simulate(args) -> int:
+    import numpy as np
+
+    from . import sim
+    from .oni import OniWriter, fov_of
 
     spec = sim.load_scene(args.scene)
     cam = spec.camera()
-    depth, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.gaussian, args.sigma, 1)
-                          if args.sigma > 0 else sim.Noise())
-    ex = _core.Extractor(_core.ExtractorConfig())
-    desc = ex.process_depth(depth, cam.intrinsics, cam.T_base_camera)
-    print(f"scene '{spec.name}': {spec.description}")
-    print(landmark_table(desc))
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(desc.to_dict(), f)
-        print(f"description written to {args.json}")
-    plot_description(desc, args.output, scene=spec.scene, title=f"layerscan demo: {spec.name}")
-    print(f"picture written to {args.output}")
+    model = {"none": sim.NoiseModel.none, "gaussian": sim.NoiseModel.gaussian,
+             "kinect": sim.NoiseModel.kinect}[args.noise]
+    hfov, vfov = fov_of(cam.intrinsics.fx, cam.intrinsics.fy, cam.width, cam.height)
+    with OniWriter(args.output, cam.width, cam.height, fps=args.fps, hfov=hfov, vfov=vfov) as w:
+        for i in range(args.frames):
+            depth, _ = sim.render(spec.scene, cam, sim.Noise(model, args.sigma, args.seed + i))
+            w.add(np.round(depth * 1000).astype(np.uint16))
+    print(f"{args.frames} frames of '{spec.name}' written to {args.output} (camera height "
+          f"{spec.camera_height} m, pitch {spec.camera_pitch} rad: pass them to 'layerscan run')")
+    return 0
+
+
+def _cmd_convert(args) -> int:
+    from .io import read_depth_image
+    from .oni import OniWriter, fov_of
+
+    writer = None
+    try:
+        for i, path in enumerate(args.inputs):
+            depth = read_depth_image(path, args.scale)
+            if writer is None:
+                h, w = depth.shape
+                hfov, vfov = fov_of(args.fx, args.fy, w, h)
+                writer = OniWriter(args.output, w, h, fps=args.fps, hfov=hfov, vfov=vfov)
+            writer.add(depth)
+    finally:
+        if writer is not None:
+            writer.close()
+    print(f"{len(args.inputs)} depth images written to {args.output}")
     return 0
 
 
@@ -65,12 +170,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=_core.__version__)
     sub = p.add_subparsers(dest="command", required=True)
 
-    d = sub.add_parser("demo", help="describe a bundled simulated scene and draw it")
-    d.add_argument("--scene", default="paper_room", help="bundled scene name or scene file")
-    d.add_argument("--sigma", type=float, default=0.01, help="depth noise (m)")
+    d = sub.add_parser("demo", help="play the bundled recording through the grabber and draw it")
     d.add_argument("--output", default="demo.png", help="PNG picture of the layers")
-    d.add_argument("--json", help="also write the description as JSON")
+    d.add_argument("--json", help="also write each frame's description (JSON lines)")
+    d.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
     d.set_defaults(func=_cmd_demo)
+
+    r = sub.add_parser("run", help="describe live Kinect frames or an .oni recording")
+    r.add_argument("source", help="'kinect' (the first OpenNI2 device), a device URI or an .oni file")
+    r.add_argument("--height", type=float, default=0.6, help="camera height above the ground (m)")
+    r.add_argument("--pitch", type=float, default=0.0, help="camera pitch, positive down (rad)")
+    r.add_argument("--roll", type=float, default=0.0, help="camera roll (rad)")
+    r.add_argument("--config", help="JSON file of ExtractorConfig fields")
+    r.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
+    r.add_argument("--realtime", action="store_true", help="recordings: play at the recorded rate")
+    r.add_argument("--repeat", action="store_true", help="recordings: loop")
+    r.add_argument("--record", help="record the stream to this .oni file")
+    r.add_argument("--json", help="write each frame's description (JSON lines)")
+    r.add_argument("--picture", help="draw the last frame's layers (PNG)")
+    r.set_defaults(func=_cmd_run)
+
+    m = sub.add_parser("simulate", help="render a scene into an .oni recording")
+    m.add_argument("scene", help="bundled scene name or scene file (JSON/YAML)")
+    m.add_argument("--output", required=True, help=".oni file to write")
+    m.add_argument("--frames", type=int, default=5)
+    m.add_argument("--fps", type=int, default=30)
+    m.add_argument("--noise", choices=["none", "gaussian", "kinect"], default="kinect")
+    m.add_argument("--sigma", type=float, default=0.0, help="Gaussian sigma or Kinect base noise (m)")
+    m.add_argument("--seed", type=int, default=0)
+    m.set_defaults(func=_cmd_simulate)
+
+    c = sub.add_parser("convert", help="turn depth images (PNG/TIFF/PGM) into an .oni recording")
+    c.add_argument("inputs", nargs="+", help="16-bit depth images, in frame order")
+    c.add_argument("--output", required=True, help=".oni file to write")
+    c.add_argument("--scale", type=float, default=0.001, help="metres per unit of the images")
+    c.add_argument("--fx", type=float, default=525.0)
+    c.add_argument("--fy", type=float, default=525.0)
+    c.add_argument("--fps", type=int, default=30)
+    c.set_defaults(func=_cmd_convert)
 
     e = sub.add_parser("eval", help="reproduce the paper's Tables I and II on the simulator")
     e.add_argument("--scenes", type=int, default=50, help="the paper-like scene + N-1 random ones")
@@ -85,7 +222,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError, OSError) as e:
+    except (ValueError, OSError, _core.GrabberError) as e:
         print(f"layerscan: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -2,6 +2,7 @@
 // Everything a C++ user of layerscan::core needs.
 #pragma once
 
+#include "layerscan/camera_pose.hpp"
 #include "layerscan/config.hpp"
 #include "layerscan/depth_image.hpp"
 #include "layerscan/description.hpp"

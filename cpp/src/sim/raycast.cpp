@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "layerscan/camera_pose.hpp"
 #include "layerscan/sim/camera.hpp"
 
 namespace layerscan::sim {
@@ -133,13 +134,7 @@ std::vector<Eigen::Vector2d> Box::corners() const {
 
 Camera Camera::kinect(double height, double pitch, double roll) {
   Camera cam;
-  Eigen::Matrix3d level;
-  level << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                                   .toRotationMatrix();
-  cam.T_base_camera.topLeftCorner<3, 3>() = tilt * level;
-  cam.T_base_camera.topRightCorner<3, 1>() = Eigen::Vector3d(0, 0, height);
+  cam.T_base_camera = camera_pose(height, pitch, roll);
   return cam;
 }
 

@@ -1,0 +1,148 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <filesystem>
+
+#include "bindings.hpp"
+#include "layerscan/openni2_grabber.hpp"
+
+namespace layerscan::bindings {
+
+namespace {
+
+using FramePtr = std::shared_ptr<GrabbedFrame>;
+
+QueuePolicy policy_of(const std::string& name) {
+  if (name == "block") return QueuePolicy::Block;
+  if (name == "drop_oldest") return QueuePolicy::DropOldest;
+  throw py::value_error("policy: expected 'block' or 'drop_oldest', got '" + name + "'");
+}
+
+std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const ExtractorConfig& config,
+                                             const py::object& T, bool realtime, bool repeat,
+                                             const py::object& intrinsics, std::size_t queue_size,
+                                             const std::string& policy, const py::object& record,
+                                             double frame_timeout) {
+  GrabberOptions o;
+  if (!source.is_none()) o.source = py::str(py::module_::import("os").attr("fspath")(source));
+  o.realtime = realtime;
+  o.repeat = repeat;
+  o.queue_size = queue_size;
+  o.policy = policy_of(policy);
+  o.frame_timeout = frame_timeout;
+  if (!T.is_none()) {
+    const auto a = py::array::ensure(T);
+    if (!a || a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
+      throw py::value_error("T_base_camera: expected shape (4, 4)");
+    o.T_base_camera = a.cast<Eigen::Matrix4d>();
+  }
+  if (!intrinsics.is_none()) o.intrinsics = intrinsics.cast<Intrinsics>();
+  if (!record.is_none()) o.record_path = py::str(py::module_::import("os").attr("fspath")(record));
+  py::gil_scoped_release release;
+  return std::make_unique<OpenNI2Grabber>(config, o);
+}
+
+/// Waits for the next frame with the GIL released, in short slices so that Ctrl-C (a Python
+/// signal) is seen; raises StopIteration when the stream has ended.
+FramePtr next_frame(OpenNI2Grabber& g) {
+  for (;;) {
+    FramePtr f;
+    {
+      py::gil_scoped_release release;
+      f = g.next(0.1);
+    }
+    if (f) return f;
+    if (g.finished()) throw py::stop_iteration();
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  }
+}
+
+}  // namespace
+
+void bind_grabber(py::module_& m) {
+  static py::exception<GrabberError> grabber_error(m, "GrabberError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const RecordingNotFound& e) {
+      PyErr_SetString(PyExc_FileNotFoundError, e.what());
+    } catch (const GrabberError& e) {
+      py::set_error(grabber_error, e.what());
+    }
+  });
+
+  py::class_<GrabbedFrame, FramePtr>(m, "GrabbedFrame", "One captured depth frame and its description.")
+      .def_readonly("sequence", &GrabbedFrame::sequence, "0, 1, 2 ... in capture order; gaps = drops")
+      .def_readonly("index", &GrabbedFrame::index, "the driver's frame number (recordings: 1..N)")
+      .def_property_readonly("timestamp", [](const GrabbedFrame& f) { return f.timestamp_us * 1e-6; },
+                             "the driver's timestamp [s]")
+      .def_readonly("timestamp_us", &GrabbedFrame::timestamp_us)
+      .def_property_readonly(
+          "depth",
+          [](py::object self) {
+            const auto& f = self.cast<const GrabbedFrame&>();
+            py::array_t<std::uint16_t> a({f.height, f.width},
+                                         {static_cast<py::ssize_t>(f.width * 2), py::ssize_t{2}},
+                                         f.depth.data(), self);
+            a.attr("flags").attr("writeable") = false;
+            return a;
+          },
+          "uint16 (H, W) millimetres, a read-only view that keeps the frame alive")
+      .def_readonly("description", &GrabbedFrame::description);
+
+  py::class_<DeviceInfo>(m, "DeviceInfo")
+      .def_readonly("uri", &DeviceInfo::uri)
+      .def_readonly("name", &DeviceInfo::name)
+      .def_readonly("vendor", &DeviceInfo::vendor)
+      .def("__repr__", [](const DeviceInfo& d) { return "DeviceInfo(uri='" + d.uri + "', name='" + d.name + "')"; });
+
+  py::class_<OpenNI2Grabber>(m, "OpenNI2Grabber",
+                             "Depth frames from a Kinect (OpenNI2) or an .oni recording, described "
+                             "by the C++ extractor on the grabber's own thread.")
+      .def(py::init(&make_grabber), py::arg("source") = py::none(),
+           py::arg("config") = ExtractorConfig{}, py::arg("T_base_camera") = py::none(),
+           py::arg("realtime") = false, py::arg("repeat") = false,
+           py::arg("intrinsics") = py::none(), py::arg("queue_size") = GrabberOptions{}.queue_size,
+           py::arg("policy") = "block", py::arg("record") = py::none(),
+           py::arg("frame_timeout") = GrabberOptions{}.frame_timeout,
+           "source: None (first device), a device URI or an .oni path. T_base_camera: 4x4 "
+           "optical -> base frame. policy: 'block' or 'drop_oldest'. record: .oni path to "
+           "record the stream to.")
+      .def("start", &OpenNI2Grabber::start, py::call_guard<py::gil_scoped_release>())
+      .def("stop", &OpenNI2Grabber::stop, py::call_guard<py::gil_scoped_release>())
+      .def("next", [](OpenNI2Grabber& g, double timeout) {
+             py::gil_scoped_release release;
+             return g.next(timeout);
+           }, py::arg("timeout") = 1.0,
+           "The next frame, or None after timeout [s] or at the end of the stream.")
+      .def("__enter__", [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
+             py::gil_scoped_release release;
+             g.start();
+             return g;
+           }, py::return_value_policy::reference)
+      .def("__exit__", [](OpenNI2Grabber& g, const py::args&) {
+             py::gil_scoped_release release;
+             g.stop();
+           })
+      .def("__iter__", [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
+             py::gil_scoped_release release;
+             g.start();
+             return g;
+           }, py::return_value_policy::reference)
+      .def("__next__", &next_frame)
+      .def_property_readonly("finished", &OpenNI2Grabber::finished)
+      .def_property_readonly("dropped", &OpenNI2Grabber::dropped)
+      .def_property_readonly("delivered", &OpenNI2Grabber::delivered)
+      .def_property_readonly("is_file", &OpenNI2Grabber::is_file)
+      .def_property_readonly("frame_count", &OpenNI2Grabber::frame_count)
+      .def_property_readonly("width", &OpenNI2Grabber::width)
+      .def_property_readonly("height", &OpenNI2Grabber::height)
+      .def_property_readonly("fps", &OpenNI2Grabber::fps)
+      .def_property_readonly("intrinsics", &OpenNI2Grabber::intrinsics)
+      .def_property_readonly("T_base_camera", &OpenNI2Grabber::T_base_camera);
+
+  m.def("list_devices", &OpenNI2Grabber::list_devices, "The OpenNI2 devices attached now.");
+}
+
+}  // namespace layerscan::bindings

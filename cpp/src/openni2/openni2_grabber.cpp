@@ -1,0 +1,351 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The capture path, on OpenNI2's own Device / VideoStream / VideoFrameRef: the same code serves
+// a Kinect and an .oni recording (played by OpenNI2's OniFile driver). Pitfalls measured on
+// OpenNI2 2.2 are in ../shared/docs/OPENNI2_NOTES.md; each workaround below cites them.
+#include "layerscan/openni2_grabber.hpp"
+
+#include <OpenNI.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <utility>
+
+#include "layerscan/extractor.hpp"
+
+namespace layerscan {
+
+namespace {
+
+std::string openni_error() {
+  const char* e = openni::OpenNI::getExtendedError();
+  return (e && *e) ? e : "no details";
+}
+
+void ensure_openni() {
+  static std::once_flag once;
+  static openni::Status status = openni::STATUS_ERROR;
+  std::call_once(once, [] { status = openni::OpenNI::initialize(); });
+  if (status != openni::STATUS_OK)
+    throw GrabberError("OpenNI2 failed to initialise: " + openni_error());
+}
+
+bool looks_like_file(const std::string& source) {
+  if (source.empty()) return false;
+  std::string lower = source;
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  return (lower.size() > 4 && lower.compare(lower.size() - 4, 4, ".oni") == 0) ||
+         std::filesystem::is_regular_file(source);
+}
+
+/// Recordings open in this process: opening one path twice at once crashes OpenNI2 at close.
+std::mutex open_files_mutex;
+std::set<std::string> open_files;
+
+}  // namespace
+
+struct OpenNI2Grabber::Impl {
+  Impl(ExtractorConfig c, GrabberOptions o) : options(std::move(o)), extractor(std::move(c)) {}
+
+  GrabberOptions options;
+  Extractor extractor;
+  openni::Device device;
+  openni::VideoStream stream;
+  openni::Recorder recorder;
+  std::string registered_path;
+  bool file = false, stream_created = false, started = false, recording = false;
+  int frames = -1, width = 0, height = 0;
+  double fps = 0;
+  Intrinsics intrinsics;
+
+  std::thread worker;
+  std::atomic<bool> stop_requested{false};
+  mutable std::mutex mutex;
+  std::condition_variable has_frame, has_room;
+  std::deque<std::shared_ptr<GrabbedFrame>> queue;
+  bool ended = false;
+  std::exception_ptr error;
+  std::atomic<std::uint64_t> dropped{0}, delivered{0};
+
+  void open();
+  void run();
+  void push(std::shared_ptr<GrabbedFrame> frame);
+  void close();
+};
+
+void OpenNI2Grabber::Impl::open() {
+  validate_rigid(options.T_base_camera);
+  if (options.queue_size == 0) throw std::invalid_argument("queue_size: must be at least 1");
+  if (!(options.frame_timeout > 0)) throw std::invalid_argument("frame_timeout: must be positive");
+  if (options.intrinsics) validate(*options.intrinsics);
+  ensure_openni();
+
+  const std::string& src = options.source;
+  file = looks_like_file(src);
+  if (file) {
+    if (!std::filesystem::is_regular_file(src)) throw RecordingNotFound("no such recording: '" + src + "'");
+    if (src.size() >= 255)  // OpenNI2 fails on URIs of 256+ characters
+      throw GrabberError("recording path is too long for OpenNI2 (255 characters at most): '" + src + "'");
+    const std::string key = std::filesystem::canonical(src).string();
+    {
+      std::lock_guard<std::mutex> lock(open_files_mutex);
+      if (!open_files.insert(key).second)
+        throw GrabberError("recording '" + src + "' is already open in this process; OpenNI2 "
+                           "cannot play one file twice at once");
+    }
+    registered_path = key;
+    if (device.open(src.c_str()) != openni::STATUS_OK)
+      throw GrabberError("cannot open recording '" + src + "': not a playable .oni file (" +
+                         openni_error() + ")");
+  } else if (src.empty()) {
+    // Not openni::ANY_DEVICE: OpenNI2 lists every recording it has played as a device too.
+    const auto devices = OpenNI2Grabber::list_devices();
+    if (devices.empty()) throw GrabberError("no OpenNI2 device is attached (is a Kinect plugged in?)");
+    if (device.open(devices.front().uri.c_str()) != openni::STATUS_OK)
+      throw GrabberError("cannot open OpenNI2 device '" + devices.front().uri + "': " + openni_error());
+  } else if (device.open(src.c_str()) != openni::STATUS_OK) {
+    throw GrabberError("cannot open OpenNI2 device '" + src + "': " + openni_error());
+  }
+
+  if (!device.hasSensor(openni::SENSOR_DEPTH) ||
+      stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK)
+    throw GrabberError("the source has no depth stream: " + openni_error());
+  stream_created = true;
+
+  if (file) {
+    openni::PlaybackControl* playback = device.getPlaybackControl();
+    // Repeat stays on in OpenNI2 (off, its player spins a core after the last frame); the
+    // grabber itself stops after frame_count() frames unless the user asked for repeat.
+    playback->setRepeatEnabled(true);
+    // Manual speed (-1): a frame is produced per waitForAnyStream, every frame exactly once.
+    playback->setSpeed(options.realtime ? 1.0f : -1.0f);
+    frames = playback->getNumberOfFrames(stream);
+    if (frames <= 0) throw GrabberError("recording '" + src + "' holds no depth frames");
+  } else {
+    // setVideoMode fails on file devices; on a live device ask for the requested mode.
+    const auto& modes = stream.getSensorInfo().getSupportedVideoModes();
+    bool found = false;
+    for (int i = 0; i < modes.getSize() && !found; ++i) {
+      const auto& m = modes[i];
+      if (m.getResolutionX() == options.width && m.getResolutionY() == options.height &&
+          m.getFps() == options.fps && m.getPixelFormat() == openni::PIXEL_FORMAT_DEPTH_1_MM)
+        found = stream.setVideoMode(m) == openni::STATUS_OK;
+    }
+    if (!found)
+      throw GrabberError("the device offers no " + std::to_string(options.width) + "x" +
+                         std::to_string(options.height) + " @ " + std::to_string(options.fps) +
+                         " Hz DEPTH_1_MM mode");
+    stream.setMirroringEnabled(false);
+  }
+
+  // Mode and field of view are read once, before start().
+  const openni::VideoMode mode = stream.getVideoMode();
+  if (mode.getPixelFormat() != openni::PIXEL_FORMAT_DEPTH_1_MM)
+    throw GrabberError("the depth stream is not in millimetres (pixel format " +
+                       std::to_string(static_cast<int>(mode.getPixelFormat())) + ")");
+  width = mode.getResolutionX();
+  height = mode.getResolutionY();
+  fps = mode.getFps();
+  if (width <= 0 || height <= 0) throw GrabberError("the depth stream reports no resolution");
+  if (options.intrinsics) {
+    intrinsics = *options.intrinsics;
+  } else {
+    const double hfov = stream.getHorizontalFieldOfView();
+    const double vfov = stream.getVerticalFieldOfView();
+    if (!(std::isfinite(hfov) && hfov > 0 && hfov < M_PI && std::isfinite(vfov) && vfov > 0 &&
+          vfov < M_PI))
+      throw GrabberError("the depth stream reports no field of view; give the intrinsics");
+    // f from the field of view, centre at ((W-1)/2, (H-1)/2) as PCL's OpenNI2 grabber does.
+    intrinsics = {width / (2 * std::tan(hfov / 2)), height / (2 * std::tan(vfov / 2)),
+                  (width - 1) / 2.0, (height - 1) / 2.0};
+  }
+}
+
+void OpenNI2Grabber::Impl::push(std::shared_ptr<GrabbedFrame> frame) {
+  std::unique_lock<std::mutex> lock(mutex);
+  if (options.policy == QueuePolicy::Block) {
+    has_room.wait(lock, [&] { return queue.size() < options.queue_size || stop_requested; });
+    if (stop_requested) return;
+  } else if (queue.size() >= options.queue_size) {
+    queue.pop_front();
+    ++dropped;
+  }
+  queue.push_back(std::move(frame));
+  has_frame.notify_one();
+}
+
+void OpenNI2Grabber::Impl::run() {
+  try {
+    const std::uint64_t limit = (file && !options.repeat) ? static_cast<std::uint64_t>(frames)
+                                                          : UINT64_MAX;
+    for (std::uint64_t n = 0; n < limit && !stop_requested; ++n) {
+      openni::VideoStream* streams[] = {&stream};
+      int ready = -1;
+      double waited = 0;
+      bool got = false;
+      while (!stop_requested && !got) {
+        got = openni::OpenNI::waitForAnyStream(streams, 1, &ready, 100) == openni::STATUS_OK;
+        if (got) break;
+        waited += 0.1;
+        if (waited >= options.frame_timeout)
+          throw GrabberError(file ? "the recording stopped after " + std::to_string(n) + " of " +
+                                        std::to_string(frames) + " frames: truncated or corrupt"
+                                  : "no depth frame for " + std::to_string(options.frame_timeout) +
+                                        " s: the device was unplugged or stopped");
+      }
+      if (!got) break;
+      openni::VideoFrameRef ref;
+      if (stream.readFrame(&ref) != openni::STATUS_OK || !ref.isValid())
+        throw GrabberError("reading a depth frame failed: " + openni_error());
+      if (ref.getWidth() != width || ref.getHeight() != height)
+        throw GrabberError("a depth frame changed size mid-stream");
+      auto frame = std::make_shared<GrabbedFrame>();
+      frame->sequence = n;
+      frame->index = static_cast<std::uint64_t>(ref.getFrameIndex());
+      frame->timestamp_us = ref.getTimestamp();
+      frame->width = width;
+      frame->height = height;
+      frame->depth.resize(static_cast<std::size_t>(width) * height);
+      const auto* src = static_cast<const unsigned char*>(ref.getData());
+      for (int v = 0; v < height; ++v)
+        std::memcpy(frame->depth.data() + static_cast<std::size_t>(v) * width,
+                    src + static_cast<std::size_t>(v) * ref.getStrideInBytes(),
+                    static_cast<std::size_t>(width) * sizeof(std::uint16_t));
+      frame->description = extractor.process(
+          DepthImage::uint16(frame->depth.data(), width, height), intrinsics, options.T_base_camera);
+      push(std::move(frame));
+    }
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex);
+    error = std::current_exception();
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  ended = true;
+  has_frame.notify_all();
+}
+
+void OpenNI2Grabber::Impl::close() {
+  if (stream_created) {
+    stream.destroy();
+    stream_created = false;
+  }
+  if (device.isValid()) device.close();
+  if (!registered_path.empty()) {
+    std::lock_guard<std::mutex> lock(open_files_mutex);
+    open_files.erase(registered_path);
+    registered_path.clear();
+  }
+}
+
+OpenNI2Grabber::OpenNI2Grabber(ExtractorConfig config, GrabberOptions options)
+    : impl_(std::make_unique<Impl>(std::move(config), std::move(options))) {
+  try {
+    impl_->open();
+  } catch (...) {
+    impl_->close();
+    throw;
+  }
+}
+
+OpenNI2Grabber::~OpenNI2Grabber() {
+  stop();
+  impl_->close();
+}
+
+void OpenNI2Grabber::start() {
+  Impl& d = *impl_;
+  if (d.started) return;
+  if (!d.options.record_path.empty()) {
+    if (d.recorder.create(d.options.record_path.c_str()) != openni::STATUS_OK ||
+        d.recorder.attach(d.stream, false) != openni::STATUS_OK)
+      throw GrabberError("cannot record to '" + d.options.record_path + "': " + openni_error());
+  }
+  if (d.stream.start() != openni::STATUS_OK) {
+    if (d.recorder.isValid()) d.recorder.destroy();
+    throw GrabberError("the depth stream did not start: " + openni_error());
+  }
+  if (d.recorder.isValid()) {
+    if (d.recorder.start() != openni::STATUS_OK) {
+      d.stream.stop();
+      d.recorder.destroy();
+      throw GrabberError("the recorder did not start: " + openni_error());
+    }
+    d.recording = true;
+  }
+  d.started = true;
+  d.stop_requested = false;
+  d.worker = std::thread([&d] { d.run(); });
+}
+
+void OpenNI2Grabber::stop() {
+  Impl& d = *impl_;
+  if (!d.started) return;
+  d.stop_requested = true;
+  d.has_room.notify_all();
+  if (d.worker.joinable()) d.worker.join();
+  d.stream.stop();
+  if (d.recording) {
+    // Destroying the recorder while frames still arrive deadlocked: stop the stream, let the
+    // recorder's thread drain, then stop it.
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    d.recorder.stop();
+    d.recorder.destroy();
+    d.recording = false;
+  }
+  d.started = false;
+  std::lock_guard<std::mutex> lock(d.mutex);
+  d.ended = true;
+  d.has_frame.notify_all();
+}
+
+std::shared_ptr<GrabbedFrame> OpenNI2Grabber::next(double timeout) {
+  Impl& d = *impl_;
+  std::unique_lock<std::mutex> lock(d.mutex);
+  d.has_frame.wait_for(lock, std::chrono::duration<double>(std::max(timeout, 0.0)),
+                       [&] { return !d.queue.empty() || d.ended || !d.started; });
+  if (!d.queue.empty()) {
+    auto frame = std::move(d.queue.front());
+    d.queue.pop_front();
+    ++d.delivered;
+    d.has_room.notify_one();
+    return frame;
+  }
+  if (d.error) std::rethrow_exception(std::exchange(d.error, nullptr));
+  return nullptr;
+}
+
+bool OpenNI2Grabber::finished() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->ended && impl_->queue.empty() && !impl_->error;
+}
+
+std::uint64_t OpenNI2Grabber::dropped() const { return impl_->dropped; }
+std::uint64_t OpenNI2Grabber::delivered() const { return impl_->delivered; }
+bool OpenNI2Grabber::is_file() const { return impl_->file; }
+int OpenNI2Grabber::frame_count() const { return impl_->frames; }
+int OpenNI2Grabber::width() const { return impl_->width; }
+int OpenNI2Grabber::height() const { return impl_->height; }
+double OpenNI2Grabber::fps() const { return impl_->fps; }
+const Intrinsics& OpenNI2Grabber::intrinsics() const { return impl_->intrinsics; }
+const Eigen::Matrix4d& OpenNI2Grabber::T_base_camera() const { return impl_->options.T_base_camera; }
+
+std::vector<DeviceInfo> OpenNI2Grabber::list_devices() {
+  ensure_openni();
+  openni::Array<openni::DeviceInfo> devices;
+  openni::OpenNI::enumerateDevices(&devices);
+  std::vector<DeviceInfo> out;
+  for (int i = 0; i < devices.getSize(); ++i)
+    if (!looks_like_file(devices[i].getUri()))  // recordings played before are listed too
+      out.push_back({devices[i].getUri(), devices[i].getName(), devices[i].getVendor()});
+  return out;
+}
+
+}  // namespace layerscan
