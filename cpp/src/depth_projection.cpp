@@ -1,14 +1,114 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "depth_projection.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
 
 namespace layerscan {
+
+namespace {
+
+/// What bin_row needs besides the row itself.
+struct RowConstants {
+  float scale, d_min, d_max, r_min, r_max, tz, z_du;
+  const float* heights;
+  int bands, readings, none;  ///< none: the extra cell of pixels that make no point
+  std::size_t cells_per_lane;
+};
+
+constexpr int kLanes = 4;
+
+/// One image row of the under-camera case, in blocks of pixels, in two passes.
+template <typename Pixel>
+inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
+                                                        const std::int16_t* reading,
+                                                        const float* r_per_depth, int width,
+                                                        float z0, const RowConstants& k,
+                                                        float* work) {
+  constexpr int kBlock = 256;
+  std::int32_t cell[kBlock];
+  float range[kBlock], height[kBlock];
+  // Locals, not k's members: the stores into work could otherwise alias them.
+  const float scale = k.scale, d_min = k.d_min, d_max = k.d_max, r_min = k.r_min,
+              r_max = k.r_max, tz = k.tz, z_du = k.z_du;
+  const int bands = k.bands, readings = k.readings, none = k.none;
+  const std::size_t lane_stride = k.cells_per_lane;
+  const float h_lo = k.heights[0], h_hi = k.heights[bands];
+  for (int u0 = 0; u0 < width; u0 += kBlock) {
+    const int n = std::min(kBlock, width - u0);
+    // Pass 1, branch-free loops over the block so that they vectorise: each pixel's range,
+    // band (the number of inner planes at or below its height, section III) and cell.
+    for (int i = 0; i < n; ++i) {
+      const int u = u0 + i;
+      const float d = static_cast<float>(row[u]) * scale;
+      const float z = tz + d * (z0 + static_cast<float>(u) * z_du);
+      const float r = d * r_per_depth[u];
+      const int j = reading[u];
+      // NaN depth fails every comparison, so it makes no point either.
+      const bool ok = (d > d_min) & (d <= d_max) & (z >= h_lo) & (z < h_hi) &
+                      (r >= r_min) & (r < r_max) & (j >= 0);
+      height[i] = z;
+      range[i] = r;
+      cell[i] = ok ? j : none;
+    }
+    for (int b = 1; b < bands; ++b) {
+      const float plane = k.heights[b];
+      for (int i = 0; i < n; ++i)
+        cell[i] += (cell[i] != none && height[i] >= plane) ? readings : 0;
+    }
+    // Pass 2: minimum per cell, the lanes in turn. Ranges are non-negative (or NaN in the
+    // unused extra cell), so their bit patterns order like integers: the minimum is a
+    // conditional move, not a branch that mispredicts on noisy depth.
+    for (int i = 0; i < n; ++i) {
+      float* slot = work + (i % kLanes) * lane_stride + static_cast<std::size_t>(cell[i]);
+      std::int32_t a, b;
+      std::memcpy(&a, slot, sizeof a);
+      std::memcpy(&b, &range[i], sizeof b);
+      const std::int32_t m = b < a ? b : a;
+      std::memcpy(slot, &m, sizeof m);
+    }
+  }
+}
+
+// Besides the baseline build, the row kernel is compiled for AVX-512 and picked at run time
+// where the processor has it: the conversions and masks of pass 1 then run 16 pixels wide
+// (about twice as fast here, measured by tests/bench/bench_extractor.py).
+#if defined(__GNUC__) && defined(__x86_64__)
+#define LAYERSCAN_AVX512 __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
+template <typename Pixel>
+LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* reading,
+                                     const float* r_per_depth, int width, float z0,
+                                     const RowConstants& k, float* work) {
+  bin_row_impl(row, reading, r_per_depth, width, z0, k, work);
+}
+
+/// LAYERSCAN_DISABLE_AVX512=1 in the environment keeps the baseline kernel (tests use it).
+bool has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+                          !std::getenv("LAYERSCAN_DISABLE_AVX512");
+  return yes;
+}
+#endif
+
+template <typename Pixel>
+void bin_row(const Pixel* row, const std::int16_t* reading, const float* r_per_depth, int width,
+             float z0, const RowConstants& k, float* work) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (has_avx512()) return bin_row_avx512(row, reading, r_per_depth, width, z0, k, work);
+#endif
+  bin_row_impl(row, reading, r_per_depth, width, z0, k, work);
+}
+
+}  // namespace
 
 DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
                                const Eigen::Matrix4d& T, int width, int height)
     : binner_(c),
-      heights_(c.layer_heights),
+      heights_(c.layer_heights.begin(), c.layer_heights.end()),
       intrinsics_(k),
       T_(T),
       width_(width),
@@ -16,13 +116,22 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
       readings_(binner_.num_readings()),
       depth_min_(static_cast<float>(c.depth_min)),
       depth_max_(static_cast<float>(c.depth_max)),
+      range_min_(static_cast<float>(c.range_min)),
+      range_max_(static_cast<float>(c.range_max)),
       tx_(static_cast<float>(T(0, 3))),
       ty_(static_cast<float>(T(1, 3))),
       tz_(static_cast<float>(T(2, 3))),
       under_camera_(std::abs(T(0, 3)) < 1e-9 && std::abs(T(1, 3)) < 1e-9) {
+  if (readings_ > 32767) throw std::invalid_argument("angle_increment: too many readings for a depth image");
+  cells_ = static_cast<std::size_t>(readings_) * (heights_.size() - 1);
+  cells_per_lane_ = cells_ + 1;
   const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-  z_per_depth_.resize(n);
+  // z per metre of depth = R.row(2) . ((u - cx) / fx, (v - cy) / fy, 1).
+  z_du_ = static_cast<float>(R(2, 0) / k.fx);
+  z_u0_.resize(static_cast<std::size_t>(height));
+  for (int v = 0; v < height; ++v)
+    z_u0_[v] = static_cast<float>(R(2, 0) * -k.cx / k.fx + R(2, 1) * (v - k.cy) / k.fy + R(2, 2));
   if (under_camera_) {
     reading_.resize(n);
     r_per_depth_.resize(n);
@@ -35,11 +144,10 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
       const std::size_t p = static_cast<std::size_t>(v) * width + u;
       // Ray of one metre of depth along the optical axis, in the base frame.
       const Eigen::Vector3d ray = R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
-      z_per_depth_[p] = static_cast<float>(ray.z());
       if (under_camera_) {
         const double h = std::hypot(ray.x(), ray.y());
         r_per_depth_[p] = static_cast<float>(h);
-        reading_[p] = h > 0 ? binner_.bin(std::atan2(ray.y(), ray.x())) : -1;
+        reading_[p] = static_cast<std::int16_t>(h > 0 ? binner_.bin(std::atan2(ray.y(), ray.x())) : -1);
       } else {
         x_per_depth_[p] = static_cast<float>(ray.x());
         y_per_depth_[p] = static_cast<float>(ray.y());
@@ -54,37 +162,55 @@ bool DepthProjector::matches(const Intrinsics& k, const Eigen::Matrix4d& T, int 
          k.fy == intrinsics_.fy && k.cx == intrinsics_.cx && k.cy == intrinsics_.cy && T == T_;
 }
 
+void DepthProjector::reset(float* work) const {
+  std::fill(work, work + work_size(), ScanBinner::empty());
+}
+
+void DepthProjector::collect(const float* work, float* ranges) const {
+  for (int lane = 0; lane < kLanes; ++lane) {
+    const float* w = work + lane * cells_per_lane_;
+    for (std::size_t i = 0; i < cells_; ++i) ranges[i] = std::min(ranges[i], w[i]);
+  }
+}
+
 void DepthProjector::project(const DepthImage& depth, int row_begin, int row_end,
-                             float* ranges) const {
+                             float* work) const {
   if (depth.encoding == DepthEncoding::UInt16)
-    project_rows<std::uint16_t>(depth, row_begin, row_end, ranges);
+    project_rows<std::uint16_t>(depth, row_begin, row_end, work);
   else
-    project_rows<float>(depth, row_begin, row_end, ranges);
+    project_rows<float>(depth, row_begin, row_end, work);
 }
 
 template <typename Pixel>
 void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int row_end,
-                                  float* ranges) const {
+                                  float* work) const {
   const float scale = static_cast<float>(depth.scale);
   const auto* bytes = static_cast<const unsigned char*>(depth.data);
+  const float* h = heights_.data();
+  const int bands = static_cast<int>(heights_.size()) - 1;
+  const float h_lo = h[0], h_hi = h[bands];
+  const float d_min = depth_min_, d_max = depth_max_, tz = tz_, z_du = z_du_;
+  const int readings = readings_;
+  const RowConstants k{scale, depth_min_, depth_max_, range_min_, range_max_, tz_, z_du_, h,
+                       bands, readings_, static_cast<int>(cells_), cells_per_lane_};
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
     const std::size_t p0 = static_cast<std::size_t>(v) * width_;
-    for (int u = 0; u < width_; ++u) {
-      const float d = static_cast<float>(row[u]) * scale;
-      if (!(d > depth_min_ && d <= depth_max_)) continue;  // 0, NaN, inf, out of range
-      const std::size_t p = p0 + u;
-      const int band = band_of(tz_ + d * z_per_depth_[p], heights_);
-      if (band < 0) continue;
-      float* scan = ranges + static_cast<std::ptrdiff_t>(band) * readings_;
-      if (under_camera_) {
-        const int j = reading_[p];
-        const float r = d * r_per_depth_[p];
-        if (j >= 0 && binner_.in_range(r) && r < scan[j]) scan[j] = r;
-      } else {
-        binner_.add(scan, tx_ + d * x_per_depth_[p], ty_ + d * y_per_depth_[p]);
+    const float z0 = z_u0_[v];
+    if (!under_camera_) {
+      for (int u = 0; u < width_; ++u) {
+        const float d = static_cast<float>(row[u]) * scale;
+        if (!(d > d_min && d <= d_max)) continue;  // 0, NaN, inf, out of range
+        const float z = tz + d * (z0 + static_cast<float>(u) * z_du);
+        if (!(z >= h_lo && z < h_hi)) continue;
+        int band = 0;
+        for (int b = 1; b < bands; ++b) band += z >= h[b];
+        binner_.add(work + static_cast<std::ptrdiff_t>(band) * readings,
+                    tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u]);
       }
+      continue;
     }
+    bin_row(row, reading_.data() + p0, r_per_depth_.data() + p0, width_, z0, k, work);
   }
 }
 

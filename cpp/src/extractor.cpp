@@ -24,12 +24,6 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-/// Element-wise minimum of b into a.
-void min_into(std::vector<float>& a, const std::vector<float>& b) {
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (b[i] < a[i]) a[i] = b[i];
-}
-
 }  // namespace
 
 struct Extractor::Impl {
@@ -97,13 +91,14 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
     auto& partial = impl_->partial;
     partial.resize(static_cast<std::size_t>(chunks));
     impl_->pool.parallel_for(chunks, [&](int c) {
-      auto& buffer = partial[static_cast<std::size_t>(c)];
-      buffer.assign(size, ScanBinner::empty());
+      auto& work = partial[static_cast<std::size_t>(c)];
+      work.resize(projector->work_size());
+      projector->reset(work.data());
       const int begin = depth.height * c / chunks, end = depth.height * (c + 1) / chunks;
-      projector->project(depth, begin, end, buffer.data());
+      projector->project(depth, begin, end, work.data());
     });
-    ranges = partial[0];  // a copy: the buffers stay allocated for the next frame
-    for (int c = 1; c < chunks; ++c) min_into(ranges, partial[static_cast<std::size_t>(c)]);
+    ranges.assign(size, ScanBinner::empty());
+    for (const auto& work : partial) projector->collect(work.data(), ranges.data());
   }
   return describe(ranges, ms_since(t0));
 }

@@ -184,3 +184,22 @@ def test_threads_do_not_change_the_result():
     two = layerscan.Extractor(layerscan.ExtractorConfig(layer_heights=HEIGHTS, num_threads=2))
     for a, b in zip(one.process_points(pts).layers, two.process_points(pts).layers):
         np.testing.assert_array_equal(a.scan.ranges, b.scan.ranges)
+
+
+def test_the_baseline_kernel_agrees_too(tmp_path):
+    """The fused path has an AVX-512 kernel picked at run time; the baseline one must give the
+    same scans (run in a child process that turns AVX-512 off)."""
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import sys, numpy as np, pytest\n"
+        "sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', "
+        f"{__file__!r} + '::test_fused_depth_path_agrees_with_passthrough']))\n"
+    )
+    env = dict(os.environ, LAYERSCAN_DISABLE_AVX512="1")
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
+                         cwd=os.path.dirname(__file__), timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "2 passed" in out.stdout

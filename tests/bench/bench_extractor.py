@@ -1,0 +1,78 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Speed of the extractor's stages on this machine: prints figures, asserts nothing.
+
+    .venv/bin/python tests/bench/bench_extractor.py [--repeat N]
+
+The fused depth path is timed on a VGA frame of the paper-like scene (5 layers), after a first
+frame that computes the per-pixel constants of the camera pose; medians over --repeat frames.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+import layerscan
+from layerscan import sim
+
+
+def median_ms(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t0) * 1e3)
+    return statistics.median(times)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--repeat", type=int, default=200)
+    args = p.parse_args()
+
+    spec = sim.load_scene("paper_room")
+    cam = spec.camera()
+    depth_m, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
+    depth_mm = np.round(depth_m * 1000).astype(np.uint16)
+    K, T = cam.intrinsics, cam.T_base_camera
+    print(f"VGA frame of '{spec.name}', {int((depth_mm > 0).sum())} valid pixels, 5 layers, "
+          f"{layerscan.ExtractorConfig().num_readings} readings per scan")
+    print(f"{'threads':>7} {'virtual lasers':>15} {'segmentation':>13} {'process_depth':>14}")
+    for threads in (1, 2):
+        ex = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=threads))
+        ex.process_depth(depth_mm, K, T)  # per-pixel constants of this pose
+        stages = [ex.process_depth(depth_mm, K, T).timing_ms for _ in range(args.repeat)]
+        vl = statistics.median(s["virtual_laser"] for s in stages)
+        seg = statistics.median(s["segmentation"] for s in stages)
+        wall = median_ms(lambda: ex.process_depth(depth_mm, K, T), args.repeat)
+        print(f"{threads:>7} {vl:12.3f} ms {seg:10.3f} ms {wall:11.3f} ms")
+
+    ex = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1))
+    t0 = time.perf_counter()
+    layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1)).process_depth(depth_mm, K, T)
+    first = (time.perf_counter() - t0) * 1e3
+    print(f"first frame of a new pose (per-pixel constants computed): {first:.2f} ms")
+
+    pts = (np.stack(np.meshgrid(np.arange(640), np.arange(480)), -1).reshape(-1, 2) - [319.5, 239.5]) / 525.0
+    d = depth_m.reshape(-1)
+    ok = d > 0
+    cloud = np.stack([pts[ok, 0] * d[ok], pts[ok, 1] * d[ok], d[ok]], 1) @ T[:3, :3].T + T[:3, 3]
+    cloud = cloud.astype(np.float32)
+    ms = median_ms(lambda: ex.process_points(cloud), max(args.repeat // 10, 5))
+    print(f"process_points (PassThrough) on the same {len(cloud)} points: {ms:.2f} ms")
+
+    scan = ex.process_depth(depth_mm, K, T).layers[2].scan
+    r = np.asarray(scan.ranges).copy()
+    r[np.asarray(scan.no_return)] = np.inf
+    ms = median_ms(lambda: ex.process_scan(r, scan.angle_min, scan.angle_increment), args.repeat)
+    print(f"process_scan of one {len(r)}-reading scan: {ms * 1e3:.1f} us")
+
+    depth_sim = lambda: sim.render(spec.scene, cam)  # noqa: E731
+    print(f"simulator: a VGA frame of '{spec.name}' in {median_ms(depth_sim, 10):.1f} ms")
+
+
+if __name__ == "__main__":
+    main()
