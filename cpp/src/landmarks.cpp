@@ -111,19 +111,40 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     if (cl.size() < c.min_cluster_size || hi < lo) continue;
     // IV.C.1: lines are runs of |kappa| < theta_min with at least l_min readings; a run that
     // reaches the last defined reading before a cluster end takes the readings up to the end.
-    std::vector<Run> straight;
-    for (Run r : runs(lo, hi, [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; })) {
-      if (r.first == lo) r.first = cl.first;
-      if (r.last == hi) r.last = cl.last;
-      if (r.size() >= c.l_min) straight.push_back(r);
-    }
+    // A shorter straight run (half of l_min) seeds a line that grows over the neighbouring
+    // readings lying on it, up to a curvature peak: near a corner the adaptive window bends
+    // kappa for a few readings that still belong to the face. The grown line needs l_min.
     struct Piece {
       Run run;
       LineSegment line;
     };
     std::vector<Piece> lines;
-    for (const Run& r : straight)
-      if (auto s = fit_line(p, r.first, r.last, c.sigma_r)) lines.push_back({r, *s});
+    const int seed_size = std::max(c.k_min, c.l_min / 2);
+    const double on_line = 3.0 * c.sigma_r;
+    int floor_index = cl.first;  // lines do not overlap: growth stops at the previous line
+    for (Run r : runs(lo, hi, [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; })) {
+      if (r.first == lo) r.first = cl.first;
+      if (r.last == hi) r.last = cl.last;
+      if (r.size() < seed_size || r.first < floor_index) continue;
+      const auto seed = fit_line(p, r.first, r.last, c.sigma_r);
+      if (!seed) continue;
+      // Reading j, next to `inner` on the line, joins it when it lies on the line and the
+      // curvature does not peak between them: the line never grows across a corner.
+      auto fits = [&](int j, int inner) {
+        const double dist = std::abs(p[j].x() * std::cos(seed->alpha) +
+                                     p[j].y() * std::sin(seed->alpha) - seed->d);
+        const double kj = std::abs(k.kappa[j]), ki = std::abs(k.kappa[inner]);
+        const bool past_peak = ki >= c.theta_min && kj < ki;
+        return dist < on_line && !(kj >= c.corner_threshold) && !past_peak;
+      };
+      while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
+      while (r.last < cl.last && fits(r.last + 1, r.last)) ++r.last;
+      if (r.size() < c.l_min) continue;
+      if (auto grown = fit_line(p, r.first, r.last, c.sigma_r)) {
+        lines.push_back({r, *grown});
+        floor_index = r.last + 1;
+      }
+    }
 
     // The gaps between line runs hold curves and corners.
     struct Gap {

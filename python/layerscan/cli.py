@@ -165,6 +165,22 @@ def _cmd_eval(args) -> int:
     return 0
 
 
+def parameter_table() -> str:
+    """The Markdown table of ExtractorConfig's fields, from the C++ field table."""
+    rows = ["| field | default | unit | meaning |", "|---|---|---|---|",
+            "| `layer_heights` | `" + str(_core.ExtractorConfig().layer_heights) + "` | m | "
+            + _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0] + " |"]
+    for f in _core.ExtractorConfig.fields():
+        default = f"{f['default']:g}" if f["type"] == "double" else str(int(f["default"]))
+        rows.append(f"| `{f['name']}` | {default} | {f['unit']} | {f['doc']} |")
+    return "\n".join(rows)
+
+
+def _cmd_params(args) -> int:
+    print(parameter_table())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="layerscan", description=__doc__)
     p.add_argument("--version", action="version", version=_core.__version__)
@@ -215,6 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--json", help="write the tables as JSON")
     e.add_argument("--figure", help="write a figure like the paper's Fig. 6 (PNG)")
     e.set_defaults(func=_cmd_eval)
+    t = sub.add_parser("params", help="print the table of ExtractorConfig's fields (Markdown)")
+    t.set_defaults(func=_cmd_params)
     return p
 
 

@@ -26,11 +26,11 @@
   X(int, k_min, 4, "readings", "smallest K_f, K_b")                                            \
   X(int, k_max, 25, "readings", "largest K_f, K_b")                                            \
   /* Landmarks, paper section IV.C. */                                                         \
-  X(double, theta_min, 0.18, "rad", "|kappa| below this is straight (line readings)")          \
+  X(double, theta_min, 0.18, "rad", "abs(kappa) below this is straight (line readings)")          \
   X(int, l_min, 10, "readings", "fewest readings of a line or curve segment")                  \
   X(double, u_c, 0.6, "1", "eq. 4 cornerity index above which a run is a curve")              \
   X(double, curve_max_residual, 0.01, "m", "RMS circle-fit residual above which it is no curve") \
-  X(double, corner_threshold, 0.6, "rad", "a |kappa| peak above this is a real corner")       \
+  X(double, corner_threshold, 0.6, "rad", "a peak of abs(kappa) above this is a real corner")       \
   X(double, line_merge_angle, 0.05, "rad", "neighbouring lines closer in direction are merged") \
   X(double, line_merge_distance, 0.05, "m", "... and closer than this in d")                   \
   X(double, virtual_corner_min_angle, 0.5235987755982988, "rad", "lines must cross at >= this") \
