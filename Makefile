@@ -8,7 +8,7 @@ SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMake
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python deps install bench clean
+.PHONY: demo test test-cpp test-python test-sanitize deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
@@ -48,3 +48,12 @@ bench: install
 
 clean:
 	rm -rf build $(VENV) demo.png
+
+# The C++ suite under AddressSanitizer and UndefinedBehaviorSanitizer.
+test-sanitize: $(VENV)/.deps
+	$(CMAKE) -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAYERSCAN_BUILD_TESTS=ON \
+	  -DLAYERSCAN_SANITIZE=ON -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > build/sanitize.configure.log 2>&1 \
+	  || (cat build/sanitize.configure.log; exit 1)
+	$(CMAKE) --build build/sanitize
+	cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ../../$(VENV)/bin/ctest --output-on-failure --no-tests=error

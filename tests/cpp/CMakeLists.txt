@@ -14,6 +14,12 @@ endfunction()
 layerscan_add_test(test_config)
 layerscan_add_test(test_virtual_laser)
 layerscan_add_test(test_segmentation)
+if(LAYERSCAN_WITH_OPENNI2)
+  layerscan_add_test(test_openni2_grabber)
+  target_link_libraries(test_openni2_grabber PRIVATE layerscan::openni2)
+  target_compile_definitions(test_openni2_grabber PRIVATE
+                             LAYERSCAN_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
+endif()
 
 # The installed CMake package: install into a prefix, then configure, build and run the example
 # consumer against it.
