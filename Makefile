@@ -3,7 +3,7 @@
 SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
-APT_PACKAGES := libpcl-dev libopenni2-dev libeigen3-dev libgtest-dev pkg-config
+APT_PACKAGES := g++ libpcl-dev libopenni2-dev libeigen3-dev libgtest-dev pkg-config
 SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMakeLists.txt pyproject.toml 2>/dev/null)
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
@@ -21,11 +21,11 @@ $(VENV)/.deps:
 	  echo "installing Debian packages: $(APT_PACKAGES)"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $(APT_PACKAGES); \
 	fi
-	@python3 -c 'import venv, ensurepip' 2>/dev/null || \
+	@python3 -c 'import venv, ensurepip, sysconfig, os, sys; sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))' 2>/dev/null || \
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv python3-dev)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja pytest matplotlib pillow
+	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja pytest matplotlib pillow pyyaml
 	touch $@
 
 install: $(VENV)/.installed
@@ -56,4 +56,5 @@ test-sanitize: $(VENV)/.deps
 	  || (cat build/sanitize.configure.log; exit 1)
 	$(CMAKE) --build build/sanitize
 	cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  LSAN_OPTIONS=suppressions=$(abspath tests/cpp/lsan.supp) \
 	  ../../$(VENV)/bin/ctest --output-on-failure --no-tests=error

@@ -98,8 +98,6 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    import numpy as np
-
     from . import sim
     from .oni import OniWriter, fov_of
 
@@ -111,7 +109,7 @@ def _cmd_simulate(args) -> int:
     with OniWriter(args.output, cam.width, cam.height, fps=args.fps, hfov=hfov, vfov=vfov) as w:
         for i in range(args.frames):
             depth, _ = sim.render(spec.scene, cam, sim.Noise(model, args.sigma, args.seed + i))
-            w.add(np.round(depth * 1000).astype(np.uint16))
+            w.add(sim.to_millimetres(depth))
     print(f"{args.frames} frames of '{spec.name}' written to {args.output} (camera height "
           f"{spec.camera_height} m, pitch {spec.camera_pitch} rad: pass them to 'layerscan run')")
     return 0

@@ -112,9 +112,14 @@ def load_scene(source: str | Path) -> SceneSpec:
     text = path.read_text()
     try:
         if path.suffix.lower() in (".yaml", ".yml"):
-            import yaml  # optional dependency
-
-            data = yaml.safe_load(text)
+            try:
+                import yaml  # optional dependency
+            except ImportError as e:
+                raise ValueError(f"{path}: reading YAML scenes needs PyYAML: pip install pyyaml") from e
+            try:
+                data = yaml.safe_load(text)
+            except yaml.YAMLError as e:
+                raise ValueError(f"{path}: not a valid scene file: {e}") from e
         else:
             data = json.loads(text)
     except (json.JSONDecodeError, ValueError) as e:
