@@ -34,7 +34,7 @@ $(VENV)/.installed: $(VENV)/.deps $(SOURCES)
 	touch $@
 
 test-cpp: $(VENV)/.deps
-	$(CMAKE) -S . -B $(CPP_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAYERSCAN_BUILD_TESTS=ON \
+	$(CMAKE) -S . -B $(CPP_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAYERSCAN_BUILD_TESTS=ON -DLAYERSCAN_WERROR=ON \
 	  -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > $(CPP_BUILD).configure.log 2>&1 \
 	  || (cat $(CPP_BUILD).configure.log; exit 1)
 	$(CMAKE) --build $(CPP_BUILD)

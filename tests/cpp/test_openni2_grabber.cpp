@@ -65,7 +65,9 @@ TEST(OpenNI2Grabber, StartStopDestroyRepeatedly) {
   for (int i = 0; i < 20; ++i) {
     OpenNI2Grabber g({}, options(kRecording));
     g.start();
-    if (i % 2) EXPECT_TRUE(g.next(2.0));
+    if (i % 2) {
+      EXPECT_TRUE(g.next(2.0));
+    }
     g.stop();
   }
 }
