@@ -34,6 +34,7 @@ $(VENV)/.installed: $(VENV)/.deps $(SOURCES)
 	touch $@
 
 test-cpp: $(VENV)/.deps
+	mkdir -p build
 	$(CMAKE) -S . -B $(CPP_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAYERSCAN_BUILD_TESTS=ON -DLAYERSCAN_WERROR=ON \
 	  -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > $(CPP_BUILD).configure.log 2>&1 \
 	  || (cat $(CPP_BUILD).configure.log; exit 1)
@@ -51,6 +52,7 @@ clean:
 
 # The C++ suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 test-sanitize: $(VENV)/.deps
+	mkdir -p build
 	$(CMAKE) -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAYERSCAN_BUILD_TESTS=ON \
 	  -DLAYERSCAN_SANITIZE=ON -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > build/sanitize.configure.log 2>&1 \
 	  || (cat build/sanitize.configure.log; exit 1)
