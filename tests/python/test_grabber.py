@@ -214,6 +214,10 @@ def test_bad_arguments_raise_value_error(recording):
 
 
 def test_start_stop_destroy_100_times_leaks_no_thread(recording):
+    # OpenNI2 starts threads of its own on first use; count after one full cycle.
+    with layerscan.OpenNI2Grabber(recording, T_base_camera=T) as g:
+        next(g)
+    del g
     before = tasks()
     for i in range(100):
         g = layerscan.OpenNI2Grabber(recording, T_base_camera=T)
@@ -222,7 +226,7 @@ def test_start_stop_destroy_100_times_leaks_no_thread(recording):
             assert g.next(2.0) is not None
         g.stop()
         del g
-    assert tasks() <= before + 1  # OpenNI2 keeps one thread of its own once it is running
+    assert tasks() <= before
 
 
 def test_ctrl_c_stops_iteration_cleanly(recording):
