@@ -14,6 +14,8 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
+#include <functional>
+#include <future>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -50,6 +52,53 @@ bool looks_like_file(const std::string& source) {
 std::mutex open_files_mutex;
 std::set<std::string> open_files;
 
+/// Threads for the capture loops that live as long as the process. OpenNI2 keeps state for
+/// every thread that ever called waitForAnyStream; with capture threads that come and go
+/// (a grabber started and stopped many times) it crashed in pthread_kill on a dead thread's id
+/// under load (seen 4 runs in 5 of the test suite). Reused threads never die.
+class CaptureThreads {
+ public:
+  static CaptureThreads& instance() {
+    static auto* pool = new CaptureThreads;  // never destroyed: its threads outlive main()
+    return *pool;
+  }
+
+  /// Runs job on an idle capture thread (a new one when none is idle).
+  std::future<void> run(std::function<void()> job) {
+    std::packaged_task<void()> task(std::move(job));
+    auto done = task.get_future();
+    std::lock_guard<std::mutex> lock(mutex_);
+    jobs_.push_back(std::move(task));
+    if (jobs_.size() > idle_)  // more waiting jobs than idle threads to take them
+      std::thread([this] { serve(); }).detach();
+    else
+      wake_.notify_one();
+    return done;
+  }
+
+ private:
+  void serve() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      while (!jobs_.empty()) {
+        auto task = std::move(jobs_.front());
+        jobs_.pop_front();
+        lock.unlock();
+        task();
+        lock.lock();
+      }
+      ++idle_;
+      wake_.wait(lock, [&] { return !jobs_.empty(); });
+      --idle_;
+    }
+  }
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::packaged_task<void()>> jobs_;
+  std::size_t idle_ = 0;
+};
+
 }  // namespace
 
 struct OpenNI2Grabber::Impl {
@@ -66,7 +115,7 @@ struct OpenNI2Grabber::Impl {
   double fps = 0;
   Intrinsics intrinsics;
 
-  std::thread worker;
+  std::future<void> worker;  ///< the capture loop, on one of the CaptureThreads
   std::atomic<bool> stop_requested{false};
   mutable std::mutex mutex;
   std::condition_variable has_frame, has_room;
@@ -282,7 +331,7 @@ void OpenNI2Grabber::start() {
   }
   d.started = true;
   d.stop_requested = false;
-  d.worker = std::thread([&d] { d.run(); });
+  d.worker = CaptureThreads::instance().run([&d] { d.run(); });
 }
 
 void OpenNI2Grabber::stop() {
@@ -290,7 +339,7 @@ void OpenNI2Grabber::stop() {
   if (!d.started) return;
   d.stop_requested = true;
   d.has_room.notify_all();
-  if (d.worker.joinable()) d.worker.join();
+  if (d.worker.valid()) d.worker.wait();
   d.stream.stop();
   if (d.recording) {
     // Destroying the recorder while frames still arrive deadlocked: stop the stream, let the
