@@ -63,39 +63,53 @@ class CaptureThreads {
     return *pool;
   }
 
-  /// Runs job on an idle capture thread (a new one when none is idle).
+  /// Runs job on an idle capture thread (a new one when none is idle). The future is ready
+  /// once the thread is idle again, so that a following run() finds it.
   std::future<void> run(std::function<void()> job) {
-    std::packaged_task<void()> task(std::move(job));
-    auto done = task.get_future();
+    Job j{std::move(job), {}};
+    auto done = j.done.get_future();
     std::lock_guard<std::mutex> lock(mutex_);
-    jobs_.push_back(std::move(task));
-    if (jobs_.size() > idle_)  // more waiting jobs than idle threads to take them
+    jobs_.push_back(std::move(j));
+    if (jobs_.size() > idle_) {  // more waiting jobs than idle threads: one more thread
+      ++idle_;                   // it counts as idle from now on
       std::thread([this] { serve(); }).detach();
-    else
-      wake_.notify_one();
+    }
+    wake_.notify_one();
     return done;
   }
 
  private:
+  struct Job {
+    std::function<void()> fn;
+    std::promise<void> done;
+  };
+
   void serve() {
     std::unique_lock<std::mutex> lock(mutex_);
     for (;;) {
-      while (!jobs_.empty()) {
-        auto task = std::move(jobs_.front());
-        jobs_.pop_front();
-        lock.unlock();
-        task();
-        lock.lock();
-      }
-      ++idle_;
       wake_.wait(lock, [&] { return !jobs_.empty(); });
       --idle_;
+      Job job = std::move(jobs_.front());
+      jobs_.pop_front();
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        job.fn();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      ++idle_;  // idle again before the job is announced done, so the next run() finds it
+      if (error)
+        job.done.set_exception(error);
+      else
+        job.done.set_value();
     }
   }
 
   std::mutex mutex_;
   std::condition_variable wake_;
-  std::deque<std::packaged_task<void()>> jobs_;
+  std::deque<Job> jobs_;
   std::size_t idle_ = 0;
 };
 
@@ -343,8 +357,16 @@ void OpenNI2Grabber::stop() {
   d.stream.stop();
   if (d.recording) {
     // Destroying the recorder while frames still arrive deadlocked: stop the stream, let the
-    // recorder's thread drain, then stop it.
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    // recorder's own thread write what it has queued (the file stops growing; on a loaded
+    // machine 100 ms was not always enough), then stop it.
+    std::error_code ec;
+    std::uintmax_t size = 0;
+    for (int settled = 0, waited = 0; settled < 3 && waited < 60; ++waited) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const auto now = std::filesystem::file_size(d.options.record_path, ec);
+      settled = (!ec && now == size) ? settled + 1 : 0;
+      size = ec ? 0 : now;
+    }
     d.recorder.stop();
     d.recorder.destroy();
     d.recording = false;
