@@ -226,6 +226,10 @@ def test_start_stop_destroy_100_times_leaks_no_thread(recording):
             assert g.next(2.0) is not None
         g.stop()
         del g
+    # OpenNI2's player threads finish exiting on their own after close: allow them a moment.
+    deadline = time.monotonic() + 5.0
+    while tasks() > before and time.monotonic() < deadline:
+        time.sleep(0.05)
     assert tasks() <= before
 
 
