@@ -16,8 +16,8 @@ REPORTED = ("lines", "corners", "circles")  # Table II's landmark types (virtual
 
 
 def default_config() -> _core.ExtractorConfig:
-    """Five layers, as in the paper's experiments."""
-    return _core.ExtractorConfig(layer_heights=[0.1, 0.3, 0.5, 0.7, 0.9, 1.1])
+    """The defaults: five layers of 0.2 m from 0.1 m, as many as in the paper's experiments."""
+    return _core.ExtractorConfig()
 
 
 def eval_scenes(count: int, seed: int) -> list:
