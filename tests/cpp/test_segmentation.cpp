@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/circle_fit.hpp"
@@ -109,4 +110,31 @@ TEST(Segmentation, CircleFitRecoversCentreAndRadius) {
   EXPECT_NEAR(c->radius, 0.4, 1e-6);
   std::vector<Vector2d> line{{0, 0}, {1, 0}, {2, 0}, {3, 0}};
   EXPECT_FALSE(layerscan::fit_circle(line, 0, 3).has_value());
+}
+
+TEST(Segmentation, LineCovarianceMatchesMonteCarlo) {
+  // Points 2.5 m away along a 1.2 m face, perpendicular noise sigma: the spread of the fitted
+  // (alpha, d) over many draws must match the predicted covariance.
+  const double sigma = 0.01;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const Vector2d n(std::cos(0.4), std::sin(0.4)), t(-std::sin(0.4), std::cos(0.4));
+  const int draws = 4000, points = 60;
+  double sa = 0, sd = 0, saa = 0, sdd = 0, sad = 0;
+  Eigen::Matrix2d predicted = Eigen::Matrix2d::Zero();
+  for (int k = 0; k < draws; ++k) {
+    std::vector<Vector2d> p;
+    for (int i = 0; i < points; ++i) p.push_back(2.5 * n + (-0.6 + 1.2 * i / (points - 1)) * t + noise(rng) * n);
+    const auto s = layerscan::fit_line(p, 0, points - 1, sigma);
+    ASSERT_TRUE(s.has_value());
+    const double a = s->alpha - 0.4, d = s->d - 2.5;
+    sa += a; sd += d; saa += a * a; sdd += d * d; sad += a * d;
+    predicted += s->covariance / draws;
+  }
+  const double va = saa / draws - (sa / draws) * (sa / draws);
+  const double vd = sdd / draws - (sd / draws) * (sd / draws);
+  const double cad = sad / draws - (sa / draws) * (sd / draws);
+  EXPECT_NEAR(va / predicted(0, 0), 1.0, 0.1);
+  EXPECT_NEAR(vd / predicted(1, 1), 1.0, 0.1);
+  EXPECT_NEAR(cad, predicted(0, 1), 0.1 * std::sqrt(predicted(0, 0) * predicted(1, 1)));
 }
