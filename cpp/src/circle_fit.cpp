@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "layerscan/circle_fit.hpp"
 
+#include "layerscan/line_fit.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
 
@@ -10,14 +12,10 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
                                        int last) {
   const int n = last - first + 1;
   if (n < 3) return std::nullopt;
-  // Centre the data for conditioning.
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (int j = first; j <= last; ++j) mean += p[j];
-  mean /= n;
-  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (int j = first; j <= last; ++j) scatter += (p[j] - mean) * (p[j] - mean).transpose();
-  const Eigen::Vector2d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues();
-  if (!(spread(0) > 1e-12 * spread(1))) return std::nullopt;  // collinear: no circle
+  // Centred data for conditioning.
+  const auto [mean, scatter] = spread_of(p, first, last);
+  const Eigen::Vector2d axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues();
+  if (!(axes(0) > 1e-12 * axes(1))) return std::nullopt;  // collinear: no circle
   // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense.
   Eigen::MatrixXd A(n, 3);
   Eigen::VectorXd rhs(n);

@@ -6,18 +6,19 @@
 
 namespace layerscan {
 
+Spread spread_of(const std::vector<Eigen::Vector2d>& p, int first, int last) {
+  Spread s{Eigen::Vector2d::Zero(), Eigen::Matrix2d::Zero()};
+  for (int j = first; j <= last; ++j) s.mean += p[j];
+  s.mean /= (last - first + 1);
+  for (int j = first; j <= last; ++j) s.scatter += (p[j] - s.mean) * (p[j] - s.mean).transpose();
+  return s;
+}
+
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int first, int last,
                                     double sigma) {
   const int n = last - first + 1;
   if (n < 2) return std::nullopt;
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (int j = first; j <= last; ++j) mean += p[j];
-  mean /= n;
-  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-  for (int j = first; j <= last; ++j) {
-    const Eigen::Vector2d q = p[j] - mean;
-    scatter += q * q.transpose();
-  }
+  const auto [mean, scatter] = spread_of(p, first, last);
   // Total least squares: the normal is the direction of least spread.
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
   Eigen::Vector2d normal = eig.eigenvectors().col(0);

@@ -11,6 +11,13 @@
 
 namespace layerscan {
 
+/// Mean and scatter matrix (sum of outer products about the mean) of points[first..last].
+struct Spread {
+  Eigen::Vector2d mean;
+  Eigen::Matrix2d scatter;
+};
+Spread spread_of(const std::vector<Eigen::Vector2d>& points, int first, int last);
+
 /// Fits points[first..last]; end points are the projections of the first and last point.
 /// sigma (m) is the noise of one point. Empty when fewer than 2 distinct points.
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& points, int first,

@@ -357,11 +357,11 @@ void OpenNI2Grabber::stop() {
   d.stream.stop();
   if (d.recording) {
     // Destroying the recorder while frames still arrive deadlocked: stop the stream, let the
-    // recorder's own thread write what it has queued (the file stops growing; on a loaded
-    // machine 100 ms was not always enough), then stop it.
+    // recorder's own thread write what it has queued (the file has not grown for 0.5 s; on a
+    // loaded machine 100 ms, and 150 ms of no growth, were not always enough), then stop it.
     std::error_code ec;
     std::uintmax_t size = 0;
-    for (int settled = 0, waited = 0; settled < 3 && waited < 60; ++waited) {
+    for (int settled = 0, waited = 0; settled < 10 && waited < 100; ++waited) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       const auto now = std::filesystem::file_size(d.options.record_path, ec);
       settled = (!ec && now == size) ? settled + 1 : 0;
