@@ -13,10 +13,18 @@ namespace {
 
 using FramePtr = std::shared_ptr<GrabbedFrame>;
 
+const char* policy_name(QueuePolicy policy) {
+  return policy == QueuePolicy::Block ? "block" : "drop_oldest";
+}
+
 QueuePolicy policy_of(const std::string& name) {
-  if (name == "block") return QueuePolicy::Block;
-  if (name == "drop_oldest") return QueuePolicy::DropOldest;
+  for (QueuePolicy p : {QueuePolicy::Block, QueuePolicy::DropOldest})
+    if (name == policy_name(p)) return p;
   throw py::value_error("policy: expected 'block' or 'drop_oldest', got '" + name + "'");
+}
+
+std::string path_of(const py::object& path) {
+  return py::str(py::module_::import("os").attr("fspath")(path));
 }
 
 std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const ExtractorConfig& config,
@@ -25,7 +33,7 @@ std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const Ext
                                              const std::string& policy, const py::object& record,
                                              double frame_timeout) {
   GrabberOptions o;
-  if (!source.is_none()) o.source = py::str(py::module_::import("os").attr("fspath")(source));
+  if (!source.is_none()) o.source = path_of(source);
   o.realtime = realtime;
   o.repeat = repeat;
   o.queue_size = queue_size;
@@ -38,7 +46,7 @@ std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const Ext
     o.T_base_camera = a.cast<Eigen::Matrix4d>();
   }
   if (!intrinsics.is_none()) o.intrinsics = intrinsics.cast<Intrinsics>();
-  if (!record.is_none()) o.record_path = py::str(py::module_::import("os").attr("fspath")(record));
+  if (!record.is_none()) o.record_path = path_of(record);
   py::gil_scoped_release release;
   return std::make_unique<OpenNI2Grabber>(config, o);
 }
@@ -102,9 +110,9 @@ void bind_grabber(py::module_& m) {
                              "by the C++ extractor on the grabber's own thread.")
       .def(py::init(&make_grabber), py::arg("source") = py::none(),
            py::arg("config") = ExtractorConfig{}, py::arg("T_base_camera") = py::none(),
-           py::arg("realtime") = false, py::arg("repeat") = false,
+           py::arg("realtime") = GrabberOptions{}.realtime, py::arg("repeat") = GrabberOptions{}.repeat,
            py::arg("intrinsics") = py::none(), py::arg("queue_size") = GrabberOptions{}.queue_size,
-           py::arg("policy") = "block", py::arg("record") = py::none(),
+           py::arg("policy") = policy_name(GrabberOptions{}.policy), py::arg("record") = py::none(),
            py::arg("frame_timeout") = GrabberOptions{}.frame_timeout,
            "source: None (first device), a device URI or an .oni path. T_base_camera: 4x4 "
            "optical -> base frame. policy: 'block' or 'drop_oldest'. record: .oni path to "

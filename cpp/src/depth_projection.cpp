@@ -54,6 +54,7 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
       range[i] = r;
       cell[i] = ok ? j : none;
     }
+    // band_of(), as a loop over the planes outside the loop over the pixels.
     for (int b = 1; b < bands; ++b) {
       const float plane = k.heights[b];
       for (int i = 0; i < n; ++i)
@@ -188,29 +189,25 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
   const auto* bytes = static_cast<const unsigned char*>(depth.data);
   const float* h = heights_.data();
   const int bands = static_cast<int>(heights_.size()) - 1;
-  const float h_lo = h[0], h_hi = h[bands];
-  const float d_min = depth_min_, d_max = depth_max_, tz = tz_, z_du = z_du_;
-  const int readings = readings_;
   const RowConstants k{scale, depth_min_, depth_max_, range_min_, range_max_, tz_, z_du_, h,
                        bands, readings_, static_cast<int>(cells_), cells_per_lane_};
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
     const std::size_t p0 = static_cast<std::size_t>(v) * width_;
     const float z0 = z_u0_[v];
-    if (!under_camera_) {
-      for (int u = 0; u < width_; ++u) {
-        const float d = static_cast<float>(row[u]) * scale;
-        if (!(d > d_min && d <= d_max)) continue;  // 0, NaN, inf, out of range
-        const float z = tz + d * (z0 + static_cast<float>(u) * z_du);
-        if (!(z >= h_lo && z < h_hi)) continue;
-        int band = 0;
-        for (int b = 1; b < bands; ++b) band += z >= h[b];
-        binner_.add(work + static_cast<std::ptrdiff_t>(band) * readings,
-                    tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u]);
-      }
+    if (under_camera_) {
+      bin_row(row, reading_.data() + p0, r_per_depth_.data() + p0, width_, z0, k, work);
       continue;
     }
-    bin_row(row, reading_.data() + p0, r_per_depth_.data() + p0, width_, z0, k, work);
+    // The scan origin is not under the camera: each point's bearing and range are its own.
+    for (int u = 0; u < width_; ++u) {
+      const float d = static_cast<float>(row[u]) * scale;
+      if (!(d > depth_min_ && d <= depth_max_)) continue;  // 0, NaN, inf, out of range
+      const int band = band_of(tz_ + d * (z0 + static_cast<float>(u) * z_du_), h, bands);
+      if (band < 0) continue;
+      binner_.add(work + static_cast<std::ptrdiff_t>(band) * readings_,
+                  tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u]);
+    }
   }
 }
 

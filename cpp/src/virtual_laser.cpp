@@ -14,19 +14,9 @@ ScanBinner::ScanBinner(const ExtractorConfig& c)
       num_readings_(c.num_readings()) {}
 
 Scan ScanBinner::make_scan(const float* ranges) const {
-  Scan s;
-  s.angle_min = angle_min_;
-  s.angle_increment = angle_increment_;
-  s.range_min = range_min_;
-  s.range_max = range_max_;
-  s.ranges.assign(ranges, ranges + num_readings_);
-  s.no_return.resize(s.ranges.size());
-  for (std::size_t j = 0; j < s.ranges.size(); ++j) {
-    const bool none = s.ranges[j] == empty();
-    s.no_return[j] = none ? 1 : 0;
-    if (none) s.ranges[j] = static_cast<float>(range_max_);
-  }
-  return s;
+  // Empty readings hold +inf, which the rule of a real scan's no-return readings covers.
+  return layerscan::make_scan(std::vector<float>(ranges, ranges + num_readings_), angle_min_,
+                              angle_increment_, range_min_, range_max_);
 }
 
 Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_increment,

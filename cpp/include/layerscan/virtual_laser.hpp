@@ -39,11 +39,6 @@ class ScanBinner {
 
   /// Value of a reading that nothing has hit yet.
   static constexpr float empty() { return std::numeric_limits<float>::infinity(); }
-  /// A buffer of num_readings() empty readings.
-  std::vector<float> empty_ranges() const {
-    return std::vector<float>(static_cast<std::size_t>(num_readings_), empty());
-  }
-
   /// The scan of an accumulated buffer: empty readings become range_max with no_return set.
   Scan make_scan(const float* ranges) const;
 
@@ -52,12 +47,18 @@ class ScanBinner {
   int num_readings_;
 };
 
-/// Index of the band holding height z (layer_heights[i] <= z < layer_heights[i+1]), or -1.
+/// Index of the band holding height z (heights[i] <= z < heights[i+1], bands + 1 heights), or
+/// -1 outside every band (also for NaN).
+template <typename T>
+inline int band_of(T z, const T* heights, int bands) {
+  if (!(z >= heights[0] && z < heights[bands])) return -1;
+  int band = 0;  // the number of inner planes at or below z
+  for (int b = 1; b < bands; ++b) band += z >= heights[b];
+  return band;
+}
+
 inline int band_of(double z, const std::vector<double>& heights) {
-  if (!(z >= heights.front() && z < heights.back())) return -1;
-  int i = 0;
-  while (z >= heights[static_cast<std::size_t>(i) + 1]) ++i;
-  return i;
+  return band_of(z, heights.data(), static_cast<int>(heights.size()) - 1);
 }
 
 /// A scan from the ranges of a real 2-D laser: NaN, inf, values <= 0, below range_min or at or

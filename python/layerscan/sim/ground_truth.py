@@ -11,6 +11,7 @@ import numpy as np
 
 from .. import _core
 from .._core import sim as _sim
+from .output import organized_cloud
 from .scenes import SceneSpec
 
 WALL, BOX, CYLINDER, FLOOR, CEILING = 1, 2, 3, 4, 5
@@ -121,15 +122,9 @@ def _shared_vertex(scene, la, lb):
 
 def perfect_readings(depth, labels, camera, config, z_min, z_max):
     """Per reading of the band [z_min, z_max): the label of the nearest point (0 = none)."""
-    k = camera.intrinsics
-    T = np.asarray(camera.T_base_camera)
-    h, w = depth.shape
-    u, v = np.meshgrid(np.arange(w), np.arange(h))
-    d = depth.astype(np.float64).ravel()
-    ok = d > 0
-    d, lab = d[ok], labels.ravel()[ok]
-    cam = np.stack([(u.ravel()[ok] - k.cx) / k.fx * d, (v.ravel()[ok] - k.cy) / k.fy * d, d], 1)
-    p = cam @ T[:3, :3].T + T[:3, 3]
+    ok = depth.ravel() > 0
+    p = organized_cloud(depth, camera, dtype=np.float64).reshape(-1, 3)[ok]
+    lab = labels.ravel()[ok]
     r = np.hypot(p[:, 0], p[:, 1])
     j = np.floor((np.arctan2(p[:, 1], p[:, 0]) - config.angle_min) / config.angle_increment + 0.5)
     m = config.num_readings

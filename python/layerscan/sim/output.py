@@ -16,9 +16,9 @@ def to_millimetres(depth_m: np.ndarray) -> np.ndarray:
     return np.clip(mm, 0, 65535).astype(np.uint16)
 
 
-def organized_cloud(depth_m: np.ndarray, camera, frame: str = "base") -> np.ndarray:
-    """(H, W, 3) float32 points of a depth image (NaN where there is no measurement), in the
-    base frame (default) or the camera's optical frame."""
+def organized_cloud(depth_m: np.ndarray, camera, frame: str = "base", dtype=np.float32) -> np.ndarray:
+    """(H, W, 3) points of a depth image (NaN where there is no measurement), in the base frame
+    (default) or the camera's optical frame."""
     if frame not in ("base", "camera"):
         raise ValueError(f"frame: expected 'base' or 'camera', got '{frame}'")
     d = np.asarray(depth_m, dtype=np.float64)
@@ -30,4 +30,4 @@ def organized_cloud(depth_m: np.ndarray, camera, frame: str = "base") -> np.ndar
     if frame == "base":
         T = np.asarray(camera.T_base_camera)
         p = p @ T[:3, :3].T + T[:3, 3]
-    return p.astype(np.float32)
+    return p.astype(dtype, copy=False)
