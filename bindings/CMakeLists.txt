@@ -4,11 +4,14 @@ find_package(pybind11 CONFIG REQUIRED)
 
 pybind11_add_module(_core MODULE
   module.cpp
+  arrays.cpp
   bind_config.cpp
   bind_description.cpp
   bind_extractor.cpp
   bind_sim.cpp
-  bind_grabber.cpp)
-target_link_libraries(_core PRIVATE layerscan::core layerscan::sim layerscan::openni2)
+  bind_grabber.cpp
+  bind_floor.cpp
+  bind_io.cpp)
+target_link_libraries(_core PRIVATE layerscan::core layerscan::sim layerscan::io layerscan::openni2)
 layerscan_set_warnings(_core)
 install(TARGETS _core LIBRARY DESTINATION layerscan COMPONENT python)

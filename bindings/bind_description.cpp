@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+#include <pybind11/warnings.h>
 
 #include "bindings.hpp"
 #include "layerscan/description.hpp"
@@ -108,7 +109,24 @@ void bind_description(py::module_& m) {
 
   py::class_<Description>(m, "Description", "The multi-layer description of one frame.")
       .def_readonly("layers", &Description::layers)
-      .def_readonly("timing_ms", &Description::timing_ms);
+      .def_readonly("timing_ms", &Description::timing_ms)
+      .def_readonly("warnings", &Description::warnings,
+                    "likely input mistakes found in this frame (each also raised once per "
+                    "Extractor as a PoseWarning)");
+  pose_warning() = py::warnings::new_warning_type(m, "PoseWarning", PyExc_UserWarning);
+  pose_warning().attr("__doc__") =
+      "A pose (or cloud) that most likely holds a unit or sign mistake: the description of such "
+      "input is empty or meaningless. Raised once per Extractor and kind.";
+}
+
+py::object& pose_warning() {
+  static py::object category;
+  return category;
+}
+
+Description with_warnings(Description d) {
+  for (const auto& w : d.warnings) py::warnings::warn(w.c_str(), pose_warning(), 2);
+  return d;
 }
 
 }  // namespace layerscan::bindings

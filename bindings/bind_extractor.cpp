@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+#include <pybind11/warnings.h>
 
 #include <string>
 
@@ -9,19 +10,12 @@
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/camera_pose.hpp"
 #include "layerscan/landmarks.hpp"
+#include "layerscan/pose_sanity.hpp"
 #include "layerscan/virtual_laser.hpp"
 
 namespace layerscan::bindings {
 
 namespace {
-
-std::string shape_of(const py::array& a) {
-  std::string s = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
-
-std::string dtype_of(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
 
 Description process_points(const Extractor& ex, const py::array& points) {
   if (points.ndim() != 2 || points.shape(1) != 3)
@@ -29,14 +23,22 @@ Description process_points(const Extractor& ex, const py::array& points) {
   if (points.dtype().is(py::dtype::of<float>())) {
     const auto p = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(points);
     Eigen::Map<const PointsXYZf> map(p.data(), p.shape(0), 3);
-    py::gil_scoped_release release;
-    return ex.process_points(map);
+    Description d;
+    {
+      py::gil_scoped_release release;
+      d = ex.process_points(map);
+    }
+    return with_warnings(std::move(d));
   }
   if (points.dtype().is(py::dtype::of<double>())) {
     const auto p = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(points);
     Eigen::Map<const PointsXYZd> map(p.data(), p.shape(0), 3);
-    py::gil_scoped_release release;
-    return ex.process_points(map);
+    Description d;
+    {
+      py::gil_scoped_release release;
+      d = ex.process_points(map);
+    }
+    return with_warnings(std::move(d));
   }
   throw py::value_error("points: expected dtype float32 or float64, got " + dtype_of(points));
 }
@@ -49,30 +51,15 @@ Eigen::Matrix4d extrinsic(const py::array& T) {
 
 Description process_depth(const Extractor& ex, const py::array& depth, const Intrinsics& k,
                           const py::array& T, const py::object& depth_scale) {
-  if (depth.ndim() != 2)
-    throw py::value_error("depth: expected shape (H, W), got " + shape_of(depth));
   const Eigen::Matrix4d T_base_camera = extrinsic(T);
-  DepthImage view;
-  py::array contiguous;
-  if (depth.dtype().is(py::dtype::of<std::uint16_t>())) {
-    contiguous = py::array_t<std::uint16_t, py::array::c_style>::ensure(depth);
-    view.encoding = DepthEncoding::UInt16;
-    view.scale = 0.001;
-  } else if (depth.dtype().is(py::dtype::of<float>())) {
-    contiguous = py::array_t<float, py::array::c_style>::ensure(depth);
-    view.encoding = DepthEncoding::Float32;
-    view.scale = 1.0;
-  } else {
-    throw py::value_error("depth: expected dtype uint16 (millimetres) or float32 (metres), got " +
-                          dtype_of(depth));
+  py::array keep;
+  const DepthImage view = depth_view(depth, depth_scale, keep);
+  Description d;
+  {
+    py::gil_scoped_release release;
+    d = ex.process(view, k, T_base_camera);
   }
-  if (!depth_scale.is_none()) view.scale = depth_scale.cast<double>();
-  view.data = contiguous.data();
-  view.height = static_cast<int>(contiguous.shape(0));
-  view.width = static_cast<int>(contiguous.shape(1));
-  view.row_stride = contiguous.strides(0);
-  py::gil_scoped_release release;
-  return ex.process(view, k, T_base_camera);
+  return with_warnings(std::move(d));
 }
 
 Layer process_scan(const Extractor& ex, const py::array& ranges, double angle_min,
@@ -105,10 +92,14 @@ void bind_extractor(py::module_& m) {
            py::arg("angle_increment"), py::arg("range_max") = py::none(),
            "Segment one real 2-D scan: ranges [m] at angle_min + j * angle_increment [rad]. "
            "NaN, inf, 0 and ranges outside [range_min, range_max) are no return.");
-  m.def("camera_pose", &camera_pose, py::arg("height"), py::arg("pitch") = 0.0,
+  m.def("camera_pose", [](double height, double pitch, double roll, double x, double y) {
+          for (const auto& w : pose_warnings(height, pitch, roll))
+            py::warnings::warn(w.c_str(), pose_warning(), 2);
+          return camera_pose(height, pitch, roll, x, y);
+        }, py::arg("height"), py::arg("pitch") = 0.0,
         py::arg("roll") = 0.0, py::arg("x") = 0.0, py::arg("y") = 0.0,
         "T_base_camera (4x4) of a camera at (x, y, height) [m] looking along +x, pitched down "
-        "and rolled [rad].");
+        "and rolled [rad]. A PoseWarning names a height in millimetres or angles in degrees.");
   m.def("breakpoint_threshold", &breakpoint_threshold, py::arg("previous_range"),
         py::arg("delta_phi"), py::arg("config"),
         "The adaptive breakpoint detector's D_max (section IV.A) after a reading at previous_range.");

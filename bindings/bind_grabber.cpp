@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+#include <pybind11/warnings.h>
 
 #include <filesystem>
 
@@ -60,7 +61,10 @@ FramePtr next_frame(OpenNI2Grabber& g) {
       py::gil_scoped_release release;
       f = g.next(0.1);
     }
-    if (f) return f;
+    if (f) {
+      for (const auto& w : f->description.warnings) py::warnings::warn(w.c_str(), pose_warning(), 2);
+      return f;
+    }
     if (g.finished()) throw py::stop_iteration();
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
   }

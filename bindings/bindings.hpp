@@ -5,7 +5,11 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <string>
 #include <vector>
+
+#include "layerscan/depth_image.hpp"
+#include "layerscan/description.hpp"
 
 namespace layerscan::bindings {
 
@@ -16,6 +20,21 @@ void bind_description(py::module_& m);
 void bind_extractor(py::module_& m);
 void bind_sim(py::module_& m);
 void bind_grabber(py::module_& m);
+void bind_floor(py::module_& m);
+void bind_io(py::module_& m);
+
+/// The PoseWarning category, and a description handed back after its warnings were raised as
+/// Python warnings (the GIL must be held).
+py::object& pose_warning();
+Description with_warnings(Description d);
+
+/// "(H, W)"-style shape and the dtype's name, for error messages.
+std::string shape_of(const py::array& a);
+std::string dtype_of(const py::array& a);
+
+/// A view of a 2-D uint16 (millimetres unless depth_scale) or float32 (metres) depth array;
+/// keep holds the C-contiguous array the view points into. ValueError for other inputs.
+DepthImage depth_view(const py::array& depth, const py::object& depth_scale, py::array& keep);
 
 /// A read-only numpy view of vec that keeps owner (the Python object holding vec) alive.
 template <typename T>

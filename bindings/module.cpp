@@ -10,4 +10,6 @@ PYBIND11_MODULE(_core, m) {
   layerscan::bindings::bind_extractor(m);
   layerscan::bindings::bind_sim(m);
   layerscan::bindings::bind_grabber(m);
+  layerscan::bindings::bind_floor(m);
+  layerscan::bindings::bind_io(m);
 }

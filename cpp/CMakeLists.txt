@@ -2,7 +2,7 @@
 include(cmake/layerscan_warnings.cmake)
 
 find_package(Eigen3 3.3 REQUIRED CONFIG)
-find_package(PCL 1.10 REQUIRED CONFIG COMPONENTS common filters)
+find_package(PCL 1.10 REQUIRED CONFIG COMPONENTS common filters sample_consensus search)
 
 configure_file(include/layerscan/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/layerscan/version.hpp @ONLY)
@@ -18,7 +18,9 @@ add_library(layerscan_core STATIC
   src/depth_image.cpp
   src/depth_projection.cpp
   src/extractor.cpp
+  src/floor.cpp
   src/passthrough_slicer.cpp
+  src/pose_sanity.cpp
   src/segmentation.cpp
   src/thread_pool.cpp
   src/virtual_laser.cpp)
@@ -30,7 +32,7 @@ target_include_directories(layerscan_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(layerscan_core PUBLIC Eigen3::Eigen PRIVATE pcl_common pcl_filters Threads::Threads)
+target_link_libraries(layerscan_core PUBLIC Eigen3::Eigen PRIVATE pcl_common pcl_filters pcl_sample_consensus pcl_search Threads::Threads)
 # PCL headers are used only in the .cpp files, so PCL stays out of the public interface.
 target_include_directories(layerscan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 layerscan_set_warnings(layerscan_core)
@@ -44,6 +46,18 @@ target_link_libraries(layerscan_sim PUBLIC layerscan_core)
 layerscan_set_warnings(layerscan_sim)
 layerscan_set_sanitizers(layerscan_sim)
 
+# layerscan::io, file readers that need PCL's io (and so VTK): kept out of layerscan::core.
+find_package(PCL 1.10 REQUIRED CONFIG COMPONENTS io)
+add_library(layerscan_io STATIC src/io/pcd_file.cpp)
+add_library(layerscan::io ALIAS layerscan_io)
+set_target_properties(layerscan_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+target_include_directories(layerscan_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(layerscan_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(layerscan_io PRIVATE pcl_common pcl_io)
+layerscan_set_warnings(layerscan_io)
+layerscan_set_sanitizers(layerscan_io)
+
 # layerscan::openni2, live capture through OpenNI2 (which has no CMake config: pkg-config).
 if(LAYERSCAN_WITH_OPENNI2)
   find_package(PkgConfig REQUIRED)
@@ -55,9 +69,9 @@ if(LAYERSCAN_WITH_OPENNI2)
                                           PRIVATE PkgConfig::OPENNI2)
   layerscan_set_warnings(layerscan_openni2)
   layerscan_set_sanitizers(layerscan_openni2)
-  set(LAYERSCAN_EXPORTED_TARGETS layerscan_core layerscan_sim layerscan_openni2)
+  set(LAYERSCAN_EXPORTED_TARGETS layerscan_core layerscan_sim layerscan_io layerscan_openni2)
 else()
-  set(LAYERSCAN_EXPORTED_TARGETS layerscan_core layerscan_sim)
+  set(LAYERSCAN_EXPORTED_TARGETS layerscan_core layerscan_sim layerscan_io)
 endif()
 
 if(LAYERSCAN_INSTALL_CPP)

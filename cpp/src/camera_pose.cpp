@@ -2,6 +2,8 @@
 #include "layerscan/camera_pose.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 namespace layerscan {
 
@@ -15,6 +17,15 @@ Eigen::Matrix4d camera_pose(double height, double pitch, double roll, double x, 
   T.topLeftCorner<3, 3>() = tilt * level;
   T.topRightCorner<3, 1>() = Eigen::Vector3d(x, y, height);
   return T;
+}
+
+Tilt tilt_of(const Eigen::Vector3d& up) {
+  // camera_pose(h, pitch, roll) sees up as (-sin r cos p, -cos r cos p, -sin p).
+  return {std::asin(std::clamp(-up.z(), -1.0, 1.0)), std::atan2(-up.x(), -up.y())};
+}
+
+Tilt tilt_of(const Eigen::Matrix4d& T) {
+  return tilt_of(Eigen::Vector3d(T.block<1, 3>(2, 0).transpose()));
 }
 
 }  // namespace layerscan

@@ -4,11 +4,15 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
+#include <string>
 #include <mutex>
 #include <optional>
 
 #include "depth_projection.hpp"
+#include "layerscan/pose_sanity.hpp"
 #include "layerscan/segmentation.hpp"
 #include "layerscan/virtual_laser.hpp"
 #include "passthrough_slicer.hpp"
@@ -19,6 +23,7 @@ namespace layerscan {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr int kCheckStep = 16;  // pixels (or points) between the samples of the pose checks
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -26,14 +31,43 @@ double ms_since(Clock::time_point t0) {
 
 }  // namespace
 
+/// The kinds of warning an Extractor reports once each (Description::warnings).
+enum WarningKind : unsigned { kPose = 1, kNoReadings = 2, kBelowGround = 4 };
+
 struct Extractor::Impl {
   explicit Impl(const ExtractorConfig& c) : binner(c), pool(c.num_threads) {}
+  /// True the first time kind is raised by this extractor.
+  bool first(WarningKind kind) { return (warned.fetch_or(kind) & kind) == 0; }
+  bool all_warned(unsigned kinds) const { return (warned.load() & kinds) == kinds; }
+  /// Appends the warnings of a frame: sampled valid points, of which below lie under the ground.
+  void frame_warnings(const ExtractorConfig& c, int valid, int below, Description& out);
+
+  std::atomic<unsigned> warned{0};
   ScanBinner binner;
   ThreadPool pool;
   std::mutex projector_mutex;
   std::optional<DepthProjector> projector;  // the cache of per-pixel constants
   std::vector<std::vector<float>> partial;  // per-worker ranges of the fused path
 };
+
+void Extractor::Impl::frame_warnings(const ExtractorConfig& c, int valid, int below,
+                                     Description& out) {
+  if (valid == 0) return;
+  const PoseLimits limits;
+  if (below > limits.below_share * valid && first(kBelowGround))
+    out.warnings.push_back(std::to_string(100 * below / valid) + "% of the points lie more than " +
+                           std::to_string(limits.below_margin) + " m below the ground: check the "
+                           "pitch sign, roll and height of the pose (estimate_floor finds them)");
+  bool any = false;
+  for (const auto& layer : out.layers)
+    for (const auto nr : layer.scan.no_return) any |= nr == 0;
+  if (!any && first(kNoReadings))
+    out.warnings.push_back("no point falls in any layer (heights " +
+                           std::to_string(c.layer_heights.front()) + " to " +
+                           std::to_string(c.layer_heights.back()) + " m above the ground, ranges " +
+                           std::to_string(c.range_min) + " to " + std::to_string(c.range_max) +
+                           " m): is the pose right (metres, radians, z up)?");
+}
 
 Extractor::Extractor(ExtractorConfig config) : config_(std::move(config)) {
   validate(config_);
@@ -69,7 +103,18 @@ Description Extractor::describe(const std::vector<float>& ranges, double slicing
 Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) const {
   const auto t0 = Clock::now();
   const auto ranges = slice_with_passthrough(cloud, config_);
-  return describe(ranges, ms_since(t0));
+  auto out = describe(ranges, ms_since(t0));
+  if (!impl_->all_warned(kNoReadings | kBelowGround)) {
+    int valid = 0, below = 0;
+    for (std::size_t i = 0; i < cloud.size(); i += kCheckStep) {
+      const auto& p = cloud[i];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      ++valid;
+      below += p.z < -PoseLimits{}.below_margin;
+    }
+    impl_->frame_warnings(config_, valid, below, out);
+  }
+  return out;
 }
 
 Description Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
@@ -100,7 +145,18 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
     ranges.assign(size, ScanBinner::empty());
     for (const auto& work : partial) projector->collect(work.data(), ranges.data());
   }
-  return describe(ranges, ms_since(t0));
+  auto out = describe(ranges, ms_since(t0));
+  // Pose sanity, until each kind has been reported once: a sparse sample of the frame.
+  if (!impl_->all_warned(kPose)) {
+    const auto pose = pose_warnings(T_base_camera);
+    if (!pose.empty() && impl_->first(kPose))
+      out.warnings.insert(out.warnings.end(), pose.begin(), pose.end());
+  }
+  if (!impl_->all_warned(kNoReadings | kBelowGround)) {
+    const FrameCheck check = check_frame(depth, intrinsics, T_base_camera, kCheckStep);
+    impl_->frame_warnings(config_, check.valid, check.below, out);
+  }
+  return out;
 }
 
 namespace {

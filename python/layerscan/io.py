@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -32,3 +33,28 @@ def read_depth_image(path, scale: float = 0.001) -> np.ndarray:
     if mm.max(initial=0) > 65535:
         raise ValueError(f"{path}: depth beyond 65.535 m after scaling; is scale right?")
     return mm.astype(np.uint16)
+
+
+@dataclass
+class PointCloudFile:
+    """A .pcd file: points (H, W, 3) when organized, else (N, 3), float32 metres in the file's
+    frame (NaN = no point), and its other scalar fields (e.g. "label") shaped like the points."""
+
+    path: str
+    points: np.ndarray
+    fields: dict
+
+    @property
+    def organized(self) -> bool:
+        return self.points.ndim == 3
+
+
+def read_pcd(path) -> PointCloudFile:
+    """Reads a .pcd file (ASCII, binary or binary_compressed) with PCL's reader."""
+    from . import _core
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such .pcd file: '{path}'")
+    xyz, fields = _core.read_pcd(str(path))
+    return PointCloudFile(str(path), xyz, dict(fields))

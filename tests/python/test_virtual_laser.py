@@ -97,6 +97,7 @@ def _clutter(rng, K, T, cfg, eps=1e-4):
     return depth
 
 
+@pytest.mark.filterwarnings("ignore::layerscan.PoseWarning")  # the fixture's wall runs underground
 @pytest.mark.parametrize("T", [pitched_camera(0.8, 0.2), pitched_camera(0.8, 0.15, x=0.2, y=-0.1)],
                          ids=["under-camera", "off-origin"])
 def test_fused_depth_path_agrees_with_passthrough(extractor, config, T):

@@ -84,6 +84,9 @@ struct Layer {
 struct Description {
   std::vector<Layer> layers;
   std::map<std::string, double> timing_ms;  ///< stage -> wall time (ms)
+  /// Likely mistakes in the input (a pose in millimetres or degrees, a frame that falls in no
+  /// layer or mostly below the ground), each reported once per Extractor, with its likely cause.
+  std::vector<std::string> warnings;
 };
 
 }  // namespace layerscan
