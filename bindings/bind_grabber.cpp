@@ -32,7 +32,7 @@ std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const Ext
                                              const py::object& T, bool realtime, bool repeat,
                                              const py::object& intrinsics, std::size_t queue_size,
                                              const std::string& policy, const py::object& record,
-                                             double frame_timeout) {
+                                             double frame_timeout, int floor_frames) {
   GrabberOptions o;
   if (!source.is_none()) o.source = path_of(source);
   o.realtime = realtime;
@@ -40,6 +40,7 @@ std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const Ext
   o.queue_size = queue_size;
   o.policy = policy_of(policy);
   o.frame_timeout = frame_timeout;
+  o.floor_frames = floor_frames;
   if (!T.is_none()) {
     const auto a = py::array::ensure(T);
     if (!a || a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
@@ -118,9 +119,11 @@ void bind_grabber(py::module_& m) {
            py::arg("intrinsics") = py::none(), py::arg("queue_size") = GrabberOptions{}.queue_size,
            py::arg("policy") = policy_name(GrabberOptions{}.policy), py::arg("record") = py::none(),
            py::arg("frame_timeout") = GrabberOptions{}.frame_timeout,
+           py::arg("floor_frames") = GrabberOptions{}.floor_frames,
            "source: None (first device), a device URI or an .oni path. T_base_camera: 4x4 "
            "optical -> base frame. policy: 'block' or 'drop_oldest'. record: .oni path to "
-           "record the stream to.")
+           "record the stream to. floor_frames > 0: the pose comes from the floor seen in the "
+           "first floor_frames frames (see floor; T_base_camera is then not used).")
       .def("start", &OpenNI2Grabber::start, py::call_guard<py::gil_scoped_release>())
       .def("stop", &OpenNI2Grabber::stop, py::call_guard<py::gil_scoped_release>())
       .def("next", [](OpenNI2Grabber& g, double timeout) {
@@ -152,7 +155,10 @@ void bind_grabber(py::module_& m) {
       .def_property_readonly("height", &OpenNI2Grabber::height)
       .def_property_readonly("fps", &OpenNI2Grabber::fps)
       .def_property_readonly("intrinsics", &OpenNI2Grabber::intrinsics)
-      .def_property_readonly("T_base_camera", &OpenNI2Grabber::T_base_camera);
+      .def_property_readonly("T_base_camera", &OpenNI2Grabber::T_base_camera,
+                             "the pose the frames are described with")
+      .def_property_readonly("floor", &OpenNI2Grabber::floor,
+                             "FloorEstimate behind the pose (floor_frames > 0), else None");
 
   m.def("list_devices", &OpenNI2Grabber::list_devices, "The OpenNI2 devices attached now.");
 }

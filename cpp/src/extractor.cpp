@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <mutex>
 #include <optional>
@@ -54,19 +55,23 @@ void Extractor::Impl::frame_warnings(const ExtractorConfig& c, int valid, int be
                                      Description& out) {
   if (valid == 0) return;
   const PoseLimits limits;
-  if (below > limits.below_share * valid && first(kBelowGround))
-    out.warnings.push_back(std::to_string(100 * below / valid) + "% of the points lie more than " +
-                           std::to_string(limits.below_margin) + " m below the ground: check the "
-                           "pitch sign, roll and height of the pose (estimate_floor finds them)");
+  std::ostringstream s;
+  if (below > limits.below_share * valid && first(kBelowGround)) {
+    s << 100 * below / valid << "% of the points lie more than " << limits.below_margin
+      << " m below the ground: check the pitch sign, roll and height of the pose "
+         "(estimate_floor finds them)";
+    out.warnings.push_back(s.str());
+    s.str("");
+  }
   bool any = false;
   for (const auto& layer : out.layers)
     for (const auto nr : layer.scan.no_return) any |= nr == 0;
-  if (!any && first(kNoReadings))
-    out.warnings.push_back("no point falls in any layer (heights " +
-                           std::to_string(c.layer_heights.front()) + " to " +
-                           std::to_string(c.layer_heights.back()) + " m above the ground, ranges " +
-                           std::to_string(c.range_min) + " to " + std::to_string(c.range_max) +
-                           " m): is the pose right (metres, radians, z up)?");
+  if (!any && first(kNoReadings)) {
+    s << "no point falls in any layer (" << c.layer_heights.front() << " to "
+      << c.layer_heights.back() << " m above the ground, " << c.range_min << " to " << c.range_max
+      << " m away): is the pose right (metres, radians, z up)?";
+    out.warnings.push_back(s.str());
+  }
 }
 
 Extractor::Extractor(ExtractorConfig config) : config_(std::move(config)) {

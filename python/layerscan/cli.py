@@ -7,35 +7,50 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 from . import _core
 
 
-def _config(path) -> _core.ExtractorConfig:
-    """ExtractorConfig from a JSON file of field: value (unset fields keep their defaults)."""
+def _config(path):
+    """(ExtractorConfig, camera section or None) of a --config file; defaults without one."""
     if not path:
-        return _core.ExtractorConfig()
-    with open(path) as f:
-        try:
-            fields = json.load(f)
-        except json.JSONDecodeError as e:
-            raise ValueError(f"{path}: not valid JSON: {e}") from e
-    if not isinstance(fields, dict):
-        raise ValueError(f"{path}: expected an object of ExtractorConfig fields")
-    try:
-        return _core.ExtractorConfig(**fields)
-    except TypeError as e:
-        raise ValueError(f"{path}: {e}") from e
+        return _core.ExtractorConfig(), None
+    from .config_file import load_config
+
+    return load_config(path)
 
 
-def _play(source, config, T, args, picture=None, scene=None, title=None) -> int:
+def _pose_args(args, camera) -> dict:
+    """Keyword arguments of the grabber for the pose: explicit --height/--pitch/--roll first,
+    then --floor auto, then the config file's camera section, then the defaults."""
+    given = {k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None}
+    if getattr(args, "floor", None) == "auto":
+        if given:
+            raise ValueError("--floor auto finds height, pitch and roll: give it or them, not both")
+        if args.floor_frames < 1:
+            raise ValueError(f"--floor-frames: must be at least 1, got {args.floor_frames}")
+        return {"floor_frames": args.floor_frames}
+    pose = {"height": 0.6, "pitch": 0.0, "roll": 0.0, **(camera or {}), **given}
+    return {"T_base_camera": _core.camera_pose(pose["height"], pose["pitch"], pose["roll"])}
+
+
+def _print_floor(floor) -> None:
+    import math
+
+    print(f"floor: height {floor.height:.3f} m, pitch {floor.pitch:.4f} rad "
+          f"({math.degrees(floor.pitch):.2f} deg), roll {floor.roll:.4f} rad "
+          f"({math.degrees(floor.roll):.2f} deg), {100 * floor.inlier_ratio:.0f}% of the points on it")
+
+
+def _play(source, config, pose, args, picture=None, scene=None, title=None) -> int:
     """Runs a grabber over source, printing a line per frame and the last frame's table."""
     from .report import landmark_table
 
     last, n, t0 = None, 0, time.perf_counter()
     out = open(args.json, "w") if getattr(args, "json", None) else None
     try:
-        with _core.OpenNI2Grabber(source, config=config, T_base_camera=T,
+        with _core.OpenNI2Grabber(source, config=config, **pose,
                                   realtime=getattr(args, "realtime", False),
                                   repeat=getattr(args, "repeat", False),
                                   record=getattr(args, "record", None)) as g:
@@ -44,6 +59,8 @@ def _play(source, config, T, args, picture=None, scene=None, title=None) -> int:
                   f"fx {k.fx:.1f} fy {k.fy:.1f}"
                   + (f", {g.frame_count} frames)" if g.is_file else ")"))
             for frame in g:
+                if n == 0 and g.floor is not None:
+                    _print_floor(g.floor)
                 n += 1
                 last = frame
                 d = frame.description
@@ -87,14 +104,55 @@ def _cmd_demo(args) -> int:
     print(f"scene '{spec.name}': {spec.description}")
     print("playing the bundled Kinect-like recording through the OpenNI2 grabber\n")
     T = _core.camera_pose(spec.camera_height, spec.camera_pitch, spec.camera_roll)
-    return _play(_bundled_recording(), _core.ExtractorConfig(), T, args, picture=args.output,
+    return _play(_bundled_recording(), _core.ExtractorConfig(), {"T_base_camera": T}, args,
+                 picture=args.output,
                  scene=spec.scene, title="layerscan demo: the bundled paper-like scene")
 
 
 def _cmd_run(args) -> int:
     source = None if args.source == "kinect" else args.source
-    T = _core.camera_pose(args.height, args.pitch, args.roll)
-    return _play(source, _config(args.config), T, args, picture=args.picture)
+    config, camera = _config(args.config)
+    return _play(source, config, _pose_args(args, camera), args, picture=args.picture)
+
+
+def _floor_of_source(args):
+    """The FloorEstimate of a calibrate source: a recording or device, a depth image or a .pcd."""
+    src = args.source
+    suffix = Path(src).suffix.lower()
+    if suffix == ".pcd":
+        from .io import read_pcd
+
+        return _core.estimate_floor(read_pcd(src).points)
+    if suffix in (".png", ".tif", ".tiff", ".pgm"):
+        from .io import read_depth_image
+
+        k = _core.Intrinsics(args.fx, args.fy, args.cx, args.cy)
+        return _core.estimate_floor(read_depth_image(src, args.scale), k)
+    if args.frames < 1:
+        raise ValueError(f"--frames: must be at least 1, got {args.frames}")
+    with _core.OpenNI2Grabber(None if src == "kinect" else src, floor_frames=args.frames) as g:
+        for _ in g:
+            return g.floor
+    raise ValueError(f"{src}: no frame was captured")
+
+
+def _cmd_calibrate(args) -> int:
+    from .config_file import camera_snippet
+
+    if args.output and Path(args.output).resolve() == Path(args.source).resolve():
+        raise ValueError(f"--output: '{args.output}' is the source itself")
+    floor = _floor_of_source(args)
+    _print_floor(floor)
+    yaml = bool(args.output) and args.output.lower().endswith((".yaml", ".yml"))
+    snippet = camera_snippet(floor.height, floor.pitch, floor.roll, yaml=yaml)
+    if args.output:
+        with open(args.output, "w") as f:
+            f.write(snippet)
+        print(f"pose written to {args.output} (pass it to 'layerscan run --config')")
+    else:
+        print(snippet, end="")
+    return 0
+
 
 
 def _cmd_simulate(args) -> int:
@@ -192,10 +250,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="describe live Kinect frames or an .oni recording")
     r.add_argument("source", help="'kinect' (the first OpenNI2 device), a device URI or an .oni file")
-    r.add_argument("--height", type=float, default=0.6, help="camera height above the ground (m)")
-    r.add_argument("--pitch", type=float, default=0.0, help="camera pitch, positive down (rad)")
-    r.add_argument("--roll", type=float, default=0.0, help="camera roll (rad)")
-    r.add_argument("--config", help="JSON file of ExtractorConfig fields")
+    r.add_argument("--height", type=float, help="camera height above the ground (m; default 0.6)")
+    r.add_argument("--pitch", type=float, help="camera pitch, positive down (rad; default 0)")
+    r.add_argument("--roll", type=float, help="camera roll (rad; default 0)")
+    r.add_argument("--floor", choices=["auto"],
+                   help="'auto': the pose from the floor seen in the first --floor-frames frames")
+    r.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
+    r.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
     r.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
     r.add_argument("--realtime", action="store_true", help="recordings: play at the recorded rate")
     r.add_argument("--repeat", action="store_true", help="recordings: loop")
@@ -223,6 +284,17 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--fps", type=int, default=30)
     c.set_defaults(func=_cmd_convert)
 
+    k = sub.add_parser("calibrate", help="the camera pose from the floor: height, pitch, roll")
+    k.add_argument("source", help="'kinect', an .oni recording, a depth image or a .pcd cloud")
+    k.add_argument("--frames", type=int, default=10, help="recordings: frames to pool")
+    k.add_argument("--output", help="write the pose as a config file (JSON, or YAML by suffix)")
+    k.add_argument("--scale", type=float, default=0.001, help="depth images: metres per unit")
+    k.add_argument("--fx", type=float, default=525.0)
+    k.add_argument("--fy", type=float, default=525.0)
+    k.add_argument("--cx", type=float, default=319.5)
+    k.add_argument("--cy", type=float, default=239.5)
+    k.set_defaults(func=_cmd_calibrate)
+
     e = sub.add_parser("eval", help="reproduce the paper's Tables I and II on the simulator")
     e.add_argument("--scenes", type=int, default=50, help="the paper-like scene + N-1 random ones")
     e.add_argument("--seed", type=int, default=0, help="seed of the random scenes and noise")
@@ -234,8 +306,15 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"layerscan: warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv=None) -> int:
+    import warnings
+
     args = build_parser().parse_args(argv)
+    shown, warnings.showwarning = warnings.showwarning, _show_warning
     try:
         return args.func(args)
     except (ValueError, OSError, _core.GrabberError) as e:
@@ -243,6 +322,8 @@ def main(argv=None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    finally:
+        warnings.showwarning = shown
 
 
 if __name__ == "__main__":

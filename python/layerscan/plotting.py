@@ -107,3 +107,26 @@ def plot_curvature(layer, path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_floor(points, estimate, path, title=None, band=0.03):
+    """A picture of a floor estimate on an organized cloud in the optical frame ((H, W, 3), NaN =
+    none): each pixel coloured by its height above the found floor, the floor itself (within
+    band metres) in green, points below it in red."""
+    plt = _plt()
+    p = np.asarray(points, dtype=np.float64)
+    T = np.asarray(estimate.T_base_camera)
+    z = p @ T[2, :3] + T[2, 3]
+    fig, ax = plt.subplots(figsize=(8, 6))
+    shown = ax.imshow(np.where(np.isfinite(z), z, np.nan), cmap="Greys_r", vmin=0, vmax=2.0)
+    overlay = np.zeros(z.shape + (4,))
+    overlay[np.abs(z) <= band] = (0.1, 0.8, 0.2, 0.7)
+    overlay[z < -band] = (0.9, 0.1, 0.1, 0.9)
+    ax.imshow(overlay)
+    fig.colorbar(shown, ax=ax, label="height above the found floor (m)", shrink=0.8)
+    ax.set_axis_off()
+    ax.set_title(title or f"floor: height {estimate.height:.3f} m, pitch "
+                 f"{np.degrees(estimate.pitch):.2f} deg, roll {np.degrees(estimate.roll):.2f} deg")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)

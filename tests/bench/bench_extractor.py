@@ -70,6 +70,29 @@ def main() -> None:
     ms = median_ms(lambda: ex.process_scan(r, scan.angle_min, scan.angle_increment), args.repeat)
     print(f"process_scan of one {len(r)}-reading scan: {ms * 1e3:.1f} us")
 
+    # Floor calibration on one core (the estimator is single-threaded): simulated rooms with
+    # structured-light noise at robot-like poses, and the bundled real frames.
+    rng = np.random.default_rng(0)
+    floors = []
+    for i in range(10):
+        c = sim.Camera.kinect(rng.uniform(0.3, 1.6), rng.uniform(0, 0.5), rng.uniform(-0.14, 0.14))
+        d, _ = sim.render(sim.random_scene(900 + i).scene, c, sim.Noise(sim.NoiseModel.kinect, 0.0, i))
+        mm = sim.to_millimetres(d)
+        floors.append(median_ms(lambda: layerscan.estimate_floor(mm, c.intrinsics), 5))
+    print(f"estimate_floor, VGA frame: median {statistics.median(floors):.1f} ms, "
+          f"max {max(floors):.1f} ms over 10 simulated rooms")
+    from pathlib import Path
+
+    from layerscan.io import read_depth_image, read_pcd
+
+    real = Path(__file__).resolve().parents[1] / "data" / "real"
+    boxes = read_depth_image(real / "pcl_boxes_depth.tiff")
+    office = read_pcd(real / "pcl_office1.pcd").points
+    k = layerscan.Intrinsics(525, 525, 320, 240)
+    print(f"estimate_floor, real frames: boxes (depth) "
+          f"{median_ms(lambda: layerscan.estimate_floor(boxes, k), 10):.1f} ms, office1 (organized "
+          f"cloud) {median_ms(lambda: layerscan.estimate_floor(office), 10):.1f} ms")
+
     depth_sim = lambda: sim.render(spec.scene, cam)  # noqa: E731
     print(f"simulator: a VGA frame of '{spec.name}' in {median_ms(depth_sim, 10):.1f} ms")
 

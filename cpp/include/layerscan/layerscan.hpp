@@ -7,6 +7,8 @@
 #include "layerscan/depth_image.hpp"
 #include "layerscan/description.hpp"
 #include "layerscan/extractor.hpp"
+#include "layerscan/floor.hpp"
+#include "layerscan/pose_sanity.hpp"
 #include "layerscan/segmentation.hpp"
 #include "layerscan/version.hpp"
 #include "layerscan/virtual_laser.hpp"

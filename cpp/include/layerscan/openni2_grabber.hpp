@@ -14,6 +14,7 @@
 #include "layerscan/config.hpp"
 #include "layerscan/depth_image.hpp"
 #include "layerscan/description.hpp"
+#include "layerscan/floor.hpp"
 
 namespace layerscan {
 
@@ -47,6 +48,12 @@ struct GrabberOptions {
   std::string record_path;  ///< when set, the stream is recorded to this .oni while it runs
   int width = 640, height = 480, fps = 30;  ///< depth mode asked of a live device
   double frame_timeout = 2.0;  ///< s without a frame before the device counts as lost
+  /// > 0: the pose comes from the floor seen in the first floor_frames frames (estimate_floor
+  /// over their pooled points; fewer when a recording is shorter) and T_base_camera is not
+  /// used. Those frames are held back until then, so none is lost. No floor in view ends the
+  /// capture with a GrabberError.
+  int floor_frames = 0;
+  FloorOptions floor_options;
 };
 
 /// One captured frame: the depth image it came from and its description.
@@ -88,7 +95,11 @@ class OpenNI2Grabber {
   int height() const;
   double fps() const;
   const Intrinsics& intrinsics() const;
-  const Eigen::Matrix4d& T_base_camera() const;
+  /// The pose the frames are described with: options.T_base_camera, or once the first frames
+  /// arrived with floor_frames > 0, the floor's.
+  Eigen::Matrix4d T_base_camera() const;
+  /// The floor estimate behind the pose when floor_frames > 0 and the first frames arrived.
+  std::optional<FloorEstimate> floor() const;
 
   /// The OpenNI2 devices attached now (recordings, which OpenNI2 lists too, are left out).
   static std::vector<DeviceInfo> list_devices();

@@ -137,15 +137,20 @@ struct OpenNI2Grabber::Impl {
   bool ended = false;
   std::exception_ptr error;
   std::atomic<std::uint64_t> dropped{0}, delivered{0};
+  std::optional<FloorEstimate> floor;  ///< guarded by mutex, like options.T_base_camera's writes
 
   void open();
   void run();
   void push(std::shared_ptr<GrabbedFrame> frame);
+  void describe(GrabbedFrame& frame);
+  void calibrate(const std::vector<std::shared_ptr<GrabbedFrame>>& frames);
   void close();
 };
 
 void OpenNI2Grabber::Impl::open() {
   validate_rigid(options.T_base_camera);
+  if (options.floor_frames < 0) throw std::invalid_argument("floor_frames: must be >= 0");
+  if (options.floor_frames > 0) validate(options.floor_options);
   if (options.queue_size == 0) throw std::invalid_argument("queue_size: must be at least 1");
   if (!(options.frame_timeout > 0)) throw std::invalid_argument("frame_timeout: must be positive");
   if (options.intrinsics) validate(*options.intrinsics);
@@ -245,10 +250,32 @@ void OpenNI2Grabber::Impl::push(std::shared_ptr<GrabbedFrame> frame) {
   has_frame.notify_one();
 }
 
+void OpenNI2Grabber::Impl::describe(GrabbedFrame& f) {
+  f.description = extractor.process(DepthImage::uint16(f.depth.data(), f.width, f.height),
+                                    intrinsics, options.T_base_camera);
+}
+
+void OpenNI2Grabber::Impl::calibrate(const std::vector<std::shared_ptr<GrabbedFrame>>& frames) {
+  std::vector<DepthImage> images;
+  for (const auto& f : frames) images.push_back(DepthImage::uint16(f->depth.data(), f->width, f->height));
+  try {
+    const FloorEstimate e = estimate_floor(images, intrinsics, options.floor_options);
+    std::lock_guard<std::mutex> lock(mutex);
+    floor = e;
+    options.T_base_camera = e.T_base_camera;
+  } catch (const std::invalid_argument& e) {
+    throw GrabberError("the pose from the floor of the first " + std::to_string(frames.size()) +
+                       " frames: " + e.what());
+  }
+}
+
 void OpenNI2Grabber::Impl::run() {
   try {
     const std::uint64_t limit = (file && !options.repeat) ? static_cast<std::uint64_t>(frames)
                                                           : UINT64_MAX;
+    const std::size_t calibration =
+        static_cast<std::size_t>(std::min<std::uint64_t>(static_cast<std::uint64_t>(options.floor_frames), limit));
+    std::vector<std::shared_ptr<GrabbedFrame>> pending;
     for (std::uint64_t n = 0; n < limit && !stop_requested; ++n) {
       openni::VideoStream* streams[] = {&stream};
       int ready = -1;
@@ -282,8 +309,17 @@ void OpenNI2Grabber::Impl::run() {
         std::memcpy(frame->depth.data() + static_cast<std::size_t>(v) * width,
                     src + static_cast<std::size_t>(v) * ref.getStrideInBytes(),
                     static_cast<std::size_t>(width) * sizeof(std::uint16_t));
-      frame->description = extractor.process(
-          DepthImage::uint16(frame->depth.data(), width, height), intrinsics, options.T_base_camera);
+      if (pending.size() < calibration) {  // held back until the floor gives the pose
+        pending.push_back(std::move(frame));
+        if (pending.size() < calibration) continue;
+        calibrate(pending);
+        for (auto& f : pending) {
+          describe(*f);
+          push(std::move(f));
+        }
+        continue;
+      }
+      describe(*frame);
       push(std::move(frame));
     }
   } catch (...) {
@@ -406,7 +442,15 @@ int OpenNI2Grabber::width() const { return impl_->width; }
 int OpenNI2Grabber::height() const { return impl_->height; }
 double OpenNI2Grabber::fps() const { return impl_->fps; }
 const Intrinsics& OpenNI2Grabber::intrinsics() const { return impl_->intrinsics; }
-const Eigen::Matrix4d& OpenNI2Grabber::T_base_camera() const { return impl_->options.T_base_camera; }
+Eigen::Matrix4d OpenNI2Grabber::T_base_camera() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->options.T_base_camera;
+}
+
+std::optional<FloorEstimate> OpenNI2Grabber::floor() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->floor;
+}
 
 std::vector<DeviceInfo> OpenNI2Grabber::list_devices() {
   ensure_openni();
