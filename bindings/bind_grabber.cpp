@@ -138,8 +138,11 @@ void bind_grabber(py::module_& m) {
            }, py::return_value_policy::reference)
       .def("__exit__", [](OpenNI2Grabber& g, const py::args&) {
              py::gil_scoped_release release;
-             g.stop();
-           })
+             g.close();
+           }, "Leaving the block closes the grabber: the device or recording is released.")
+      .def("close", &OpenNI2Grabber::close, py::call_guard<py::gil_scoped_release>(),
+           "Stop and release the device or recording; queued frames can still be taken.")
+      .def_property_readonly("closed", &OpenNI2Grabber::closed)
       .def("__iter__", [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
              py::gil_scoped_release release;
              g.start();

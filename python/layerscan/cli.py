@@ -12,6 +12,11 @@ from pathlib import Path
 from . import _core
 
 
+def _require(ok: bool, message: str) -> None:
+    if not ok:
+        raise ValueError(message)
+
+
 def _config(path):
     """(ExtractorConfig, camera section or None) of a --config file; defaults without one."""
     if not path:
@@ -47,6 +52,14 @@ def _play(source, config, pose, args, picture=None, scene=None, title=None) -> i
     """Runs a grabber over source, printing a line per frame and the last frame's table."""
     from .report import landmark_table
 
+    from .outputs import atomic_path, check_output
+
+    _require(args.frames >= 0, f"--frames: must be >= 0 (0 = all), got {args.frames}")
+    inputs = [source, getattr(args, "record", None)]
+    if picture:
+        check_output(picture, inputs, "--picture")
+    if getattr(args, "json", None):  # JSON lines go straight to the file: Ctrl-C keeps whole lines
+        check_output(args.json, inputs, "--json")
     last, n, t0 = None, 0, time.perf_counter()
     out = open(args.json, "w") if getattr(args, "json", None) else None
     try:
@@ -86,7 +99,8 @@ def _play(source, config, pose, args, picture=None, scene=None, title=None) -> i
     if picture:
         from .plotting import plot_description
 
-        plot_description(last.description, picture, scene=scene, title=title)
+        with atomic_path(picture, inputs, "--picture") as tmp:
+            plot_description(last.description, tmp, scene=scene, title=title)
         print(f"picture written to {picture}")
     return 0
 
@@ -138,15 +152,16 @@ def _floor_of_source(args):
 
 def _cmd_calibrate(args) -> int:
     from .config_file import camera_snippet
+    from .outputs import atomic_output, check_output
 
-    if args.output and Path(args.output).resolve() == Path(args.source).resolve():
-        raise ValueError(f"--output: '{args.output}' is the source itself")
+    if args.output:
+        check_output(args.output, [args.source], "--output")
     floor = _floor_of_source(args)
     _print_floor(floor)
     yaml = bool(args.output) and args.output.lower().endswith((".yaml", ".yml"))
     snippet = camera_snippet(floor.height, floor.pitch, floor.roll, yaml=yaml)
     if args.output:
-        with open(args.output, "w") as f:
+        with atomic_output(args.output, [args.source], "--output") as f:
             f.write(snippet)
         print(f"pose written to {args.output} (pass it to 'layerscan run --config')")
     else:
@@ -158,13 +173,19 @@ def _cmd_calibrate(args) -> int:
 def _cmd_simulate(args) -> int:
     from . import sim
     from .oni import OniWriter, fov_of
+    from .outputs import atomic_path, check_output
 
+    _require(args.frames >= 1, f"--frames: must be at least 1, got {args.frames}")
+    _require(args.fps >= 1, f"--fps: must be at least 1, got {args.fps}")
+    _require(args.sigma >= 0, f"--sigma: must be >= 0, got {args.sigma}")
+    check_output(args.output, [args.scene], "--output")
     spec = sim.load_scene(args.scene)
     cam = spec.camera()
     model = {"none": sim.NoiseModel.none, "gaussian": sim.NoiseModel.gaussian,
              "kinect": sim.NoiseModel.kinect}[args.noise]
     hfov, vfov = fov_of(cam.intrinsics.fx, cam.intrinsics.fy, cam.width, cam.height)
-    with OniWriter(args.output, cam.width, cam.height, fps=args.fps, hfov=hfov, vfov=vfov) as w:
+    with atomic_path(args.output, [args.scene], "--output") as tmp, \
+            OniWriter(tmp, cam.width, cam.height, fps=args.fps, hfov=hfov, vfov=vfov) as w:
         for i in range(args.frames):
             depth, _ = sim.render(spec.scene, cam, sim.Noise(model, args.sigma, args.seed + i))
             w.add(sim.to_millimetres(depth))
@@ -176,19 +197,29 @@ def _cmd_simulate(args) -> int:
 def _cmd_convert(args) -> int:
     from .io import read_depth_image
     from .oni import OniWriter, fov_of
+    from .outputs import atomic_path, check_output
 
-    writer = None
-    try:
-        for i, path in enumerate(args.inputs):
-            depth = read_depth_image(path, args.scale)
-            if writer is None:
-                h, w = depth.shape
-                hfov, vfov = fov_of(args.fx, args.fy, w, h)
-                writer = OniWriter(args.output, w, h, fps=args.fps, hfov=hfov, vfov=vfov)
-            writer.add(depth)
-    finally:
-        if writer is not None:
-            writer.close()
+    for name in ("fx", "fy"):
+        v = getattr(args, name)
+        _require(v > 0 and v == v and v != float("inf"), f"--{name}: must be a positive number, got {v}")
+    _require(args.fps >= 1, f"--fps: must be at least 1, got {args.fps}")
+    check_output(args.output, args.inputs, "--output")
+    with atomic_path(args.output, args.inputs, "--output") as tmp:
+        writer = None
+        try:
+            for path in args.inputs:
+                depth = read_depth_image(path, args.scale)
+                if writer is None:
+                    h, w = depth.shape
+                    hfov, vfov = fov_of(args.fx, args.fy, w, h)
+                    writer = OniWriter(tmp, w, h, fps=args.fps, hfov=hfov, vfov=vfov)
+                elif depth.shape != (h, w):
+                    raise ValueError(f"{path}: {depth.shape[1]}x{depth.shape[0]} pixels, but the "
+                                     f"first image has {w}x{h}: one recording holds one size")
+                writer.add(depth)
+        finally:
+            if writer is not None:
+                writer.close()
     print(f"{len(args.inputs)} depth images written to {args.output}")
     return 0
 
@@ -196,16 +227,22 @@ def _cmd_convert(args) -> int:
 def _cmd_eval(args) -> int:
     from .evaluation import format_table1, format_table2, run_eval
 
+    from .outputs import atomic_output, atomic_path, check_output
+
     def progress(i, n):
         print(f"\r  scene {i}/{n}", end="", file=sys.stderr, flush=True)
 
+    _require(args.scenes >= 1, f"--scenes: must be at least 1, got {args.scenes}")
+    for path, flag in ((args.json, "--json"), (args.figure, "--figure")):
+        if path:
+            check_output(path, (), flag)
     result = run_eval(count=args.scenes, seed=args.seed, progress=progress)
     print(file=sys.stderr)
     print(format_table1(result))
     print()
     print(format_table2(result))
     if args.json:
-        with open(args.json, "w") as f:
+        with atomic_output(args.json, (), "--json") as f:
             json.dump(result.to_json(), f, indent=2)
         print(f"\ntables written to {args.json}")
     if args.figure:
@@ -215,8 +252,9 @@ def _cmd_eval(args) -> int:
 
         spec = sim.load_scene("paper_room")
         desc = describe(_core.Extractor(default_config()), spec, 0.0, 0)
-        plot_description(desc, args.figure, scene=spec.scene, layers=[0, 2],
-                         title="Fig. 6: the paper-like scene, its 5 layers, landmarks of L1 and L3")
+        with atomic_path(args.figure, (), "--figure") as tmp:
+            plot_description(desc, tmp, scene=spec.scene, layers=[0, 2],
+                             title="Fig. 6: the paper-like scene, its 5 layers, landmarks of L1 and L3")
         print(f"figure written to {args.figure}")
     return 0
 

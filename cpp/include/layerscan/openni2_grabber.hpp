@@ -38,14 +38,18 @@ enum class QueuePolicy {
 };
 
 struct GrabberOptions {
-  std::string source;      ///< "" = the first device; a device URI; or the path of an .oni file
+  /// "" = the first device; a device URI; or the path of an .oni file (any characters: OpenNI2
+  /// gets a private short link to paths it cannot take)
+  std::string source;
   bool realtime = false;   ///< recordings: play at the recorded rate, not as fast as possible
   bool repeat = false;     ///< recordings: start over after the last frame
   std::size_t queue_size = 8;  ///< frames waiting for the user, at most
   QueuePolicy policy = QueuePolicy::Block;
   std::optional<Intrinsics> intrinsics;  ///< default: from the stream's field of view
   Eigen::Matrix4d T_base_camera = Eigen::Matrix4d::Identity();  ///< optical -> base frame
-  std::string record_path;  ///< when set, the stream is recorded to this .oni while it runs
+  /// When set, the stream is recorded to this .oni while it runs; it is checked for being
+  /// writable, and not the recording being played, when the grabber is made.
+  std::string record_path;
   int width = 640, height = 480, fps = 30;  ///< depth mode asked of a live device
   double frame_timeout = 2.0;  ///< s without a frame before the device counts as lost
   /// > 0: the pose comes from the floor seen in the first floor_frames frames (estimate_floor
@@ -78,8 +82,14 @@ class OpenNI2Grabber {
   OpenNI2Grabber(const OpenNI2Grabber&) = delete;
   OpenNI2Grabber& operator=(const OpenNI2Grabber&) = delete;
 
-  void start();  ///< starts streaming (and recording); a second call does nothing
+  /// Starts streaming (and recording); a second call does nothing. After stop() it resumes
+  /// where the stream was (a recording grabber cannot resume); after close() it throws.
+  void start();
   void stop();   ///< stops streaming; frames already queued can still be taken
+  /// Stops and releases the device or recording (it can then be opened again); frames already
+  /// queued can still be taken. The destructor closes too.
+  void close();
+  bool closed() const;
 
   /// The next frame, waiting up to timeout seconds; nullptr on timeout or when the stream has
   /// ended and every frame was taken (then finished() is true). Rethrows, once the queue is

@@ -21,6 +21,12 @@
 #include <thread>
 #include <utility>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+
 #include "layerscan/extractor.hpp"
 
 namespace layerscan {
@@ -46,6 +52,60 @@ bool looks_like_file(const std::string& source) {
   std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
   return (lower.size() > 4 && lower.compare(lower.size() - 4, 4, ".oni") == 0) ||
          std::filesystem::is_regular_file(source);
+}
+
+/// True when OpenNI2 can take path as it is: printable ASCII and under 255 characters (it
+/// crashed on a non-ASCII path and fails on 256+ characters, OPENNI2_NOTES).
+bool openni_safe(const std::string& path) {
+  if (path.size() >= 200) return false;
+  return std::all_of(path.begin(), path.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
+}
+
+/// A private folder with short ASCII names, for paths OpenNI2 cannot take: a link to the
+/// recording to play, and the file a recording is written to before it moves to its place.
+class PrivateFolder {
+ public:
+  PrivateFolder() = default;
+  PrivateFolder(const PrivateFolder&) = delete;
+  PrivateFolder& operator=(const PrivateFolder&) = delete;
+  ~PrivateFolder() { remove(); }
+  const std::string& path() {
+    if (path_.empty()) {
+      std::string pattern = (std::filesystem::temp_directory_path() / "layerscan-XXXXXX").string();
+      if (!mkdtemp(pattern.data()) || !openni_safe(pattern))
+        throw GrabberError("cannot create a private folder for OpenNI2's paths in " +
+                           std::filesystem::temp_directory_path().string());
+      path_ = pattern;
+    }
+    return path_;
+  }
+  void release() { path_.clear(); }  ///< keeps the folder and its files on disk
+  void remove() {
+    if (path_.empty()) return;
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+    path_.clear();
+  }
+
+ private:
+  std::string path_;
+};
+
+/// Throws GrabberError unless a file can be written at path. A file that is not there yet is
+/// created and removed again (permission bits alone say little to root).
+void require_writable(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) throw GrabberError("cannot record to '" + path + "': it is a folder");
+  if (!fs::is_directory(dir, ec))
+    throw GrabberError("cannot record to '" + path + "': no such folder '" + dir.string() + "'");
+  const bool exists = fs::exists(p, ec);
+  const int fd = ::open(path.c_str(), exists ? O_WRONLY | O_APPEND : O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) throw GrabberError("cannot record to '" + path + "': " + std::strerror(errno));
+  ::close(fd);
+  if (!exists) fs::remove(p, ec);
 }
 
 /// Recordings open in this process: opening one path twice at once crashes OpenNI2 at close.
@@ -124,7 +184,13 @@ struct OpenNI2Grabber::Impl {
   openni::VideoStream stream;
   openni::Recorder recorder;
   std::string registered_path;
-  bool file = false, stream_created = false, started = false, recording = false;
+  bool file = false, stream_created = false, started = false, recording = false, closed = false;
+  std::uint64_t captured = 0;  ///< frames read from the source so far (resumes count on)
+  std::vector<std::shared_ptr<GrabbedFrame>> pending;  ///< held back for the floor estimate
+  bool floor_known = false;
+  PrivateFolder private_folder;
+  bool keep_private_folder = false;
+  std::string record_target;  ///< where the recording ends up; options.record_path is written
   int frames = -1, width = 0, height = 0;
   double fps = 0;
   Intrinsics intrinsics;
@@ -143,6 +209,8 @@ struct OpenNI2Grabber::Impl {
   void run();
   void push(std::shared_ptr<GrabbedFrame> frame);
   void describe(GrabbedFrame& frame);
+  /// Moves a recording written under the private folder's name to the user's path.
+  void move_recording();
   void calibrate(const std::vector<std::shared_ptr<GrabbedFrame>>& frames);
   void close();
 };
@@ -154,14 +222,22 @@ void OpenNI2Grabber::Impl::open() {
   if (options.queue_size == 0) throw std::invalid_argument("queue_size: must be at least 1");
   if (!(options.frame_timeout > 0)) throw std::invalid_argument("frame_timeout: must be positive");
   if (options.intrinsics) validate(*options.intrinsics);
+  if (!options.record_path.empty()) {
+    require_writable(options.record_path);
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (looks_like_file(options.source) && fs::exists(options.source, ec) &&
+        fs::weakly_canonical(options.record_path, ec) == fs::weakly_canonical(options.source, ec))
+      throw GrabberError("cannot record to '" + options.record_path + "': it is the recording "
+                         "being played, which recording over it would destroy");
+    record_target = options.record_path;
+  }
   ensure_openni();
 
   const std::string& src = options.source;
   file = looks_like_file(src);
   if (file) {
     if (!std::filesystem::is_regular_file(src)) throw RecordingNotFound("no such recording: '" + src + "'");
-    if (src.size() >= 255)  // OpenNI2 fails on URIs of 256+ characters
-      throw GrabberError("recording path is too long for OpenNI2 (255 characters at most): '" + src + "'");
     const std::string key = std::filesystem::canonical(src).string();
     {
       std::lock_guard<std::mutex> lock(open_files_mutex);
@@ -170,7 +246,12 @@ void OpenNI2Grabber::Impl::open() {
                            "cannot play one file twice at once");
     }
     registered_path = key;
-    if (device.open(src.c_str()) != openni::STATUS_OK)
+    std::string openable = src;
+    if (!openni_safe(src)) {  // OpenNI2 gets a short ASCII link to it
+      openable = private_folder.path() + "/source.oni";
+      std::filesystem::create_symlink(key, openable);
+    }
+    if (device.open(openable.c_str()) != openni::STATUS_OK)
       throw GrabberError("cannot open recording '" + src + "': not a playable .oni file (" +
                          openni_error() + ")");
   } else if (src.empty()) {
@@ -240,14 +321,34 @@ void OpenNI2Grabber::Impl::open() {
 void OpenNI2Grabber::Impl::push(std::shared_ptr<GrabbedFrame> frame) {
   std::unique_lock<std::mutex> lock(mutex);
   if (options.policy == QueuePolicy::Block) {
+    // Stopping while the queue is full keeps the frame (one over queue_size): it was read from
+    // the source, and a resumed grabber delivers it first.
     has_room.wait(lock, [&] { return queue.size() < options.queue_size || stop_requested; });
-    if (stop_requested) return;
   } else if (queue.size() >= options.queue_size) {
     queue.pop_front();
     ++dropped;
   }
   queue.push_back(std::move(frame));
   has_frame.notify_one();
+}
+
+void OpenNI2Grabber::Impl::move_recording() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::rename(options.record_path, record_target, ec);
+  if (ec) {  // another file system: copy, then remove
+    fs::copy_file(options.record_path, record_target, fs::copy_options::overwrite_existing, ec);
+    if (ec) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error)
+        error = std::make_exception_ptr(GrabberError(
+            "the recording could not be moved to '" + record_target + "' (" + ec.message() +
+            "); it is kept at '" + options.record_path + "'"));
+      keep_private_folder = true;  // the private copy stays where the message says
+      return;
+    }
+    fs::remove(options.record_path, ec);
+  }
 }
 
 void OpenNI2Grabber::Impl::describe(GrabbedFrame& f) {
@@ -275,8 +376,7 @@ void OpenNI2Grabber::Impl::run() {
                                                           : UINT64_MAX;
     const std::size_t calibration =
         static_cast<std::size_t>(std::min<std::uint64_t>(static_cast<std::uint64_t>(options.floor_frames), limit));
-    std::vector<std::shared_ptr<GrabbedFrame>> pending;
-    for (std::uint64_t n = 0; n < limit && !stop_requested; ++n) {
+    for (std::uint64_t& n = captured; n < limit && !stop_requested; ++n) {
       openni::VideoStream* streams[] = {&stream};
       int ready = -1;
       double waited = 0;
@@ -309,14 +409,16 @@ void OpenNI2Grabber::Impl::run() {
         std::memcpy(frame->depth.data() + static_cast<std::size_t>(v) * width,
                     src + static_cast<std::size_t>(v) * ref.getStrideInBytes(),
                     static_cast<std::size_t>(width) * sizeof(std::uint16_t));
-      if (pending.size() < calibration) {  // held back until the floor gives the pose
+      if (calibration > 0 && !floor_known) {  // held back until the floor gives the pose
         pending.push_back(std::move(frame));
         if (pending.size() < calibration) continue;
         calibrate(pending);
+        floor_known = true;
         for (auto& f : pending) {
           describe(*f);
           push(std::move(f));
         }
+        pending.clear();
         continue;
       }
       describe(*frame);
@@ -337,6 +439,10 @@ void OpenNI2Grabber::Impl::close() {
     stream_created = false;
   }
   if (device.isValid()) device.close();
+  if (keep_private_folder)
+    private_folder.release();
+  else
+    private_folder.remove();
   if (!registered_path.empty()) {
     std::lock_guard<std::mutex> lock(open_files_mutex);
     open_files.erase(registered_path);
@@ -354,15 +460,26 @@ OpenNI2Grabber::OpenNI2Grabber(ExtractorConfig config, GrabberOptions options)
   }
 }
 
-OpenNI2Grabber::~OpenNI2Grabber() {
+OpenNI2Grabber::~OpenNI2Grabber() { close(); }
+
+void OpenNI2Grabber::close() {
   stop();
   impl_->close();
+  impl_->closed = true;
 }
+
+bool OpenNI2Grabber::closed() const { return impl_->closed; }
 
 void OpenNI2Grabber::start() {
   Impl& d = *impl_;
   if (d.started) return;
+  if (d.closed) throw GrabberError("the grabber is closed: create a new one to capture again");
+  if (!d.options.record_path.empty() && d.captured > 0)
+    throw GrabberError("a recording grabber cannot resume (OpenNI2 cannot append to '" +
+                       d.record_target + "'): create a new one");
   if (!d.options.record_path.empty()) {
+    if (!openni_safe(d.record_target))  // written under a short ASCII name, moved at stop()
+      d.options.record_path = d.private_folder.path() + "/record.oni";
     if (d.recorder.create(d.options.record_path.c_str()) != openni::STATUS_OK ||
         d.recorder.attach(d.stream, false) != openni::STATUS_OK)
       throw GrabberError("cannot record to '" + d.options.record_path + "': " + openni_error());
@@ -381,6 +498,10 @@ void OpenNI2Grabber::start() {
   }
   d.started = true;
   d.stop_requested = false;
+  {
+    std::lock_guard<std::mutex> lock(d.mutex);
+    d.ended = false;
+  }
   d.worker = CaptureThreads::instance().run([&d] { d.run(); });
 }
 
@@ -406,6 +527,7 @@ void OpenNI2Grabber::stop() {
     d.recorder.stop();
     d.recorder.destroy();
     d.recording = false;
+    if (d.options.record_path != d.record_target) d.move_recording();
   }
   d.started = false;
   std::lock_guard<std::mutex> lock(d.mutex);

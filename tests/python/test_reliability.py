@@ -1,0 +1,151 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Hostile paths and lifecycles: each case once crashed, lost frames or destroyed a file. Cases
+that could crash run in a child process, so that a crash fails the test instead of the suite."""
+
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import layerscan
+from layerscan.cli import main
+
+RECORDING = Path(layerscan.__file__).parent / "data" / "recordings" / "paper_room.oni"
+POSE = layerscan.camera_pose(0.6)
+
+
+def _in_child(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
+                          text=True, timeout=120)
+
+
+@pytest.mark.parametrize("name", ["ü.oni", "日本/kamera.oni", "dir with space/a.oni", "x" * 230 + ".oni"])
+def test_recordings_at_any_path_play(tmp_path, name):
+    path = tmp_path / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copy(RECORDING, path)
+    done = _in_child(f"""
+        import layerscan
+        with layerscan.OpenNI2Grabber({str(path)!r}, T_base_camera=layerscan.camera_pose(0.6)) as g:
+            print(sum(1 for _ in g))
+    """)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "5"
+
+
+def test_recording_to_a_non_ascii_path_keeps_every_frame(tmp_path):
+    out = tmp_path / "日本" / "aufnahme ü.oni"
+    out.parent.mkdir()
+    done = _in_child(f"""
+        import layerscan
+        with layerscan.OpenNI2Grabber({str(RECORDING)!r}, T_base_camera=layerscan.camera_pose(0.6),
+                                      record={str(out)!r}) as g:
+            print(sum(1 for _ in g))
+        with layerscan.OpenNI2Grabber({str(out)!r}, T_base_camera=layerscan.camera_pose(0.6)) as g:
+            print(sum(1 for _ in g))
+    """)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["5", "5"]
+
+
+@pytest.mark.parametrize("target", ["/proc/layerscan.oni", "/no/such/folder/x.oni", "{tmp}"])
+def test_unwritable_record_paths_are_refused_up_front(tmp_path, target):
+    target = target.format(tmp=tmp_path)
+    done = _in_child(f"""
+        import numpy as np, layerscan
+        ex = layerscan.Extractor()  # ordinary work first: the crash came after some
+        ex.process_depth(np.full((48, 64), 2000, np.uint16), layerscan.Intrinsics(52.5, 52.5, 31.5, 23.5),
+                         layerscan.camera_pose(0.6))
+        try:
+            layerscan.OpenNI2Grabber({str(RECORDING)!r}, T_base_camera=layerscan.camera_pose(0.6),
+                                     record={target!r})
+        except layerscan.GrabberError as e:
+            print("refused:", e)
+    """)
+    assert done.returncode == 0, done.stderr
+    assert "refused: cannot record to" in done.stdout and "no details" not in done.stdout
+
+
+def test_recording_over_the_source_is_refused(tmp_path):
+    src = tmp_path / "x.oni"
+    shutil.copy(RECORDING, src)
+    before = src.read_bytes()
+    assert main(["run", str(src), "--record", str(src)]) == 2
+    assert src.read_bytes() == before
+
+
+def test_convert_never_overwrites_its_input_or_leaves_a_partial_file(tmp_path):
+    from PIL import Image
+
+    png = tmp_path / "d.png"
+    Image.fromarray(np.full((48, 64), 1500, np.uint16)).save(png)
+    before = png.read_bytes()
+    assert main(["convert", str(png), "--output", str(png)]) == 2
+    assert png.read_bytes() == before
+    bad = tmp_path / "bad.png"
+    bad.write_bytes(b"not an image")
+    out = tmp_path / "out.oni"
+    assert main(["convert", str(png), str(bad), "--output", str(out)]) == 2
+    assert not out.exists() and list(tmp_path.glob(".out*")) == []
+    assert main(["convert", str(png), "--fx", "0", "--output", str(out)]) == 2
+    assert not out.exists()
+
+
+def test_cli_numbers_out_of_range_are_errors(tmp_path, capsys):
+    assert main(["simulate", "paper_room", "--frames", "-3", "--output", str(tmp_path / "s.oni")]) == 2
+    assert "--frames" in capsys.readouterr().err
+    assert not (tmp_path / "s.oni").exists()
+    assert main(["eval", "--scenes", "0"]) == 2
+    assert "--scenes" in capsys.readouterr().err
+
+
+def test_unwritable_outputs_fail_before_the_work(tmp_path, capsys):
+    for argv in (["eval", "--scenes", "1", "--json", "/no/such/folder/t.json"],
+                 ["demo", "--output", "/no/such/folder/demo.png"],
+                 ["run", str(RECORDING), "--height", "0.6", "--picture", "/no/such/folder/p.png"]):
+        assert main(argv) == 2
+        captured = capsys.readouterr()
+        assert "no such folder" in captured.err
+        assert "frame" not in captured.out and "Table" not in captured.out  # nothing was done
+
+
+def test_a_with_block_releases_the_recording():
+    for _ in range(3):
+        with layerscan.OpenNI2Grabber(RECORDING, T_base_camera=POSE) as g:
+            assert sum(1 for _ in g) == 5
+        assert g.closed
+
+
+def test_iteration_resumes_after_a_break_and_a_closed_grabber_says_so():
+    g = layerscan.OpenNI2Grabber(RECORDING, T_base_camera=POSE)
+    first = []
+    for f in g:
+        first.append(f.sequence)
+        if len(first) == 2:
+            break
+    assert [f.sequence for f in g] == [2, 3, 4]  # the rest, none lost
+    g.stop()
+    g.close()
+    with pytest.raises(layerscan.GrabberError, match="closed"):
+        next(iter(g))
+
+
+def test_a_stopped_grabber_resumes_where_it_was():
+    g = layerscan.OpenNI2Grabber(RECORDING, T_base_camera=POSE)
+    g.start()
+    got = [g.next(5.0).sequence]
+    g.stop()
+    got += [f.sequence for f in g]
+    assert got == list(range(5))
+    g.close()
+
+
+def test_run_twice_on_one_grabber_is_an_error_not_silence():
+    g = layerscan.OpenNI2Grabber(RECORDING, T_base_camera=POSE)
+    assert g.run(lambda f: None) == 5
+    with pytest.raises(layerscan.GrabberError, match="closed"):
+        g.run(lambda f: None)
