@@ -95,7 +95,12 @@ void bind_description(py::module_& m) {
   py::class_<Layer>(m, "Layer", "One virtual laser and its landmarks.")
       .def_readonly("z_min", &Layer::z_min)
       .def_readonly("z_max", &Layer::z_max)
-      .def_readonly("scan", &Layer::scan)
+      .def_readonly("scan", &Layer::scan, "the scan the landmarks come from (robust_scan: the robust nearest surface)")
+      .def_property_readonly(
+          "nearest",
+          [](py::object self) { return readonly_view(self.cast<const Layer&>().nearest, self); },
+          "float32 (M,) the nearest point per reading [m], the obstacle scan; range_max where "
+          "scan.no_return")
       .def_property_readonly(
           "curvature",
           [](py::object self) { return readonly_view(self.cast<const Layer&>().curvature, self); },

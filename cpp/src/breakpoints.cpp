@@ -7,7 +7,8 @@ namespace layerscan {
 
 double breakpoint_threshold(double previous_range, double delta_phi, const ExtractorConfig& c) {
   // Borges & Aldon: the farthest a surface seen at incidence lambda can move between two beams.
-  return previous_range * std::sin(delta_phi) / std::sin(c.lambda - delta_phi) + 3.0 * c.sigma_r;
+  return previous_range * std::sin(delta_phi) / std::sin(c.lambda - delta_phi) +
+         3.0 * c.sigma_at(previous_range);
 }
 
 std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,

@@ -53,7 +53,8 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   CurveSegment s;
   s.center = c + mean;
   s.radius = r;
-  auto onto = [&](const Eigen::Vector2d& q) {
+  // Eigen::Vector2d, not auto: an expression template would refer to temporaries gone at return.
+  auto onto = [&](const Eigen::Vector2d& q) -> Eigen::Vector2d {
     return s.center + r * (q - s.center).normalized();
   };
   s.start = onto(p[first]);

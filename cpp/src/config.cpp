@@ -41,9 +41,16 @@ void validate(const ExtractorConfig& c) {
   require(c.range_max > c.range_min, "range_max", "must be greater than range_min");
   require(c.depth_min >= 0, "depth_min", "must be >= 0");
   require(c.depth_max > c.depth_min, "depth_max", "must be greater than depth_min");
+  require(c.robust_scan == 0 || c.robust_scan == 1, "robust_scan", "must be 0 or 1");
+  require(c.robust_window >= 0, "robust_window", "must be >= 0");
   require(c.num_threads >= 0, "num_threads", "must be >= 0 (0 = one per core)");
   require(c.lambda > 0 && c.lambda < M_PI / 2, "lambda", "must lie in (0, pi/2)");
   require(c.sigma_r >= 0, "sigma_r", "must be >= 0");
+  require(c.sigma_r2 >= 0, "sigma_r2", "must be >= 0");
+  require(c.estimate_noise == 0 || c.estimate_noise == 1, "estimate_noise", "must be 0 or 1");
+  require(c.min_arc_angle >= 0 && c.min_arc_angle < 2 * M_PI, "min_arc_angle", "must lie in [0, 2 pi)");
+  require(c.curve_min_sagitta >= 0, "curve_min_sagitta", "must be >= 0");
+  require(c.line_min_length >= 0, "line_min_length", "must be >= 0");
   require(c.min_cluster_size >= 1, "min_cluster_size", "must be >= 1");
   require(c.smoothing >= 0, "smoothing", "must be >= 0");
   require(c.u_k >= 0, "u_k", "must be >= 0");

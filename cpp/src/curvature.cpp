@@ -13,10 +13,11 @@ int adaptive_support(const std::vector<Eigen::Vector2d>& p, const std::vector<do
   const int k_max = std::min(c.k_max, room);
   const int k_min = std::min(c.k_min, room);
   int k = k_min;
-  // Range noise sigma_r alone lengthens each step along the scan from s to about
-  // sqrt(s^2 + 2 sigma_r^2): U_k tolerates that on top, so that noise does not shrink the window.
+  // Range noise sigma alone lengthens each step along the scan from s to about
+  // sqrt(s^2 + 2 sigma^2): U_k tolerates that on top, so that noise does not shrink the window.
   const double s = std::abs(arc[i + step] - arc[i]);
-  const double noise_excess = std::sqrt(s * s + 2 * c.sigma_r * c.sigma_r) - s;
+  const double sigma = c.sigma_at(p[i].norm());
+  const double noise_excess = std::sqrt(s * s + 2 * sigma * sigma) - s;
   // Grow the window while the chord stays as long as the scan between its ends (eq. 1).
   while (k < k_max) {
     const int j = i + step * (k + 1);

@@ -5,13 +5,17 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace layerscan {
 
 namespace {
 
 /// What bin_row needs besides the row itself.
+constexpr int kRowBlock = 256;  // pixels binned at a time
+
 struct RowConstants {
   float scale, d_min, d_max, r_min, r_max, tz, z_du;
   const float* heights;
@@ -19,23 +23,51 @@ struct RowConstants {
   std::size_t cells_per_lane;
 };
 
-constexpr int kLanes = 4;
+/// The minimum per cell, the lanes in turn. Ranges are non-negative (or NaN in the unused extra
+/// cell), so their bit patterns order like integers: the minimum is a conditional move, not a
+/// branch that mispredicts on noisy depth.
+struct MinSink {
+  float* work;
+  std::size_t lane_stride;
+  inline __attribute__((always_inline)) void operator()(const std::int32_t* cell,
+                                                        const float* range, int n) const {
+    for (int i = 0; i < n; ++i) {
+      float* slot = work + (i % kLanes) * lane_stride + static_cast<std::size_t>(cell[i]);
+      std::int32_t a, b;
+      std::memcpy(&a, slot, sizeof a);
+      std::memcpy(&b, &range[i], sizeof b);
+      const std::int32_t m = b < a ? b : a;
+      std::memcpy(slot, &m, sizeof m);
+    }
+  }
+};
 
-/// One image row of the under-camera case, in blocks of pixels, in two passes.
-template <typename Pixel>
+/// The minimum sink, also keeping every (cell, range) it saw for the robust second pass.
+struct RecordingSink {
+  MinSink min;
+  PackedPixels* record;
+  inline __attribute__((always_inline)) void operator()(const std::int32_t* cell,
+                                                        const float* range, int n) const {
+    min(cell, range, n);
+    record->append(cell, range, n);
+  }
+};
+
+/// One image row of the under-camera case, in blocks of pixels: each pixel's cell and range,
+/// then the sink.
+template <typename Pixel, typename Sink>
 inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
                                                         const std::int16_t* reading,
                                                         const float* r_per_depth, int width,
                                                         float z0, const RowConstants& k,
-                                                        float* work) {
-  constexpr int kBlock = 256;
+                                                        const Sink& sink) {
+  constexpr int kBlock = kRowBlock;
   std::int32_t cell[kBlock];
   float range[kBlock], height[kBlock];
   // Locals, not k's members: the stores into work could otherwise alias them.
   const float scale = k.scale, d_min = k.d_min, d_max = k.d_max, r_min = k.r_min,
               r_max = k.r_max, tz = k.tz, z_du = k.z_du;
   const int bands = k.bands, readings = k.readings, none = k.none;
-  const std::size_t lane_stride = k.cells_per_lane;
   const float h_lo = k.heights[0], h_hi = k.heights[bands];
   for (int u0 = 0; u0 < width; u0 += kBlock) {
     const int n = std::min(kBlock, width - u0);
@@ -60,17 +92,14 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
       for (int i = 0; i < n; ++i)
         cell[i] += (cell[i] != none && height[i] >= plane) ? readings : 0;
     }
-    // Pass 2: minimum per cell, the lanes in turn. Ranges are non-negative (or NaN in the
-    // unused extra cell), so their bit patterns order like integers: the minimum is a
-    // conditional move, not a branch that mispredicts on noisy depth.
+    // The pixels that make a point, packed in place (m <= i): the sink sees only those.
+    int m = 0;
     for (int i = 0; i < n; ++i) {
-      float* slot = work + (i % kLanes) * lane_stride + static_cast<std::size_t>(cell[i]);
-      std::int32_t a, b;
-      std::memcpy(&a, slot, sizeof a);
-      std::memcpy(&b, &range[i], sizeof b);
-      const std::int32_t m = b < a ? b : a;
-      std::memcpy(slot, &m, sizeof m);
+      cell[m] = cell[i];
+      range[m] = range[i];
+      m += cell[i] != none;
     }
+    sink(cell, range, m);
   }
 }
 
@@ -79,11 +108,11 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
 // (about twice as fast here, measured by tests/bench/bench_extractor.py).
 #if defined(__GNUC__) && defined(__x86_64__)
 #define LAYERSCAN_AVX512 __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
-template <typename Pixel>
+template <typename Pixel, typename Sink>
 LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* reading,
                                      const float* r_per_depth, int width, float z0,
-                                     const RowConstants& k, float* work) {
-  bin_row_impl(row, reading, r_per_depth, width, z0, k, work);
+                                     const RowConstants& k, const Sink& sink) {
+  bin_row_impl(row, reading, r_per_depth, width, z0, k, sink);
 }
 
 /// LAYERSCAN_DISABLE_AVX512=1 in the environment keeps the baseline kernel (tests use it).
@@ -95,13 +124,13 @@ bool has_avx512() {
 }
 #endif
 
-template <typename Pixel>
+template <typename Pixel, typename Sink>
 void bin_row(const Pixel* row, const std::int16_t* reading, const float* r_per_depth, int width,
-             float z0, const RowConstants& k, float* work) {
+             float z0, const RowConstants& k, const Sink& sink) {
 #if defined(__GNUC__) && defined(__x86_64__)
-  if (has_avx512()) return bin_row_avx512(row, reading, r_per_depth, width, z0, k, work);
+  if (has_avx512()) return bin_row_avx512(row, reading, r_per_depth, width, z0, k, sink);
 #endif
-  bin_row_impl(row, reading, r_per_depth, width, z0, k, work);
+  bin_row_impl(row, reading, r_per_depth, width, z0, k, sink);
 }
 
 }  // namespace
@@ -174,17 +203,49 @@ void DepthProjector::collect(const float* work, float* ranges) const {
   }
 }
 
-void DepthProjector::project(const DepthImage& depth, int row_begin, int row_end,
-                             float* work) const {
-  if (depth.encoding == DepthEncoding::UInt16)
-    project_rows<std::uint16_t>(depth, row_begin, row_end, work);
-  else
-    project_rows<float>(depth, row_begin, row_end, work);
+void DepthProjector::project(const DepthImage& depth, int row_begin, int row_end, float* work,
+                             PackedPixels* record) const {
+  const MinSink min{work, cells_per_lane_};
+  if (record) {
+    record->clear();
+    const RecordingSink sink{min, record};
+    if (depth.encoding == DepthEncoding::UInt16)
+      project_rows<std::uint16_t>(depth, row_begin, row_end, sink);
+    else
+      project_rows<float>(depth, row_begin, row_end, sink);
+  } else if (depth.encoding == DepthEncoding::UInt16) {
+    project_rows<std::uint16_t>(depth, row_begin, row_end, min);
+  } else {
+    project_rows<float>(depth, row_begin, row_end, min);
+  }
 }
 
-template <typename Pixel>
+void DepthProjector::window_limits(const float* ranges, const ExtractorConfig& c,
+                                   float* limits) const {
+  // Cell layout of the work space: band-major, with one extra cell for pixels out of every band.
+  for (std::size_t i = 0; i < cells_; ++i)
+    limits[i] = std::isfinite(ranges[i])
+                    ? static_cast<float>(ranges[i] + c.robust_window * c.sigma_at(ranges[i]))
+                    : -std::numeric_limits<float>::infinity();
+  limits[cells_] = -std::numeric_limits<float>::infinity();
+}
+
+void accumulate_window(const PackedPixels& pixels, const float* limits, WindowSums& sums) {
+  // Fixed-point sums (micrometres) are exact: the result does not depend on how the rows were
+  // shared out between threads.
+  const std::int32_t* cell = pixels.cell.data();
+  const float* range = pixels.range.data();
+  for (std::size_t i = 0; i < pixels.size; ++i) {
+    const std::size_t c = static_cast<std::size_t>(cell[i]);
+    const bool in = range[i] <= limits[c];
+    sums.micrometres[c] += in ? static_cast<std::int64_t>(range[i] * 1e6f + 0.5f) : 0;
+    sums.count[c] += in ? 1 : 0;
+  }
+}
+
+template <typename Pixel, typename Sink>
 void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int row_end,
-                                  float* work) const {
+                                  const Sink& sink) const {
   const float scale = static_cast<float>(depth.scale);
   const auto* bytes = static_cast<const unsigned char*>(depth.data);
   const float* h = heights_.data();
@@ -196,18 +257,27 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
     const std::size_t p0 = static_cast<std::size_t>(v) * width_;
     const float z0 = z_u0_[v];
     if (under_camera_) {
-      bin_row(row, reading_.data() + p0, r_per_depth_.data() + p0, width_, z0, k, work);
+      bin_row(row, reading_.data() + p0, r_per_depth_.data() + p0, width_, z0, k, sink);
       continue;
     }
     // The scan origin is not under the camera: each point's bearing and range are its own.
+    std::int32_t cell[kRowBlock];
+    float range[kRowBlock];
+    int m = 0;
     for (int u = 0; u < width_; ++u) {
       const float d = static_cast<float>(row[u]) * scale;
       if (!(d > depth_min_ && d <= depth_max_)) continue;  // 0, NaN, inf, out of range
       const int band = band_of(tz_ + d * (z0 + static_cast<float>(u) * z_du_), h, bands);
       if (band < 0) continue;
-      binner_.add(work + static_cast<std::ptrdiff_t>(band) * readings_,
-                  tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u]);
+      const double x = tx_ + d * x_per_depth_[p0 + u], y = ty_ + d * y_per_depth_[p0 + u];
+      const double r = std::hypot(x, y);
+      const int j = binner_.in_range(r) ? binner_.bin(std::atan2(y, x)) : -1;
+      if (j < 0) continue;
+      cell[m] = band * readings_ + j;
+      range[m] = static_cast<float>(r);
+      if (++m == kRowBlock) sink(cell, range, std::exchange(m, 0));
     }
+    if (m > 0) sink(cell, range, m);
   }
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -12,6 +13,42 @@
 #include "layerscan/virtual_laser.hpp"
 
 namespace layerscan {
+
+/// The scatter-min keeps kLanes copies of the scans, used in turn, so that neighbouring pixels
+/// of one reading do not wait on each other's store; each copy has one extra cell that takes
+/// the pixels which make no point.
+constexpr int kLanes = 4;
+
+/// (cell, range) of every pixel that made a point, as binned: the robust second pass reads
+/// them back instead of the image. Capacity is kept from frame to frame.
+struct PackedPixels {
+  std::vector<std::int32_t> cell;
+  std::vector<float> range;
+  std::size_t size = 0;
+  void clear() { size = 0; }
+  void append(const std::int32_t* c, const float* r, int n) {
+    if (size + static_cast<std::size_t>(n) > cell.size()) {
+      cell.resize(2 * (size + static_cast<std::size_t>(n)));
+      range.resize(cell.size());
+    }
+    std::copy(c, c + n, cell.begin() + static_cast<std::ptrdiff_t>(size));
+    std::copy(r, r + n, range.begin() + static_cast<std::ptrdiff_t>(size));
+    size += static_cast<std::size_t>(n);
+  }
+};
+
+/// Per cell, the sum (in micrometres) and the number of the ranges in the window.
+struct WindowSums {
+  std::vector<std::int64_t> micrometres;
+  std::vector<std::int32_t> count;
+  void reset(std::size_t cells) {
+    micrometres.assign(cells, 0);
+    count.assign(cells, 0);
+  }
+};
+
+/// Adds the packed ranges at or below their cell's limit into sums.
+void accumulate_window(const PackedPixels& pixels, const float* limits, WindowSums& sums);
 
 class DepthProjector {
  public:
@@ -25,19 +62,23 @@ class DepthProjector {
   std::size_t work_size() const { return kLanes * cells_per_lane_; }
   /// Prepares work space for project() (every reading empty).
   void reset(float* work) const;
-  /// Bins rows [row_begin, row_end) of depth into work: per reading the minimum range.
-  void project(const DepthImage& depth, int row_begin, int row_end, float* work) const;
+  /// Bins rows [row_begin, row_end) of depth into work: per reading the minimum range. With
+  /// record, every binned (cell, range) is kept there too.
+  void project(const DepthImage& depth, int row_begin, int row_end, float* work,
+               PackedPixels* record = nullptr) const;
   /// Takes the minimum of work into ranges (num_layers x num_readings, row-major).
   void collect(const float* work, float* ranges) const;
 
- private:
-  template <typename Pixel>
-  void project_rows(const DepthImage& depth, int row_begin, int row_end, float* work) const;
+  /// The robust nearest surface's window (robust_window sigma(r) above each reading's minimum
+  /// in ranges): its upper end per cell, cells_per_lane() floats (-inf where empty).
+  void window_limits(const float* ranges, const ExtractorConfig& config, float* limits) const;
+  std::size_t cells() const { return cells_; }
+  std::size_t cells_per_lane() const { return cells_per_lane_; }
 
-  // The scatter-min keeps kLanes copies of the scans, used in turn, so that neighbouring
-  // pixels of one reading do not wait on each other's store; each copy has one extra cell that
-  // takes the pixels which make no point.
-  static constexpr int kLanes = 4;
+ private:
+  template <typename Pixel, typename Sink>
+  void project_rows(const DepthImage& depth, int row_begin, int row_end, const Sink& sink) const;
+
   std::size_t cells_ = 0, cells_per_lane_ = 0;
 
   ScanBinner binner_;

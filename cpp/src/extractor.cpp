@@ -49,6 +49,9 @@ struct Extractor::Impl {
   std::mutex projector_mutex;
   std::optional<DepthProjector> projector;  // the cache of per-pixel constants
   std::vector<std::vector<float>> partial;  // per-worker ranges of the fused path
+  std::vector<float> limits;                // per cell: the robust window's upper end
+  std::vector<PackedPixels> packed;         // per worker: the binned pixels, for that window
+  std::vector<WindowSums> window_sums;      // per worker
 };
 
 void Extractor::Impl::frame_warnings(const ExtractorConfig& c, int valid, int below,
@@ -83,7 +86,8 @@ Extractor::~Extractor() = default;
 Extractor::Extractor(Extractor&&) noexcept = default;
 Extractor& Extractor::operator=(Extractor&&) noexcept = default;
 
-Description Extractor::describe(const std::vector<float>& ranges, double slicing_ms) const {
+Description Extractor::describe(const std::vector<float>& nearest,
+                                const std::vector<float>& robust, double slicing_ms) const {
   const auto t0 = Clock::now();
   const int layers = config_.num_layers();
   const int readings = impl_->binner.num_readings();
@@ -94,7 +98,10 @@ Description Extractor::describe(const std::vector<float>& ranges, double slicing
     Layer& layer = out.layers[static_cast<std::size_t>(i)];
     layer.z_min = config_.layer_heights[static_cast<std::size_t>(i)];
     layer.z_max = config_.layer_heights[static_cast<std::size_t>(i) + 1];
-    layer.scan = impl_->binner.make_scan(ranges.data() + static_cast<std::ptrdiff_t>(i) * readings);
+    const std::ptrdiff_t offset = static_cast<std::ptrdiff_t>(i) * readings;
+    layer.scan = impl_->binner.make_scan(nearest.data() + offset);
+    layer.nearest = layer.scan.ranges;
+    if (!robust.empty()) layer.scan = impl_->binner.make_scan(robust.data() + offset);
     describe_layer(layer, config_);
     layer.time_ms = ms_since(t_layer);
   });
@@ -107,8 +114,8 @@ Description Extractor::describe(const std::vector<float>& ranges, double slicing
 
 Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) const {
   const auto t0 = Clock::now();
-  const auto ranges = slice_with_passthrough(cloud, config_);
-  auto out = describe(ranges, ms_since(t0));
+  const auto sliced = slice_with_passthrough(cloud, config_);
+  auto out = describe(sliced.nearest, sliced.robust, ms_since(t0));
   if (!impl_->all_warned(kNoReadings | kBelowGround)) {
     int valid = 0, below = 0;
     for (std::size_t i = 0; i < cloud.size(); i += kCheckStep) {
@@ -130,7 +137,7 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
   const auto t0 = Clock::now();
   const std::size_t size = static_cast<std::size_t>(config_.num_layers()) *
                            static_cast<std::size_t>(impl_->binner.num_readings());
-  std::vector<float> ranges;
+  std::vector<float> ranges, robust;
   {
     // One frame at a time owns the cached per-pixel constants and the per-worker buffers.
     std::lock_guard<std::mutex> lock(impl_->projector_mutex);
@@ -140,17 +147,45 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
     const int chunks = std::min(impl_->pool.size(), depth.height);
     auto& partial = impl_->partial;
     partial.resize(static_cast<std::size_t>(chunks));
+    auto& packed = impl_->packed;
+    packed.resize(static_cast<std::size_t>(chunks));
+    const bool robust_scan = config_.robust_scan != 0;
     impl_->pool.parallel_for(chunks, [&](int c) {
       auto& work = partial[static_cast<std::size_t>(c)];
       work.resize(projector->work_size());
       projector->reset(work.data());
       const int begin = depth.height * c / chunks, end = depth.height * (c + 1) / chunks;
-      projector->project(depth, begin, end, work.data());
+      projector->project(depth, begin, end, work.data(),
+                         robust_scan ? &packed[static_cast<std::size_t>(c)] : nullptr);
     });
     ranges.assign(size, ScanBinner::empty());
     for (const auto& work : partial) projector->collect(work.data(), ranges.data());
+    if (robust_scan) {
+      // The robust nearest surface: the binned pixels again, against the window of each
+      // reading's minimum (section III's minimum is heavy-tailed under depth noise).
+      auto& limits = impl_->limits;
+      limits.resize(projector->cells_per_lane());
+      projector->window_limits(ranges.data(), config_, limits.data());
+      const std::size_t cells = projector->cells();
+      auto& sums = impl_->window_sums;
+      sums.resize(static_cast<std::size_t>(chunks));
+      impl_->pool.parallel_for(chunks, [&](int c) {
+        auto& s = sums[static_cast<std::size_t>(c)];
+        s.reset(cells + 1);
+        accumulate_window(packed[static_cast<std::size_t>(c)], limits.data(), s);
+      });
+      robust.assign(size, ScanBinner::empty());
+      for (std::size_t i = 0; i < size; ++i) {
+        std::int64_t sum = 0, count = 0;
+        for (const auto& s : sums) {
+          sum += s.micrometres[i];
+          count += s.count[i];
+        }
+        if (count > 0) robust[i] = static_cast<float>(1e-6 * static_cast<double>(sum) / count);
+      }
+    }
   }
-  auto out = describe(ranges, ms_since(t0));
+  auto out = describe(ranges, robust, ms_since(t0));
   // Pose sanity, until each kind has been reported once: a sparse sample of the frame.
   if (!impl_->all_warned(kPose)) {
     const auto pose = pose_warnings(T_base_camera);
@@ -194,6 +229,7 @@ Layer Extractor::process_scan(const Scan& scan) const {
   const auto t0 = Clock::now();
   Layer layer;
   layer.scan = scan;
+  layer.nearest = scan.ranges;
   describe_layer(layer, config_);
   layer.time_ms = ms_since(t0);
   return layer;

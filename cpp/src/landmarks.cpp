@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "layerscan/landmarks.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -14,6 +15,7 @@ namespace {
 struct Run {
   int first, last;
   int size() const { return last - first + 1; }
+  bool contains(int i) const { return i >= first && i <= last; }
 };
 
 /// Maximal runs of readings in [first, last] for which pred holds.
@@ -46,6 +48,17 @@ double interior_angle(const LineSegment& a, const LineSegment& b) {
   return M_PI - angle_between(a, b);  // pi for collinear lines, pi/2 for a square corner
 }
 
+/// The range noise at the readings first..last (at the range of their middle).
+double sigma_of(const std::vector<Eigen::Vector2d>& p, int first, int last,
+                const ExtractorConfig& c) {
+  return c.sigma_at(0.5 * (p[first].norm() + p[last].norm()));
+}
+
+/// Distance of q to the (infinite) line of s.
+double distance_to(const LineSegment& s, const Eigen::Vector2d& q) {
+  return std::abs(q.x() * std::cos(s.alpha) + q.y() * std::sin(s.alpha) - s.d);
+}
+
 /// True when, on both sides of reading i and within 2 k_max readings, the curvature comes back
 /// to straight (|kappa| < theta_min) for k_min readings in a row: a corner is a peak bounded by
 /// straight scan (section IV.C.3), while the peaks of a noisy curve are not.
@@ -68,27 +81,289 @@ bool bounded_by_straight_runs(const Curvature& k, int i, const ExtractorConfig& 
   return true;
 }
 
+/// The reading of largest |kappa| in r.
+int peak_of(const Curvature& k, Run r) {
+  int best = r.first;
+  for (int j = r.first; j <= r.last; ++j)
+    if (std::abs(k.kappa[j]) > std::abs(k.kappa[best])) best = j;
+  return best;
+}
+
+/// Prefix sums of point moments: the total-least-squares residual of any run in O(1).
+class Moments {
+ public:
+  Moments(const std::vector<Eigen::Vector2d>& p, int first, int last) : first_(first) {
+    const int n = last - first + 1;
+    sums_.assign(static_cast<std::size_t>(n) + 1, Eigen::Matrix<double, 5, 1>::Zero());
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector2d& q = p[first + j];
+      Eigen::Matrix<double, 5, 1> m;
+      m << q.x(), q.y(), q.x() * q.x(), q.x() * q.y(), q.y() * q.y();
+      sums_[j + 1] = sums_[j] + m;
+    }
+  }
+  /// Sum of squared distances of readings a..b to their own best line.
+  double residual(int a, int b) const {
+    const double n = b - a + 1;
+    const auto s = sums_[b - first_ + 1] - sums_[a - first_];
+    const double mx = s(0) / n, my = s(1) / n;
+    Eigen::Matrix2d scatter;
+    scatter << s(2) - n * mx * mx, s(3) - n * mx * my, s(3) - n * mx * my, s(4) - n * my * my;
+    return std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly)
+                             .eigenvalues()(0));
+  }
+
+ private:
+  int first_;
+  std::vector<Eigen::Matrix<double, 5, 1>> sums_;
+};
+
+/// Two straight pieces that meet, rather than a curve (section IV.C: real corners are due to a
+/// change in the orientation of the surface): the run's readings, with up to k_max straight
+/// neighbours on each side, are fitted by two lines split at the best reading at least as well
+/// as by one circle, and the lines turn by more than theta_min.
+bool two_lines_explain(const std::vector<Eigen::Vector2d>& p, Run run, const Cluster& cl,
+                       const CurveSegment* circle, const ExtractorConfig& c) {
+  const int first = std::max(cl.first, run.first - c.k_max);
+  const int last = std::min(cl.last, run.last + c.k_max);
+  if (last - first + 1 < 2 * c.k_min + 1) return false;
+  const Moments m(p, first, last);
+  double best = INFINITY;
+  int split = -1;
+  for (int s = first + c.k_min; s <= last - c.k_min; ++s) {
+    const double r = m.residual(first, s) + m.residual(s, last);
+    if (r < best) best = r, split = s;
+  }
+  if (split < 0) return false;
+  const auto a = fit_line(p, first, split, 0.0), b = fit_line(p, split, last, 0.0);
+  if (!a || !b || angle_between(*a, *b) < c.theta_min) return false;
+  const double n = last - first + 2;
+  const double lines_rms = std::sqrt(best / n);
+  if (!circle) return true;
+  // The circle's residual over the same readings.
+  double sum = 0;
+  for (int j = first; j <= last; ++j) {
+    const double e = (p[j] - circle->center).norm() - circle->radius;
+    sum += e * e;
+  }
+  return lines_rms <= std::sqrt(sum / (last - first + 1));
+}
+
+/// Arc angle (rad) of a fitted circle between its end points, through the side facing p_mid.
+double arc_angle(const CurveSegment& s) {
+  const Eigen::Vector2d a = s.start - s.center, b = s.end - s.center;
+  return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
+}
+
+/// A circle the readings support: it fits (IV.C.2), spans min_arc_angle and bulges by
+/// curve_min_sagitta sigma, so that a near-straight run gets no metre-sized circle.
+bool supported_circle(const std::vector<Eigen::Vector2d>& p, Run arc, const CurveSegment& s,
+                      const ExtractorConfig& c) {
+  const double sigma = sigma_of(p, arc.first, arc.last, c);
+  if (s.residual > std::max(c.curve_max_residual, 2.0 * sigma)) return false;
+  const double theta = arc_angle(s);
+  const double sagitta = s.radius * (1 - std::cos(theta / 2));
+  return theta >= c.min_arc_angle && sagitta >= c.curve_min_sagitta * sigma;
+}
+
+struct Piece {
+  Run run;
+  LineSegment line;
+};
+
+/// The gaps between line runs hold curves and corners.
+struct Gap {
+  Run run;
+  std::vector<Run> curved;          ///< curved runs: no corner peak inside
+  std::vector<CurveSegment> curves;  ///< their circles that the readings support
+  std::vector<int> peaks;            ///< real corners
+  bool empty() const { return curved.empty() && peaks.empty(); }
+};
+
+/// IV.C.1: lines are runs of |kappa| < theta_min with at least l_min readings; a run that
+/// reaches the last defined reading before a cluster end takes the readings up to the end. A
+/// shorter straight run (half of l_min) seeds a line that grows over the neighbouring readings
+/// lying on it (within 3 sigma(r)), up to a curvature peak: near a corner the adaptive window
+/// bends kappa for a few readings that still belong to the face. The grown line needs l_min.
+std::vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run defined,
+                              const Curvature& k, const ExtractorConfig& c) {
+  std::vector<Piece> lines;
+  const int seed_size = std::max(c.k_min, c.l_min / 2);
+  int floor_index = cl.first;  // lines do not overlap: growth stops at the previous line
+  for (Run r : runs(defined.first, defined.last,
+                    [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; })) {
+    if (r.first == defined.first) r.first = cl.first;
+    if (r.last == defined.last) r.last = cl.last;
+    if (r.size() < seed_size || r.first < floor_index) continue;
+    const auto seed = fit_line(p, r.first, r.last, sigma_of(p, r.first, r.last, c));
+    if (!seed) continue;
+    // Reading j, next to `inner` on the line, joins it when it lies on the line and the
+    // curvature does not peak between them: the line never grows across a corner.
+    auto fits = [&](int j, int inner) {
+      const double kj = std::abs(k.kappa[j]), ki = std::abs(k.kappa[inner]);
+      const bool past_peak = ki >= c.theta_min && kj < ki;
+      return distance_to(*seed, p[j]) < 3.0 * c.sigma_at(p[j].norm()) &&
+             !(kj >= c.corner_threshold) && !past_peak;
+    };
+    while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
+    while (r.last < cl.last && fits(r.last + 1, r.last)) ++r.last;
+    if (r.size() < c.l_min) continue;
+    if (auto grown = fit_line(p, r.first, r.last, sigma_of(p, r.first, r.last, c))) {
+      lines.push_back({r, *grown});
+      floor_index = r.last + 1;
+    }
+  }
+  return lines;
+}
+
+std::vector<Gap> gaps_between(const std::vector<Piece>& lines, Run defined) {
+  std::vector<Gap> gaps;
+  int cursor = defined.first;
+  for (const auto& piece : lines) {
+    if (piece.run.first > cursor)
+      gaps.push_back({{cursor, std::min(piece.run.first - 1, defined.last)}, {}, {}, {}});
+    cursor = piece.run.last + 1;
+  }
+  if (cursor <= defined.last) gaps.push_back({{cursor, defined.last}, {}, {}, {}});
+  return gaps;
+}
+
+/// True when the scan really turns at reading i: lines fitted to the readings of its support on
+/// either side (at least k_min) meet at an angle above theta_min and above three times the
+/// angle their noise alone would give (a spike of quantised depth on a far wall does not).
+bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i,
+                      const Cluster& cl, const ExtractorConfig& c) {
+  const int wb = std::clamp(k.k_backward[i], c.k_min, c.k_max);
+  const int wf = std::clamp(k.k_forward[i], c.k_min, c.k_max);
+  const int lo = std::max(cl.first, i - wb), hi = std::min(cl.last, i + wf);
+  if (i - lo < 2 || hi - i < 2) return false;
+  const auto a = fit_line(p, lo, i, sigma_of(p, lo, i, c));
+  const auto b = fit_line(p, i, hi, sigma_of(p, i, hi, c));
+  if (!a || !b) return false;
+  const double noise = std::sqrt(std::max(0.0, a->covariance(0, 0) + b->covariance(0, 0)));
+  return angle_between(*a, *b) > std::max(c.theta_min, 3.0 * noise);
+}
+
 /// Real corners of one gap between line runs: peaks of |kappa| above corner_threshold that are
 /// the largest within their own support [i - K_b, i + K_f] and lie outside every curve.
-std::vector<int> corner_peaks(const Curvature& k, Run gap, const std::vector<Run>& curves,
-                              const ExtractorConfig& c) {
-  std::vector<int> peaks;
-  for (int i = gap.first; i <= gap.last; ++i) {
+void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
+                       const Curvature& k, Gap& gap, const ExtractorConfig& c) {
+  for (int i = gap.run.first; i <= gap.run.last; ++i) {
     const double v = std::abs(k.kappa[i]);
     if (!(v > c.corner_threshold)) continue;
-    bool in_curve = false;
-    for (const auto& r : curves) in_curve |= i >= r.first && i <= r.last;
-    if (in_curve) continue;
-    const int lo = std::max(gap.first, i - std::max(k.k_backward[i], c.k_min));
-    const int hi = std::min(gap.last, i + std::max(k.k_forward[i], c.k_min));
+    if (std::any_of(gap.curved.begin(), gap.curved.end(), [&](Run r) { return r.contains(i); }) ||
+        std::find(gap.peaks.begin(), gap.peaks.end(), i) != gap.peaks.end())
+      continue;
+    const int lo = std::max(gap.run.first, i - std::max(k.k_backward[i], c.k_min));
+    const int hi = std::min(gap.run.last, i + std::max(k.k_forward[i], c.k_min));
     bool is_max = true;
     for (int j = lo; j <= hi && is_max; ++j) {
       const double w = std::abs(k.kappa[j]);
       is_max = !(w > v || (w == v && j < i));  // first of equal maxima wins
     }
-    if (is_max && bounded_by_straight_runs(k, i, c)) peaks.push_back(i);
+    if (is_max && bounded_by_straight_runs(k, i, c) && significant_turn(p, k, i, cl, c))
+      gap.peaks.push_back(i);
   }
-  return peaks;
+  std::sort(gap.peaks.begin(), gap.peaks.end());
+}
+
+/// IV.C.2 in one gap: curves are same-sign runs of |kappa| >= theta_min, l_min long, whose
+/// cornerity index (eq. 4) exceeds U_c, unless two straight pieces meeting explain them better
+/// (then their peak is a real corner); then the corner peaks outside the curves.
+void classify_gap(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run defined,
+                  const Curvature& k, const ExtractorConfig& c, Gap& gap) {
+  for (int sign : {+1, -1})
+    for (const Run& r : bridged(runs(gap.run.first, gap.run.last,
+                                     [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
+                                c.k_min)) {
+      // Like a line, a curve reaching the last defined reading runs on to the cluster end.
+      const Run arc{r.first == defined.first ? cl.first : r.first,
+                    r.last == defined.last ? cl.last : r.last};
+      const double ci = cornerity_index(k.kappa, r.first, r.last);
+      if (arc.size() < c.l_min || ci <= c.u_c) continue;
+      const auto circle = fit_circle(p, arc.first, arc.last);
+      if (two_lines_explain(p, r, cl, circle ? &*circle : nullptr, c)) {
+        gap.peaks.push_back(peak_of(k, r));
+        continue;
+      }
+      // A curved run is no corner even when no circle fits it (a noisy column).
+      gap.curved.push_back(r);
+      if (circle && supported_circle(p, arc, *circle, c)) {
+        gap.curves.push_back(*circle);
+        gap.curves.back().cornerity = ci;
+      }
+    }
+  find_corner_peaks(p, cl, k, gap, c);
+}
+
+/// Pieces of one face split by noise are one line: two neighbouring lines whose joint fit
+/// (over them and the gap between) stays within the noise are refitted as one, and what the
+/// noise made of the gap (spurious peaks, curves) goes with it.
+void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfig& c,
+                     std::vector<Piece>& lines, std::vector<Gap>& gaps) {
+  for (std::size_t i = 0; i + 1 < lines.size();) {
+    const auto gap = std::find_if(gaps.begin(), gaps.end(), [&](const Gap& g) {
+      return g.run.first > lines[i].run.last && g.run.last < lines[i + 1].run.first;
+    });
+    const auto& a = lines[i].line;
+    const auto& b = lines[i + 1].line;
+    const int first = lines[i].run.first, last = lines[i + 1].run.last;
+    const double sigma = sigma_of(p, first, last, c);
+    // Close in (alpha, d) with an empty gap between, or, across a gap with peaks or curves (or
+    // beyond those limits), when one line explains every reading within the noise.
+    const bool close = angle_between(a, b) < c.line_merge_angle &&
+                       std::abs(a.d - b.d) < c.line_merge_distance + 3 * sigma;
+    const auto joint = fit_line(p, first, last, sigma);
+    bool merge = joint && close && (gap == gaps.end() || gap->empty());
+    if (joint && !merge && angle_between(a, b) < 4 * c.line_merge_angle) {
+      double sum = 0, worst = 0;
+      for (int j = first; j <= last; ++j) {
+        const double e = distance_to(*joint, p[j]);
+        sum += e * e;
+        worst = std::max(worst, e / c.sigma_at(p[j].norm()));
+      }
+      merge = std::sqrt(sum / (last - first + 1)) <= 1.5 * sigma && worst <= 4.0;
+    }
+    if (merge && joint) {
+      lines[i] = {{first, last}, *joint};
+      lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      if (gap != gaps.end()) gaps.erase(gap);
+      continue;
+    }
+    ++i;
+  }
+}
+
+/// IV.C.3: real corners; a lone corner between two lines sits where the lines cross.
+void place_corners(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
+                   const std::vector<Piece>& lines, const std::vector<Gap>& gaps, Layer& layer) {
+  for (const Gap& gap : gaps) {
+    const LineSegment* before = nullptr;
+    const LineSegment* after = nullptr;
+    for (const auto& piece : lines) {
+      if (piece.run.last < gap.run.first) before = &piece.line;
+      if (piece.run.first > gap.run.last && !after) after = &piece.line;
+    }
+    for (int i : gap.peaks) {
+      Corner corner;
+      corner.kind = CornerKind::Real;
+      corner.index = i;
+      corner.x = p[i].x();
+      corner.y = p[i].y();
+      corner.angle = M_PI - std::abs(k.kappa[i]);
+      if (gap.peaks.size() == 1 && before && after) {
+        const auto x = intersect(*before, *after);
+        // Trust the crossing only near the peak; nearly collinear lines cross far away.
+        if (x && (*x - p[i]).norm() < 0.5 * (before->end - after->start).norm() + 0.1) {
+          corner.x = x->x();
+          corner.y = x->y();
+          corner.angle = interior_angle(*before, *after);
+        }
+      }
+      layer.corners.push_back(corner);
+    }
+    layer.curves.insert(layer.curves.end(), gap.curves.begin(), gap.curves.end());
+  }
 }
 
 }  // namespace
@@ -107,129 +382,15 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
                                const ExtractorConfig& c, Layer& layer) {
   for (const auto& cl : clusters) {
     // kappa is defined on readings with k_min neighbours on both sides in the cluster.
-    const int lo = cl.first + c.k_min, hi = cl.last - c.k_min;
-    if (cl.size() < c.min_cluster_size || hi < lo) continue;
-    // IV.C.1: lines are runs of |kappa| < theta_min with at least l_min readings; a run that
-    // reaches the last defined reading before a cluster end takes the readings up to the end.
-    // A shorter straight run (half of l_min) seeds a line that grows over the neighbouring
-    // readings lying on it, up to a curvature peak: near a corner the adaptive window bends
-    // kappa for a few readings that still belong to the face. The grown line needs l_min.
-    struct Piece {
-      Run run;
-      LineSegment line;
-    };
-    std::vector<Piece> lines;
-    const int seed_size = std::max(c.k_min, c.l_min / 2);
-    const double on_line = 3.0 * c.sigma_r;
-    int floor_index = cl.first;  // lines do not overlap: growth stops at the previous line
-    for (Run r : runs(lo, hi, [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; })) {
-      if (r.first == lo) r.first = cl.first;
-      if (r.last == hi) r.last = cl.last;
-      if (r.size() < seed_size || r.first < floor_index) continue;
-      const auto seed = fit_line(p, r.first, r.last, c.sigma_r);
-      if (!seed) continue;
-      // Reading j, next to `inner` on the line, joins it when it lies on the line and the
-      // curvature does not peak between them: the line never grows across a corner.
-      auto fits = [&](int j, int inner) {
-        const double dist = std::abs(p[j].x() * std::cos(seed->alpha) +
-                                     p[j].y() * std::sin(seed->alpha) - seed->d);
-        const double kj = std::abs(k.kappa[j]), ki = std::abs(k.kappa[inner]);
-        const bool past_peak = ki >= c.theta_min && kj < ki;
-        return dist < on_line && !(kj >= c.corner_threshold) && !past_peak;
-      };
-      while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
-      while (r.last < cl.last && fits(r.last + 1, r.last)) ++r.last;
-      if (r.size() < c.l_min) continue;
-      if (auto grown = fit_line(p, r.first, r.last, c.sigma_r)) {
-        lines.push_back({r, *grown});
-        floor_index = r.last + 1;
-      }
-    }
-
-    // The gaps between line runs hold curves and corners.
-    struct Gap {
-      Run run;
-      std::vector<Run> curves;
-      std::vector<int> peaks;
-    };
-    std::vector<Gap> gaps;
-    int cursor = lo;
-    for (const auto& piece : lines) {
-      if (piece.run.first > cursor) gaps.push_back({{cursor, std::min(piece.run.first - 1, hi)}, {}, {}});
-      cursor = piece.run.last + 1;
-    }
-    if (cursor <= hi) gaps.push_back({{cursor, hi}, {}, {}});
-
-    for (Gap& gap : gaps) {
-      // IV.C.2: curves are same-sign runs of |kappa| >= theta_min, l_min long, eq. 4 above U_c.
-      for (int sign : {+1, -1})
-        for (const Run& r : bridged(runs(gap.run.first, gap.run.last,
-                                         [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
-                                    c.k_min)) {
-          // Like a line, a curve reaching the last defined reading runs on to the cluster end.
-          const Run arc{r.first == lo ? cl.first : r.first, r.last == hi ? cl.last : r.last};
-          const double ci = cornerity_index(k.kappa, r.first, r.last);
-          if (arc.size() < c.l_min || ci <= c.u_c) continue;
-          // A curved run is no corner even when its circle fits badly (a noisy column).
-          gap.curves.push_back(r);
-          if (auto s = fit_circle(p, arc.first, arc.last); s && s->residual <= c.curve_max_residual) {
-            s->cornerity = ci;
-            layer.curves.push_back(*s);
-          }
-        }
-      gap.peaks = corner_peaks(k, gap.run, gap.curves, c);
-    }
-
-    // A line broken by a noise spike (a gap with no corner and no curve) between two nearly
-    // collinear pieces is one line: refit it over both pieces and the gap.
-    for (std::size_t i = 0; i + 1 < lines.size();) {
-      auto gap = std::find_if(gaps.begin(), gaps.end(), [&](const Gap& g) {
-        return g.run.first > lines[i].run.last && g.run.last < lines[i + 1].run.first;
-      });
-      const bool empty_gap = gap == gaps.end() || (gap->peaks.empty() && gap->curves.empty());
-      const auto& a = lines[i].line;
-      const auto& b = lines[i + 1].line;
-      const bool collinear = angle_between(a, b) < c.line_merge_angle &&
-                             std::abs(a.d - b.d) < c.line_merge_distance;
-      if (empty_gap && collinear) {
-        if (auto merged = fit_line(p, lines[i].run.first, lines[i + 1].run.last, c.sigma_r)) {
-          lines[i] = {{lines[i].run.first, lines[i + 1].run.last}, *merged};
-          lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i) + 1);
-          if (gap != gaps.end()) gaps.erase(gap);
-          continue;
-        }
-      }
-      ++i;
-    }
-
-    // IV.C.3: real corners; a lone corner between two lines sits where the lines cross.
-    for (const Gap& gap : gaps) {
-      const LineSegment* before = nullptr;
-      const LineSegment* after = nullptr;
-      for (const auto& piece : lines) {
-        if (piece.run.last < gap.run.first) before = &piece.line;
-        if (piece.run.first > gap.run.last && !after) after = &piece.line;
-      }
-      for (int i : gap.peaks) {
-        Corner corner;
-        corner.kind = CornerKind::Real;
-        corner.index = i;
-        corner.x = p[i].x();
-        corner.y = p[i].y();
-        corner.angle = M_PI - std::abs(k.kappa[i]);
-        if (gap.peaks.size() == 1 && before && after) {
-          const auto x = intersect(*before, *after);
-          // Trust the crossing only near the peak; nearly collinear lines cross far away.
-          if (x && (*x - p[i]).norm() < 0.5 * (before->end - after->start).norm() + 0.1) {
-            corner.x = x->x();
-            corner.y = x->y();
-            corner.angle = interior_angle(*before, *after);
-          }
-        }
-        layer.corners.push_back(corner);
-      }
-    }
-    for (const auto& piece : lines) layer.lines.push_back(piece.line);
+    const Run defined{cl.first + c.k_min, cl.last - c.k_min};
+    if (cl.size() < c.min_cluster_size || defined.last < defined.first) continue;
+    auto lines = grow_lines(p, cl, defined, k, c);
+    auto gaps = gaps_between(lines, defined);
+    for (Gap& gap : gaps) classify_gap(p, cl, defined, k, c, gap);
+    merge_collinear(p, c, lines, gaps);
+    place_corners(p, k, lines, gaps, layer);
+    for (const auto& piece : lines)
+      if (piece.line.length() >= c.line_min_length) layer.lines.push_back(piece.line);
   }
 }
 
@@ -267,7 +428,7 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
     // Skip one segment that stands in front of both neighbours: it occludes their meeting.
     if (i + 2 < lines.size()) {
       const auto& mid = lines[i + 1];
-      if (mean_range(mid) < lines[i].end.norm() && mean_range(mid) < lines[i + 2].start.norm())
+      if (mean_range(mid) < lines[i].end.norm() && mean_range(mid) < lines[i + 1 + 1].start.norm())
         try_pair(lines[i], lines[i + 2]);
     }
   }

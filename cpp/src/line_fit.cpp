@@ -31,7 +31,9 @@ std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int f
   s.alpha = std::atan2(normal.y(), normal.x());
   s.d = d;
   const Eigen::Vector2d tangent(-normal.y(), normal.x());
-  auto project = [&](const Eigen::Vector2d& q) { return d * normal + tangent.dot(q) * tangent; };
+  auto project = [&](const Eigen::Vector2d& q) -> Eigen::Vector2d {
+    return d * normal + tangent.dot(q) * tangent;
+  };
   s.start = project(p[first]);
   s.end = project(p[last]);
   if ((s.end - s.start).norm() <= 0) return std::nullopt;

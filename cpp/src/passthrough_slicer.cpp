@@ -12,13 +12,16 @@
 
 namespace layerscan {
 
-std::vector<float> slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                                          const ExtractorConfig& config) {
+SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                    const ExtractorConfig& config) {
   const ScanBinner binner(config);
   const int layers = config.num_layers();
   const int readings = binner.num_readings();
-  std::vector<float> ranges(static_cast<std::size_t>(layers) * readings, ScanBinner::empty());
-  if (cloud.empty()) return ranges;
+  const std::size_t size = static_cast<std::size_t>(layers) * readings;
+  SlicedRanges out{std::vector<float>(size, ScanBinner::empty()), {}};
+  auto& ranges = out.nearest;
+  if (config.robust_scan) out.robust.assign(size, ScanBinner::empty());
+  if (cloud.empty()) return out;
 
   // PassThrough takes shared pointers; an aliasing pointer avoids copying the caller's cloud.
   const pcl::PointCloud<pcl::PointXYZ>::ConstPtr input(
@@ -39,8 +42,25 @@ std::vector<float> slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& 
       const auto& p = cloud[static_cast<std::size_t>(index)];
       binner.add(scan, p.x, p.y);  // projection to the ground: z is dropped
     }
+    if (config.robust_scan) {  // a second pass over the band: the robust nearest surface
+      std::vector<double> sum(static_cast<std::size_t>(readings), 0.0);
+      std::vector<int> count(static_cast<std::size_t>(readings), 0);
+      for (const auto index : band) {
+        const auto& p = cloud[static_cast<std::size_t>(index)];
+        const double r = std::hypot(p.x, p.y);
+        if (!binner.in_range(r)) continue;
+        const int j = binner.bin(std::atan2(p.y, p.x));
+        if (j < 0 || !(r <= scan[j] + config.robust_window * config.sigma_at(scan[j]))) continue;
+        sum[static_cast<std::size_t>(j)] += r;
+        ++count[static_cast<std::size_t>(j)];
+      }
+      float* robust = out.robust.data() + static_cast<std::ptrdiff_t>(i) * readings;
+      for (int j = 0; j < readings; ++j)
+        if (count[static_cast<std::size_t>(j)] > 0)
+          robust[j] = static_cast<float>(sum[static_cast<std::size_t>(j)] / count[static_cast<std::size_t>(j)]);
+    }
   }
-  return ranges;
+  return out;
 }
 
 }  // namespace layerscan

@@ -16,8 +16,14 @@ class PointCloud;
 namespace layerscan {
 
 /// Ranges of every layer (num_layers x num_readings, row-major), empty readings left at
-/// ScanBinner::empty(). The cloud is in the base frame.
-std::vector<float> slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                                          const ExtractorConfig& config);
+/// ScanBinner::empty(): the nearest point per reading and, with robust_scan, the mean of the
+/// points within robust_window sigma(r) of it (else empty).
+struct SlicedRanges {
+  std::vector<float> nearest, robust;
+};
+
+/// The cloud is in the base frame.
+SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                    const ExtractorConfig& config);
 
 }  // namespace layerscan

@@ -7,6 +7,7 @@
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/curvature.hpp"
 #include "layerscan/landmarks.hpp"
+#include "layerscan/range_noise.hpp"
 
 namespace layerscan {
 
@@ -31,10 +32,19 @@ std::vector<Eigen::Vector2d> median_filtered(const Scan& scan, const std::vector
 
 }  // namespace
 
-void describe_layer(Layer& layer, const ExtractorConfig& config) {
+void describe_layer(Layer& layer, const ExtractorConfig& given) {
   const Scan& scan = layer.scan;
   std::vector<Eigen::Vector2d> points(scan.ranges.size());
   for (int j = 0; j < scan.size(); ++j) points[j] = scan.point(j);
+
+  // The range noise (section III's statistical error) is measured on the scan, on clusters cut
+  // with the config's model; the thresholds that follow use the measured one.
+  ExtractorConfig config = given;
+  if (given.estimate_noise) {
+    const RangeNoise noise = estimate_noise(points, detect_clusters(scan, points, given), given);
+    config.sigma_r = noise.s0;
+    config.sigma_r2 = noise.s2;
+  }
 
   // IV.A: clusters; their ends are breakpoints or rupture points.
   const auto clusters = detect_clusters(scan, points, config);

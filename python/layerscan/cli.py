@@ -236,7 +236,9 @@ def _cmd_eval(args) -> int:
     for path, flag in ((args.json, "--json"), (args.figure, "--figure")):
         if path:
             check_output(path, (), flag)
-    result = run_eval(count=args.scenes, seed=args.seed, progress=progress)
+    config, _ = _config(getattr(args, "config", None))
+    result = run_eval(count=args.scenes, seed=args.seed, progress=progress, noise=args.noise,
+                      config=config)
     print(file=sys.stderr)
     print(format_table1(result))
     print()
@@ -336,6 +338,10 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("eval", help="reproduce the paper's Tables I and II on the simulator")
     e.add_argument("--scenes", type=int, default=50, help="the paper-like scene + N-1 random ones")
     e.add_argument("--seed", type=int, default=0, help="seed of the random scenes and noise")
+    e.add_argument("--noise", choices=["gaussian", "kinect"], default="gaussian",
+                   help="gaussian: the paper's sigma 0 / 0.01 / 0.02 m; kinect: structured-light "
+                        "noise on rooms up to 8 m deep")
+    e.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields")
     e.add_argument("--json", help="write the tables as JSON")
     e.add_argument("--figure", help="write a figure like the paper's Fig. 6 (PNG)")
     e.set_defaults(func=_cmd_eval)

@@ -12,6 +12,7 @@ from . import _core
 from . import sim as _sim
 
 NOISE_LEVELS = (0.0, 0.01, 0.02)  # m, the paper's sigma values
+NOISES = ("gaussian", "kinect")  # constant Gaussian noise (the paper's), or a structured-light camera
 REPORTED = ("lines", "corners", "circles")  # Table II's landmark types (virtual corners aside)
 
 
@@ -20,16 +21,23 @@ def default_config() -> _core.ExtractorConfig:
     return _core.ExtractorConfig()
 
 
-def eval_scenes(count: int, seed: int) -> list:
-    """The paper-like scene followed by count - 1 random scenes."""
+def eval_scenes(count: int, seed: int, noise: str = "gaussian") -> list:
+    """Gaussian noise: the paper-like scene followed by count - 1 random scenes. Kinect noise:
+    count random rooms up to 8 m deep (sim.random_room)."""
+    if noise == "kinect":
+        return [_sim.random_room(seed + i) for i in range(count)]
     specs = [_sim.load_scene("paper_room")]
     specs += [_sim.random_scene(seed + i) for i in range(1, max(count, 1))]
     return specs
 
 
-def describe(extractor, spec, sigma: float, seed: int):
-    """Render the scene with Gaussian depth noise sigma (m) and run the extractor on it."""
-    model = _sim.NoiseModel.gaussian if sigma > 0 else _sim.NoiseModel.none
+def describe(extractor, spec, sigma, seed: int):
+    """Render the scene with Gaussian depth noise sigma (m), or with the structured-light model
+    when sigma is "kinect", and run the extractor on it."""
+    if sigma == "kinect":
+        model, sigma = _sim.NoiseModel.kinect, 0.0
+    else:
+        model = _sim.NoiseModel.gaussian if sigma > 0 else _sim.NoiseModel.none
     depth, _ = _sim.render(spec.scene, spec.camera(), _sim.Noise(model, sigma, seed))
     cam = spec.camera()
     return extractor.process_depth(depth, cam.intrinsics, cam.T_base_camera)
@@ -49,25 +57,34 @@ class EvalResult:
         return out
 
 
-def run_eval(count: int = 50, seed: int = 0, config=None, progress=None) -> EvalResult:
-    """Runs the experiments on count scenes (seeded); progress(i, n) is called per scene."""
+def run_eval(count: int = 50, seed: int = 0, config=None, progress=None,
+             noise: str = "gaussian") -> EvalResult:
+    """Runs the experiments on count scenes (seeded); progress(i, n) is called per scene. noise
+    "gaussian" scores the paper's three sigma levels; "kinect" one structured-light level on
+    deeper rooms, with position tolerances that grow with the noise at range."""
+    if noise not in NOISES:
+        raise ValueError(f"noise: expected one of {', '.join(NOISES)}, got '{noise}'")
+    if count < 1:
+        raise ValueError(f"count: must be at least 1, got {count}")
     config = config or default_config()
     extractor = _core.Extractor(config)
-    specs = eval_scenes(count, seed)
+    specs = eval_scenes(count, seed, noise)
+    levels = NOISE_LEVELS if noise == "gaussian" else ("kinect",)
+    sigma = None if noise == "gaussian" else _sim.scoring.structured_light_sigma
     n_layers = config.num_layers
     features = np.zeros((n_layers, 3))
     times = np.zeros(n_layers)
-    table2 = {f"{s}": {k: _sim.Tally() for k in _sim.scoring.TYPES} for s in NOISE_LEVELS}
+    table2 = {f"{s}": {k: _sim.Tally() for k in _sim.scoring.TYPES} for s in levels}
     for i, spec in enumerate(specs):
         truths = _sim.ground_truth(spec, config)
         # A robot's camera stays put: the per-pixel constants of the pose are computed once, by
         # a first frame that is not timed.
         describe(extractor, spec, 0.0, 0)
-        for sigma in NOISE_LEVELS:
-            desc = describe(extractor, spec, sigma, seed * 1000 + i)
-            for k, t in _sim.score_description(desc, truths).items():
-                table2[f"{sigma}"][k].add(t)
-            if sigma == 0.0:
+        for level in levels:
+            desc = describe(extractor, spec, level, seed * 1000 + i)
+            for k, t in _sim.score_description(desc, truths, sigma).items():
+                table2[f"{level}"][k].add(t)
+            if level == levels[0]:
                 share = desc.timing_ms["virtual_laser"] / n_layers
                 for j, layer in enumerate(desc.layers):
                     features[j] += [len(layer.corners), len(layer.lines), len(layer.curves)]
@@ -85,7 +102,7 @@ def run_eval(count: int = 50, seed: int = 0, config=None, progress=None) -> Eval
 
 
 def format_table1(result: EvalResult) -> str:
-    rows = ["Table I: features and time per layer (mean per frame, sigma = 0)",
+    rows = ["Table I: features and time per layer (mean per frame, the first noise level)",
             f"{'layer':>6} {'band (m)':>12} {'n_c':>6} {'n_ls':>6} {'n_cs':>6} {'n_t':>6} {'ms':>7}"]
     tot = dict(corners=0.0, lines=0.0, curves=0.0, total=0.0, time_ms=0.0)
     for r in result.table1:
@@ -100,7 +117,7 @@ def format_table1(result: EvalResult) -> str:
 
 def format_table2(result: EvalResult) -> str:
     types = list(_sim.scoring.TYPES)
-    rows = [f"Table II: TruePos / FalsePos over {result.scenes} scenes, 5 layers",
+    rows = [f"Table II: TruePos / FalsePos over {result.scenes} scenes, {len(result.table1)} layers",
             f"{'sigma (m)':>9} " + " ".join(f"{t:>22}" for t in types)]
     for s, tallies in result.table2.items():
         cells = []

@@ -84,7 +84,7 @@ TEST(Segmentation, BreakpointThresholdGrowsWithRange) {
   const double near = layerscan::breakpoint_threshold(1.0, 0.005, c);
   const double far = layerscan::breakpoint_threshold(4.0, 0.005, c);
   EXPECT_GT(far, near);
-  EXPECT_NEAR(near, 1.0 * std::sin(0.005) / std::sin(c.lambda - 0.005) + 3 * c.sigma_r, 1e-12);
+  EXPECT_NEAR(near, 1.0 * std::sin(0.005) / std::sin(c.lambda - 0.005) + 3 * c.sigma_at(1.0), 1e-12);
 }
 
 TEST(Segmentation, LineFitRecoversNormalFormAndCovariance) {

@@ -22,7 +22,7 @@ struct Cluster {
 };
 
 /// Largest distance two neighbouring readings of one surface may lie apart: the adaptive
-/// threshold D_max = r_{n-1} sin(dphi) / sin(lambda - dphi) + 3 sigma_r.
+/// threshold D_max = r_{n-1} sin(dphi) / sin(lambda - dphi) + 3 sigma(r_{n-1}).
 double breakpoint_threshold(double previous_range, double delta_phi, const ExtractorConfig& config);
 
 /// Clusters of the scan in reading order (points[j] is reading j in Cartesian coordinates).

@@ -18,6 +18,10 @@ struct ExtractorConfig {
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_DECLARE_FIELD)
 #undef LAYERSCAN_DECLARE_FIELD
 
+  /// Range noise (m) of a reading at range r (m): sigma_r + sigma_r2 r^2 (section III's
+  /// statistical error; quadratic for structured light, constant for lasers).
+  double sigma_at(double r) const { return sigma_r + sigma_r2 * r * r; }
+
   /// Number of layers N.
   int num_layers() const { return static_cast<int>(layer_heights.size()) - 1; }
   /// Number of readings per virtual scan: round((angle_max - angle_min) / angle_increment) + 1.

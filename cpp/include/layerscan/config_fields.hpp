@@ -14,10 +14,14 @@
   X(double, range_max, 5.0, "m", "points at or beyond are dropped; empty readings read this")  \
   X(double, depth_min, 0.0, "m", "depth pixels at or below this are no measurement")           \
   X(double, depth_max, 10.0, "m", "depth pixels beyond this are no measurement")               \
+  X(int, robust_scan, 1, "0/1", "1: landmarks see the mean of the points near the nearest one")   \
+  X(double, robust_window, 5.0, "sigma", "... the points within this many sigma(r) of it")      \
   X(int, num_threads, 0, "threads", "worker threads for the layers; 0 = one per core")         \
   /* Adaptive breakpoint detector [13], paper section IV.A. */                                 \
   X(double, lambda, 0.17453292519943295, "rad", "worst incidence angle of a surface (10 deg)") \
-  X(double, sigma_r, 0.005, "m", "range noise of a reading")                                    \
+  X(double, sigma_r, 0.005, "m", "range noise of a reading at range 0")                       \
+  X(double, sigma_r2, 0.0019, "1/m", "noise grows as sigma_r + sigma_r2 r^2 (structured light)") \
+  X(int, estimate_noise, 1, "0/1", "1: measure s0 + s2 r^2 on each scan (sigma_r its floor)")   \
   X(int, min_cluster_size, 3, "readings", "smaller clusters carry no landmarks")               \
   X(int, smoothing, 1, "readings", "half-width of the range median filter before eq. 1; 0 = off") \
   /* Adaptive curvature, paper section IV.B, eqs. 1-3. */                                      \
@@ -30,9 +34,12 @@
   X(int, l_min, 10, "readings", "fewest readings of a line or curve segment")                  \
   X(double, u_c, 0.6, "1", "eq. 4 cornerity index above which a run is a curve")              \
   X(double, curve_max_residual, 0.01, "m", "RMS circle-fit residual above which it is no curve") \
+  X(double, min_arc_angle, 0.6, "rad", "a curve's arc must span at least this angle")           \
+  X(double, curve_min_sagitta, 3.0, "sigma", "a curve's arc must bulge this many sigma(r)")    \
   X(double, corner_threshold, 0.6, "rad", "a peak of abs(kappa) above this is a real corner")       \
   X(double, line_merge_angle, 0.05, "rad", "neighbouring lines closer in direction are merged") \
-  X(double, line_merge_distance, 0.05, "m", "... and closer than this in d")                   \
+  X(double, line_merge_distance, 0.05, "m", "... and closer than this in d (plus 3 sigma(r))")  \
+  X(double, line_min_length, 0.0, "m", "shorter line segments are dropped")                   \
   X(double, virtual_corner_min_angle, 0.5235987755982988, "rad", "lines must cross at >= this") \
   X(double, virtual_corner_max_angle, 2.6179938779914944, "rad", "lines must cross at <= this") \
   X(double, virtual_corner_max_distance, 1.0, "m", "virtual corner within this of both lines' ends")

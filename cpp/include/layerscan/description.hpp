@@ -70,7 +70,13 @@ struct Corner {
 /// One virtual (or real) laser and what was found in it.
 struct Layer {
   double z_min = 0, z_max = 0;  ///< m, the band [z_min, z_max) it was cut from
+  /// The scan the landmarks come from: per reading the robust nearest surface (the mean of the
+  /// points within robust_window sigma(r) of the nearest one) or, with robust_scan = 0, the
+  /// nearest point itself.
   Scan scan;
+  /// The nearest point per reading (m), the obstacle scan a navigation stack wants; range_max
+  /// where scan.no_return is set. Equal to scan.ranges with robust_scan = 0.
+  std::vector<float> nearest;
   std::vector<double> curvature;  ///< kappa per reading (rad, eq. 3 signed); NaN where undefined
   std::vector<ScanPoint> breakpoints;
   std::vector<ScanPoint> rupture_points;

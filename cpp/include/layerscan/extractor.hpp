@@ -51,8 +51,10 @@ class Extractor {
 
  private:
   struct Impl;
-  /// Scans of accumulated per-layer ranges, then their landmarks, layers in parallel.
-  Description describe(const std::vector<float>& ranges, double slicing_ms) const;
+  /// Scans of accumulated per-layer ranges (the nearest points, and the robust nearest surface
+  /// or nothing), then their landmarks, layers in parallel.
+  Description describe(const std::vector<float>& nearest, const std::vector<float>& robust,
+                       double slicing_ms) const;
 
   ExtractorConfig config_;
   std::unique_ptr<Impl> impl_;

@@ -170,3 +170,61 @@ def random_scene(seed: int) -> SceneSpec:
     return SceneSpec(name=f"random_{seed}", scene=s, camera_height=float(rng.uniform(0.5, 0.8)),
                      camera_pitch=float(rng.uniform(0.0, 0.1)),
                      description=f"random indoor scene, seed {seed}")
+
+
+def random_room(seed: int) -> SceneSpec:
+    """A random room of the kind a Kinect struggles with: 3-8 m deep, side walls seen at grazing
+    incidence, sometimes a recess or a cut corner in the back wall, a box 0.8-1.5 m from the
+    camera plus 0-2 more boxes and 0-2 cylinders further away; the same seed gives the same room."""
+    rng = np.random.default_rng(10_000 + seed)
+    depth, half = rng.uniform(3.0, 8.0), rng.uniform(1.5, 3.5)
+    back = -0.5
+    s = _sim.Scene()
+    walls = [_sim.Wall([back, -half], [depth, -half], 2.5)]
+    kind = rng.integers(0, 3)
+    if kind == 1:  # a recess in the back wall
+        a, b = sorted(rng.uniform(-half + 0.4, half - 0.4, size=2))
+        if b - a < 0.6:
+            b = min(a + 0.6, half - 0.2)
+        deep = rng.uniform(0.3, 0.8)
+        walls += [_sim.Wall([depth, -half], [depth, a], 2.5), _sim.Wall([depth, a], [depth + deep, a], 2.5),
+                  _sim.Wall([depth + deep, a], [depth + deep, b], 2.5), _sim.Wall([depth + deep, b], [depth, b], 2.5),
+                  _sim.Wall([depth, b], [depth, half], 2.5)]
+    elif kind == 2:  # a cut corner
+        c = rng.uniform(0.5, 1.2)
+        walls += [_sim.Wall([depth, -half], [depth, half - c], 2.5),
+                  _sim.Wall([depth, half - c], [depth - c, half], 2.5)]
+    else:
+        walls += [_sim.Wall([depth, -half], [depth, half], 2.5)]
+    walls.append(_sim.Wall([depth - (0 if kind != 2 else c), half], [back, half], 2.5))
+    s.walls = walls
+    placed: list[tuple[tuple[float, float], float]] = []
+    boxes, cylinders = [], []
+
+    def place_box(x_lo, x_hi):
+        for _attempt in range(60):
+            size = rng.uniform(0.3, 0.9, size=2)
+            c = (rng.uniform(x_lo, x_hi), rng.uniform(-0.45, 0.45) * rng.uniform(x_lo, x_hi))
+            r = 0.5 * float(np.hypot(*size))
+            if (_far_from(c, placed, r + 0.3) and abs(c[1]) < half - r - 0.2
+                    and c[0] + r < depth - 0.3 and c[0] - r > 0.45):
+                placed.append((c, r))
+                height = float(rng.choice([rng.uniform(0.25, 0.6), rng.uniform(0.8, 1.6)]))
+                boxes.append(_sim.Box(list(c), size.tolist(), float(rng.uniform(-0.9, 0.9)), height))
+                return
+
+    place_box(0.8 + 0.3, 1.5 + 0.3)  # the near face 0.8-1.5 m away
+    for _ in range(int(rng.integers(0, 3))):
+        place_box(1.8, depth - 0.8)
+    for _ in range(int(rng.integers(0, 3))):
+        for _attempt in range(60):
+            radius = float(rng.uniform(0.1, 0.35))
+            c = (rng.uniform(1.2, min(depth - 0.6, 5.0)), rng.uniform(-half + 0.5, half - 0.5))
+            if _far_from(c, placed, radius + 0.35) and abs(c[1]) < c[0] * 0.5:
+                placed.append((c, radius))
+                cylinders.append(_sim.Cylinder(list(c), radius, float(rng.uniform(0.8, 2.2))))
+                break
+    s.boxes, s.cylinders = boxes, cylinders
+    return SceneSpec(name=f"room_{seed}", scene=s, camera_height=float(rng.uniform(0.4, 1.0)),
+                     camera_pitch=float(rng.uniform(0.0, 0.15)),
+                     description=f"random room for structured-light noise, seed {seed}")

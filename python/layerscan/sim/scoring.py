@@ -15,6 +15,12 @@ LINE_OVERLAP = 0.5  # of the shorter segment
 CORNER_DISTANCE = 0.10  # m
 CIRCLE_CENTER = 0.10  # m, or r/2 if larger
 TYPES = ("lines", "corners", "virtual_corners", "circles")
+TOLERANCE_SIGMAS = 3.0  # with a range-dependent noise, tolerances are at least this many sigma
+
+
+def structured_light_sigma(r: float) -> float:
+    """Depth noise of a structured-light camera at range r (m), Nguyen et al. 2012."""
+    return 0.0012 + 0.0019 * max(r - 0.4, 0.0) ** 2
 
 
 @dataclass
@@ -57,8 +63,9 @@ def _direction(seg):
     return v / max(np.linalg.norm(v), 1e-12)
 
 
-def line_match_cost(det, true) -> float | None:
-    """Offset of det's midpoint from the true line when the segments match, else None."""
+def line_match_cost(det, true, sigma=None) -> float | None:
+    """Offset of det's midpoint from the true line when the segments match, else None. With
+    sigma (a function of range, m), the offset tolerance grows to 3 sigma at the midpoint."""
     ut, ud = _direction(true), _direction(det)
     angle = math.acos(min(1.0, abs(float(np.dot(ut, ud)))))
     if angle > LINE_ANGLE:
@@ -68,7 +75,8 @@ def line_match_cost(det, true) -> float | None:
     mid = 0.5 * (ds + de)
     normal = np.array([-ut[1], ut[0]])
     offset = abs(float(np.dot(mid - a, normal)))
-    if offset > LINE_OFFSET:
+    limit = LINE_OFFSET if sigma is None else max(LINE_OFFSET, TOLERANCE_SIGMAS * sigma(np.linalg.norm(mid)))
+    if offset > limit:
         return None
     t = sorted([0.0, float(np.dot(b - a, ut))])
     s = sorted([float(np.dot(ds - a, ut)), float(np.dot(de - a, ut))])
@@ -94,17 +102,21 @@ def _point(p):
     return np.array([p.x, p.y]) if hasattr(p, "x") else np.asarray(p, float)
 
 
-def score_layer(layer, truth) -> dict[str, Tally]:
+def score_layer(layer, truth, sigma=None) -> dict[str, Tally]:
     """Tallies per landmark type of one detected layer against its LayerTruth. Detections near
-    an object whose top lies in the band count neither way."""
+    an object whose top lies in the band count neither way. sigma (a function of range, m) makes
+    the position tolerances grow to 3 sigma(r) where the noise depends on range."""
     out = {}
+
+    def grown(limit, where):
+        return limit if sigma is None else max(limit, TOLERANCE_SIGMAS * sigma(float(np.linalg.norm(where))))
 
     def counted(items, where):
         return [x for x in items if not truth.is_ignored(where(x))]
 
     lines = counted(layer.lines, lambda s: 0.5 * (np.asarray(s.start) + np.asarray(s.end)))
     costs = [(c, i, j) for i, s in enumerate(lines) for j, t in enumerate(truth.lines)
-             if (c := line_match_cost(s, t)) is not None]
+             if (c := line_match_cost(s, t, sigma)) is not None]
     pairs = _greedy(costs)
     tl = Tally(truth=len(truth.lines), detected=len(lines), matched=len(pairs))
     for i, j, c in pairs:
@@ -117,7 +129,7 @@ def score_layer(layer, truth) -> dict[str, Tally]:
                                  ("virtual_corners", "virtual", truth.virtual_corners)):
         det = counted([c for c in layer.corners if c.kind.name == kind], _point)
         costs = [(d, i, j) for i, c in enumerate(det) for j, t in enumerate(true_list)
-                 if (d := float(np.linalg.norm(_point(c) - _point(t)))) <= CORNER_DISTANCE]
+                 if (d := float(np.linalg.norm(_point(c) - _point(t)))) <= grown(CORNER_DISTANCE, _point(t))]
         pairs = _greedy(costs)
         out[key] = Tally(truth=len(true_list), detected=len(det), matched=len(pairs),
                          errors=[c for _, _, c in pairs])
@@ -127,7 +139,8 @@ def score_layer(layer, truth) -> dict[str, Tally]:
     for i, c in enumerate(det):
         for j, t in enumerate(truth.circles):
             d = float(np.linalg.norm(np.asarray(c.center) - np.asarray(t.center)))
-            if d <= max(CIRCLE_CENTER, t.radius / 2) and abs(c.radius - t.radius) <= t.radius / 2:
+            if (d <= max(grown(CIRCLE_CENTER, t.center), t.radius / 2)
+                    and abs(c.radius - t.radius) <= t.radius / 2):
                 costs.append((d, i, j))
     pairs = _greedy(costs)
     out["circles"] = Tally(truth=len(truth.circles), detected=len(det), matched=len(pairs),
@@ -135,10 +148,10 @@ def score_layer(layer, truth) -> dict[str, Tally]:
     return out
 
 
-def score_description(description, truths) -> dict[str, Tally]:
+def score_description(description, truths, sigma=None) -> dict[str, Tally]:
     """Tallies over all layers of a description against their truths."""
     total = {k: Tally() for k in TYPES}
     for layer, truth in zip(description.layers, truths):
-        for k, t in score_layer(layer, truth).items():
+        for k, t in score_layer(layer, truth, sigma).items():
             total[k].add(t)
     return total

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "layerscan/range_noise.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace layerscan {
+
+namespace {
+
+constexpr int kBins = 16;            // metres of range, one bin each
+constexpr int kMinPerBin = 20;       // readings a bin needs to count
+constexpr double kChordFactor = 0.6745 * 1.224744871391589;  // median |N(0,1)| sqrt(3/2)
+
+}  // namespace
+
+RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
+                          const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
+  const RangeNoise model{c.sigma_r, c.sigma_r2, 0};
+  std::array<std::vector<double>, kBins> deviation;
+  std::array<double, kBins> r2_sum{};
+  for (const auto& cl : clusters)
+    for (int i = cl.first + 1; i < cl.last; ++i) {
+      const Eigen::Vector2d chord = p[i + 1] - p[i - 1];
+      const double len = chord.norm();
+      if (!(len > 0)) continue;
+      const Eigen::Vector2d w = p[i] - p[i - 1];
+      const double r = p[i].norm();
+      const int bin = std::min(kBins - 1, static_cast<int>(r));
+      deviation[bin].push_back(std::abs(chord.x() * w.y() - chord.y() * w.x()) / len);
+      r2_sum[bin] += r * r;
+    }
+  // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.
+  double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int samples = 0;
+  for (int b = 0; b < kBins; ++b) {
+    auto& d = deviation[b];
+    const int n = static_cast<int>(d.size());
+    if (n < kMinPerBin) continue;
+    std::nth_element(d.begin(), d.begin() + n / 2, d.end());
+    const double sigma = d[n / 2] / kChordFactor, x = r2_sum[b] / n, w = n;
+    sw += w, sx += w * x, sy += w * sigma, sxx += w * x * x, sxy += w * x * sigma;
+    samples += n;
+  }
+  if (samples == 0) return model;
+  RangeNoise out;
+  out.samples = samples;
+  const double det = sw * sxx - sx * sx;
+  if (det > 1e-12 * sw * sxx) {
+    out.s2 = (sw * sxy - sx * sy) / det;
+    out.s0 = (sy - out.s2 * sx) / sw;
+  }
+  if (!(det > 1e-12 * sw * sxx) || out.s2 < 0) {  // one range, or falling: constant noise
+    out.s2 = 0;
+    out.s0 = sy / sw;
+  } else if (out.s0 < 0) {  // through the origin: s2 alone
+    out.s0 = 0;
+    out.s2 = sxy / sxx;
+  }
+  out.s0 = std::max(out.s0, c.sigma_r);
+  return out;
+}
+
+}  // namespace layerscan
