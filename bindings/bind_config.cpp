@@ -7,6 +7,7 @@
 #include "bindings.hpp"
 #include "layerscan/config.hpp"
 #include "layerscan/depth_image.hpp"
+#include "layerscan/presets.hpp"
 
 namespace layerscan::bindings {
 
@@ -58,6 +59,14 @@ void bind_config(py::module_& m) {
                               py::arg("default") = f.default_value));
         return out;
       }, "The scalar fields: name, type, unit, doc, default (layer_heights aside).")
+      .def_static("preset", [](const std::string& name, const py::kwargs& overrides) {
+        py::dict fields = py::cast(preset(name)).attr("to_dict")();
+        for (const auto& item : overrides) fields[item.first] = item.second;
+        return config_from_kwargs(fields);
+      }, py::arg("name"),
+      "The config of a sensor (see preset_names()), with fields overridden by keyword; "
+      "ValueError for an unknown name, listing the names.")
+      .def_static("preset_names", &preset_names, "The sensors preset() knows.")
       .def(py::pickle([](const ExtractorConfig& c) { return py::cast(c).attr("to_dict")(); },
                       [](const py::dict& d) { return config_from_kwargs(d); }));
 #define LAYERSCAN_BIND_FIELD(type, name, value, unit, doc) \

@@ -21,6 +21,7 @@ add_library(layerscan_core STATIC
   src/floor.cpp
   src/passthrough_slicer.cpp
   src/pose_sanity.cpp
+  src/presets.cpp
   src/range_noise.cpp
   src/segmentation.cpp
   src/thread_pool.cpp

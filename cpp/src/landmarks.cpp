@@ -74,7 +74,7 @@ bool bounded_by_straight_runs(const Curvature& k, int i, const ExtractorConfig& 
         break;
       }
       straight = std::abs(k.kappa[j]) < c.theta_min ? straight + 1 : 0;
-      found = straight >= c.k_min;
+      found = straight >= 2;
     }
     if (!found) return false;
   }
@@ -256,8 +256,10 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
       continue;
     const int lo = std::max(gap.run.first, i - std::max(k.k_backward[i], c.k_min));
     const int hi = std::min(gap.run.last, i + std::max(k.k_forward[i], c.k_min));
+    // A peak of the other sign nearby is another corner (the two ends of a recess' side).
     bool is_max = true;
     for (int j = lo; j <= hi && is_max; ++j) {
+      if (k.kappa[j] * k.kappa[i] <= 0) continue;
       const double w = std::abs(k.kappa[j]);
       is_max = !(w > v || (w == v && j < i));  // first of equal maxima wins
     }

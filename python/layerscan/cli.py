@@ -17,13 +17,15 @@ def _require(ok: bool, message: str) -> None:
         raise ValueError(message)
 
 
-def _config(path):
-    """(ExtractorConfig, camera section or None) of a --config file; defaults without one."""
+def _config(path, preset=None):
+    """(ExtractorConfig, camera section or None): the --preset's config (the defaults without
+    one) with the --config file's fields on top."""
+    base = _core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()
     if not path:
-        return _core.ExtractorConfig(), None
+        return base, None
     from .config_file import load_config
 
-    return load_config(path)
+    return load_config(path, base)
 
 
 def _pose_args(args, camera) -> dict:
@@ -125,7 +127,7 @@ def _cmd_demo(args) -> int:
 
 def _cmd_run(args) -> int:
     source = None if args.source == "kinect" else args.source
-    config, camera = _config(args.config)
+    config, camera = _config(args.config, args.preset)
     return _play(source, config, _pose_args(args, camera), args, picture=args.picture)
 
 
@@ -236,7 +238,7 @@ def _cmd_eval(args) -> int:
     for path, flag in ((args.json, "--json"), (args.figure, "--figure")):
         if path:
             check_output(path, (), flag)
-    config, _ = _config(getattr(args, "config", None))
+    config, _ = _config(args.config, args.preset)
     result = run_eval(count=args.scenes, seed=args.seed, progress=progress, noise=args.noise,
                       config=config)
     print(file=sys.stderr)
@@ -261,19 +263,23 @@ def _cmd_eval(args) -> int:
     return 0
 
 
-def parameter_table() -> str:
-    """The Markdown table of ExtractorConfig's fields, from the C++ field table."""
-    rows = ["| field | default | unit | meaning |", "|---|---|---|---|",
-            "| `layer_heights` | `" + str(_core.ExtractorConfig().layer_heights) + "` | m | "
+def parameter_table(preset=None) -> str:
+    """The Markdown table of ExtractorConfig's fields, from the C++ field table: the defaults,
+    or a preset's values."""
+    values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
+    head = "default" if preset is None else f"{preset}"
+    rows = [f"| field | {head} | unit | meaning |", "|---|---|---|---|",
+            "| `layer_heights` | `" + str(values["layer_heights"]) + "` | m | "
             + _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0] + " |"]
     for f in _core.ExtractorConfig.fields():
-        default = f"{f['default']:g}" if f["type"] == "double" else str(int(f["default"]))
-        rows.append(f"| `{f['name']}` | {default} | {f['unit']} | {f['doc']} |")
+        v = values[f["name"]]
+        shown = f"{v:g}" if f["type"] == "double" else str(int(v))
+        rows.append(f"| `{f['name']}` | {shown} | {f['unit']} | {f['doc']} |")
     return "\n".join(rows)
 
 
 def _cmd_params(args) -> int:
-    print(parameter_table())
+    print(parameter_table(args.preset))
     return 0
 
 
@@ -296,6 +302,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--floor", choices=["auto"],
                    help="'auto': the pose from the floor seen in the first --floor-frames frames")
     r.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
+    r.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
+                   help="the sensor's config (default: kinect); --config fields go on top")
     r.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
     r.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
     r.add_argument("--realtime", action="store_true", help="recordings: play at the recorded rate")
@@ -341,11 +349,15 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--noise", choices=["gaussian", "kinect"], default="gaussian",
                    help="gaussian: the paper's sigma 0 / 0.01 / 0.02 m; kinect: structured-light "
                         "noise on rooms up to 8 m deep")
+    e.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
+                   help="the sensor's config (default: kinect); --config fields go on top")
     e.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields")
     e.add_argument("--json", help="write the tables as JSON")
     e.add_argument("--figure", help="write a figure like the paper's Fig. 6 (PNG)")
     e.set_defaults(func=_cmd_eval)
     t = sub.add_parser("params", help="print the table of ExtractorConfig's fields (Markdown)")
+    t.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
+                   help="print a sensor preset's values instead of the defaults")
     t.set_defaults(func=_cmd_params)
     return p
 

@@ -58,3 +58,95 @@ def read_pcd(path) -> PointCloudFile:
         raise FileNotFoundError(f"no such .pcd file: '{path}'")
     xyz, fields = _core.read_pcd(str(path))
     return PointCloudFile(str(path), xyz, dict(fields))
+
+
+@dataclass
+class LaserRecord:
+    """One 2-D laser scan of a log: ranges (float32 m, the log's own values), the beams'
+    angle_min and angle_increment (rad, counter-clockwise, beam 0 to the right), the log's
+    no-return range max_range (readings at or beyond it saw nothing), the laser's pose in the
+    log's world frame (x, y m, theta rad) and the timestamp (s)."""
+
+    ranges: np.ndarray
+    angle_min: float
+    angle_increment: float
+    max_range: float
+    pose: tuple
+    timestamp: float
+
+
+def _carmen_lines(path: Path):
+    import gzip
+
+    opener = gzip.open if path.suffix == ".gz" else open
+    try:
+        with opener(path, "rt", errors="replace") as f:
+            yield from enumerate(f, 1)
+    except (OSError, EOFError) as e:  # gzip.BadGzipFile is an OSError
+        raise ValueError(f"{path}: not a readable CARMEN log: {e}") from e
+
+
+def _number(tokens, i, path, lineno) -> float:
+    try:
+        return float(tokens[i])
+    except (IndexError, ValueError):
+        raise ValueError(f"{path}:{lineno}: malformed laser message (field {i})") from None
+
+
+def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
+    """The laser scans of a CARMEN log (plain or .gz): FLASER messages (no angles: the beams
+    span pi, or laser_front_laser_resolution degrees each when the log's PARAMs give it) and
+    ROBOTLASER1 messages (their own angles and maximum range). max_range (m) overrides the
+    no-return range; by default it is the log's robot_front_laser_max PARAM, or, without one,
+    the saturation value: the smallest of the readings within 3 % of the largest one, when at
+    least 20 (and 0.1 %) of the readings lie there (80 and 50 in the Radish logs). ValueError names the file and line of a malformed message."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no such CARMEN log: '{path}'")
+    params, raw = {}, []
+    for lineno, line in _carmen_lines(path):
+        t = line.split()
+        if not t:
+            continue
+        if t[0] == "PARAM" and len(t) >= 3:
+            params[t[1]] = t[2]
+        elif t[0] == "FLASER":
+            n = int(_number(t, 1, path, lineno))
+            if n <= 1 or len(t) < 2 + n + 7:
+                raise ValueError(f"{path}:{lineno}: FLASER with {n} readings is cut short")
+            r = np.array(t[2:2 + n], dtype=np.float64)
+            pose = tuple(_number(t, 2 + n + k, path, lineno) for k in range(3))
+            raw.append(("F", r, None, None, None, pose, _number(t, 2 + n + 6, path, lineno)))
+        elif t[0] == "ROBOTLASER1":
+            start, fov, res, rmax = (_number(t, k, path, lineno) for k in (2, 3, 4, 5))
+            n = int(_number(t, 8, path, lineno))
+            if n <= 1 or len(t) < 9 + n + 1:
+                raise ValueError(f"{path}:{lineno}: ROBOTLASER1 with {n} readings is cut short")
+            r = np.array(t[9:9 + n], dtype=np.float64)
+            k = 9 + n
+            nrem = int(_number(t, k, path, lineno))
+            k += 1 + nrem
+            pose = tuple(_number(t, k + j, path, lineno) for j in range(3))  # the laser's pose
+            raw.append(("R", r, start, res, rmax, pose, _number(t, k + 11, path, lineno)))
+    if not raw:
+        raise ValueError(f"{path}: no FLASER or ROBOTLASER1 message")
+    if max_range is None:
+        if "robot_front_laser_max" in params:
+            max_range = float(params["robot_front_laser_max"])
+        else:  # a saturation value: many readings at (or within 3 % of) the largest one
+            values = np.concatenate([x[1] for x in raw])
+            saturated = values[values >= 0.97 * values.max()]
+            max_range = saturated.min() if len(saturated) >= max(20, 0.001 * len(values)) else np.inf
+    resolution = params.get("laser_front_laser_resolution")
+    out = []
+    for kind, r, start, res, rmax, pose, stamp in raw:
+        n = len(r)
+        if kind == "F":
+            step = np.radians(float(resolution)) if resolution else np.pi / (n - 1)
+            start = -step * (n - 1) / 2
+            limit = max_range
+        else:
+            limit = min(max_range, rmax) if np.isfinite(max_range) else rmax
+        out.append(LaserRecord(r.astype(np.float32), float(start), float(step if kind == "F" else res),
+                               float(limit), pose, stamp))
+    return out

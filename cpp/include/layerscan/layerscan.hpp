@@ -9,6 +9,7 @@
 #include "layerscan/extractor.hpp"
 #include "layerscan/floor.hpp"
 #include "layerscan/pose_sanity.hpp"
+#include "layerscan/presets.hpp"
 #include "layerscan/segmentation.hpp"
 #include "layerscan/version.hpp"
 #include "layerscan/virtual_laser.hpp"

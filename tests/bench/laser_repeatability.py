@@ -1,0 +1,110 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Real 2-D laser logs: how repeatable are the landmarks from one scan to the next? For every
+pair of consecutive scans, both moved into the log's world frame by its corrected poses, line
+repeatability is the share of scan k's lines matched again in scan k+1 (the simulator's
+matching rule: directions within 5 deg, midpoint within 6 cm of the other line, overlapping by
+half of the shorter), corner repeatability the share of real corners found again within 10 cm.
+layerscan (a preset) against split-and-merge (laser_line_extraction's algorithm and defaults),
+in one run, on the CARMEN logs of the real-data kit:
+
+    .venv/bin/python tests/bench/laser_repeatability.py [--preset sick_lms] [--scans N] \\
+        [--data ../shared/data/real] ['{"field": value}']
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import layerscan
+from layerscan.io import read_carmen
+from layerscan.sim.scoring import CORNER_DISTANCE, line_match_cost
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from split_and_merge import SplitAndMerge  # noqa: E402
+
+LOGS = ("ple_radish_carmen_logs/intel-corrected.log.gz", "ple_radish_carmen_logs/aces-corrected.log.gz",
+        "ple_radish_carmen_logs/csail-corrected.log.gz", "ple_radish_carmen_logs/freiburg-101-corrected.log.gz",
+        "ple_radish_carmen_logs/infinite-corridor-corrected.log.gz")
+
+
+class _Segment:
+    """What line_match_cost needs: start and end in the world frame."""
+
+    def __init__(self, start, end):
+        self.start, self.end = start, end
+
+
+def _world(pose):
+    x, y, th = pose
+    c, s = np.cos(th), np.sin(th)
+    R = np.array([[c, -s], [s, c]])
+    return lambda p: R @ np.asarray(p, float) + [x, y]
+
+
+def _lines_and_corners(method, extractor, rec):
+    if method == "layerscan":
+        layer = extractor.process_scan(rec.ranges, rec.angle_min, rec.angle_increment, range_max=rec.max_range)
+        lines = [(s.start, s.end) for s in layer.lines]
+        corners = [(c.x, c.y) for c in layer.corners if c.kind.name == "real"]
+        return lines, corners
+    lines = extractor.extract(rec.ranges, rec.angle_min, rec.angle_increment, rec.max_range)
+    return [(s.start, s.end) for s in lines], []
+
+
+def repeatability(records, method, extractor) -> dict:
+    found = total = c_found = c_total = n_lines = 0
+    prev = None
+    for rec in records:
+        to_world = _world(rec.pose)
+        lines, corners = _lines_and_corners(method, extractor, rec)
+        cur = ([_Segment(to_world(s), to_world(e)) for s, e in lines], [to_world(c) for c in corners],
+               rec.timestamp)
+        n_lines += len(lines)
+        if prev is not None:
+            for a in prev[0]:
+                total += 1
+                found += any(line_match_cost(b, a) is not None for b in cur[0])
+            for a in prev[1]:
+                c_total += 1
+                c_found += any(np.hypot(*(a - b)) <= CORNER_DISTANCE for b in cur[1])
+        prev = cur
+    return {"lines_per_scan": n_lines / max(len(records), 1),
+            "line_repeatability": found / total if total else float("nan"),
+            "corner_repeatability": c_found / c_total if c_total else float("nan"),
+            "corners_per_scan": c_total / max(len(records) - 1, 1)}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("overrides", nargs="?", default="{}")
+    p.add_argument("--preset", default="sick_lms")
+    p.add_argument("--scans", type=int, default=0, help="scans per log (0 = all)")
+    p.add_argument("--data", default=str(Path(__file__).resolve().parents[3] / "shared" / "data" / "real"))
+    args = p.parse_args()
+    config = layerscan.ExtractorConfig.preset(args.preset, **json.loads(args.overrides))
+    ours, baseline = layerscan.Extractor(config), SplitAndMerge()
+    print(f"{'log':28} {'scans':>5} | {'split-and-merge':^17} | {'layerscan ' + args.preset:^33} | diff")
+    print(f"{'':28} {'':>5} | {'lines/scan':>10} {'rep':>6} | {'lines/scan':>10} {'rep':>6} {'corners':>7} {'rep':>6} |")
+    for log in LOGS:
+        path = Path(args.data) / log
+        if not path.is_file():
+            print(f"{Path(log).name:28} missing")
+            continue
+        records = read_carmen(path)
+        if args.scans:
+            records = records[: args.scans]
+        b = repeatability(records, "split_and_merge", baseline)
+        o = repeatability(records, "layerscan", ours)
+        print(f"{Path(log).name.replace('-corrected.log.gz', ''):28} {len(records):5d} | "
+              f"{b['lines_per_scan']:10.2f} {b['line_repeatability']:6.3f} | {o['lines_per_scan']:10.2f} "
+              f"{o['line_repeatability']:6.3f} {o['corners_per_scan']:7.2f} {o['corner_repeatability']:6.3f} | "
+              f"{o['line_repeatability'] - b['line_repeatability']:+.3f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
