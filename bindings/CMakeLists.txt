@@ -11,7 +11,8 @@ pybind11_add_module(_core MODULE
   bind_sim.cpp
   bind_grabber.cpp
   bind_floor.cpp
-  bind_io.cpp)
+  bind_io.cpp
+  bind_oni.cpp)
 target_link_libraries(_core PRIVATE layerscan::core layerscan::sim layerscan::io layerscan::openni2)
 layerscan_set_warnings(_core)
 install(TARGETS _core LIBRARY DESTINATION layerscan COMPONENT python)

@@ -22,6 +22,7 @@ void bind_sim(py::module_& m);
 void bind_grabber(py::module_& m);
 void bind_floor(py::module_& m);
 void bind_io(py::module_& m);
+void bind_oni(py::module_& m);
 
 /// The PoseWarning category, and a description handed back after its warnings were raised as
 /// Python warnings (the GIL must be held).

@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
   layerscan::bindings::bind_grabber(m);
   layerscan::bindings::bind_floor(m);
   layerscan::bindings::bind_io(m);
+  layerscan::bindings::bind_oni(m);
 }

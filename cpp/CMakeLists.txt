@@ -15,6 +15,7 @@ add_library(layerscan_core STATIC
   src/curvature.cpp
   src/landmarks.cpp
   src/line_fit.cpp
+  src/oni_writer.cpp
   src/depth_image.cpp
   src/depth_projection.cpp
   src/extractor.cpp

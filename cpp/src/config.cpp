@@ -51,6 +51,7 @@ void validate(const ExtractorConfig& c) {
   require(c.min_arc_angle >= 0 && c.min_arc_angle < 2 * M_PI, "min_arc_angle", "must lie in [0, 2 pi)");
   require(c.curve_min_sagitta >= 0, "curve_min_sagitta", "must be >= 0");
   require(c.line_min_length >= 0, "line_min_length", "must be >= 0");
+  require(c.line_merge_gap >= 0, "line_merge_gap", "must be >= 0");
   require(c.min_cluster_size >= 1, "min_cluster_size", "must be >= 1");
   require(c.smoothing >= 0, "smoothing", "must be >= 0");
   require(c.u_k >= 0, "u_k", "must be >= 0");

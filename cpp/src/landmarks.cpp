@@ -368,6 +368,39 @@ void place_corners(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
   }
 }
 
+/// Lines of neighbouring clusters that continue each other across a gap of at most
+/// line_merge_gap metres (a wall seen past a pillar or through a door frame) and that one line
+/// fits within the noise: their readings refitted as one.
+void merge_across_clusters(const std::vector<Eigen::Vector2d>& p, const ExtractorConfig& c,
+                           std::vector<LineSegment>& lines, std::size_t first_line) {
+  std::vector<Eigen::Vector2d> both;
+  for (std::size_t i = first_line; i + 1 < lines.size();) {
+    const LineSegment& a = lines[i];
+    const LineSegment& b = lines[i + 1];
+    if ((b.start - a.end).norm() > c.line_merge_gap || angle_between(a, b) > 4 * c.line_merge_angle) {
+      ++i;
+      continue;
+    }
+    both.clear();
+    for (int j = a.first; j <= a.last; ++j) both.push_back(p[j]);
+    for (int j = b.first; j <= b.last; ++j) both.push_back(p[j]);
+    const int n = static_cast<int>(both.size());
+    const double sigma = sigma_of(p, a.first, b.last, c);
+    auto joint = fit_line(both, 0, n - 1, sigma);
+    bool fits = joint.has_value();
+    for (int j = 0; j < n && fits; ++j)
+      fits = distance_to(*joint, both[j]) <= 4.0 * c.sigma_at(both[j].norm());
+    if (!fits) {
+      ++i;
+      continue;
+    }
+    joint->first = a.first;
+    joint->last = b.last;
+    lines[i] = *joint;
+    lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+  }
+}
+
 }  // namespace
 
 double cornerity_index(const std::vector<double>& kappa, int first, int last) {
@@ -391,9 +424,12 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     for (Gap& gap : gaps) classify_gap(p, cl, defined, k, c, gap);
     merge_collinear(p, c, lines, gaps);
     place_corners(p, k, lines, gaps, layer);
-    for (const auto& piece : lines)
-      if (piece.line.length() >= c.line_min_length) layer.lines.push_back(piece.line);
+    for (const auto& piece : lines) layer.lines.push_back(piece.line);
   }
+  if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines, 0);
+  layer.lines.erase(std::remove_if(layer.lines.begin(), layer.lines.end(),
+                                   [&](const LineSegment& s) { return s.length() < c.line_min_length; }),
+                    layer.lines.end());
 }
 
 std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,

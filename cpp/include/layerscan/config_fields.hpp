@@ -40,6 +40,7 @@
   X(double, line_merge_angle, 0.05, "rad", "neighbouring lines closer in direction are merged") \
   X(double, line_merge_distance, 0.05, "m", "... and closer than this in d (plus 3 sigma(r))")  \
   X(double, line_min_length, 0.0, "m", "shorter line segments are dropped")                   \
+  X(double, line_merge_gap, 0.0, "m", "collinear lines of two clusters this close are one")    \
   X(double, virtual_corner_min_angle, 0.5235987755982988, "rad", "lines must cross at >= this") \
   X(double, virtual_corner_max_angle, 2.6179938779914944, "rad", "lines must cross at <= this") \
   X(double, virtual_corner_max_distance, 1.0, "m", "virtual corner within this of both lines' ends")

@@ -47,8 +47,9 @@ struct GrabberOptions {
   QueuePolicy policy = QueuePolicy::Block;
   std::optional<Intrinsics> intrinsics;  ///< default: from the stream's field of view
   Eigen::Matrix4d T_base_camera = Eigen::Matrix4d::Identity();  ///< optical -> base frame
-  /// When set, the stream is recorded to this .oni while it runs; it is checked for being
-  /// writable, and not the recording being played, when the grabber is made.
+  /// When set, every frame the grabber reads is written to this .oni (uncompressed, as read,
+  /// so nothing captured is missing), complete once the grabber is closed. It is checked for
+  /// being writable, and not the recording being played, when the grabber is made.
   std::string record_path;
   int width = 640, height = 480, fps = 30;  ///< depth mode asked of a live device
   double frame_timeout = 2.0;  ///< s without a frame before the device counts as lost
@@ -83,7 +84,7 @@ class OpenNI2Grabber {
   OpenNI2Grabber& operator=(const OpenNI2Grabber&) = delete;
 
   /// Starts streaming (and recording); a second call does nothing. After stop() it resumes
-  /// where the stream was (a recording grabber cannot resume); after close() it throws.
+  /// where the stream was (a recording goes on in the same file); after close() it throws.
   void start();
   void stop();   ///< stops streaming; frames already queued can still be taken
   /// Stops and releases the device or recording (it can then be opened again); frames already

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <future>
 #include <mutex>
@@ -28,6 +29,7 @@
 #include <cstdlib>
 
 #include "layerscan/extractor.hpp"
+#include "layerscan/oni_writer.hpp"
 
 namespace layerscan {
 
@@ -62,7 +64,7 @@ bool openni_safe(const std::string& path) {
 }
 
 /// A private folder with short ASCII names, for paths OpenNI2 cannot take: a link to the
-/// recording to play, and the file a recording is written to before it moves to its place.
+/// recording to play.
 class PrivateFolder {
  public:
   PrivateFolder() = default;
@@ -79,7 +81,6 @@ class PrivateFolder {
     }
     return path_;
   }
-  void release() { path_.clear(); }  ///< keeps the folder and its files on disk
   void remove() {
     if (path_.empty()) return;
     std::error_code ec;
@@ -182,15 +183,13 @@ struct OpenNI2Grabber::Impl {
   Extractor extractor;
   openni::Device device;
   openni::VideoStream stream;
-  openni::Recorder recorder;
+  std::unique_ptr<OniWriter> writer;  ///< the recording, frame by frame as captured
   std::string registered_path;
-  bool file = false, stream_created = false, started = false, recording = false, closed = false;
+  bool file = false, stream_created = false, started = false, closed = false;
   std::uint64_t captured = 0;  ///< frames read from the source so far (resumes count on)
   std::vector<std::shared_ptr<GrabbedFrame>> pending;  ///< held back for the floor estimate
   bool floor_known = false;
   PrivateFolder private_folder;
-  bool keep_private_folder = false;
-  std::string record_target;  ///< where the recording ends up; options.record_path is written
   int frames = -1, width = 0, height = 0;
   double fps = 0;
   Intrinsics intrinsics;
@@ -209,8 +208,6 @@ struct OpenNI2Grabber::Impl {
   void run();
   void push(std::shared_ptr<GrabbedFrame> frame);
   void describe(GrabbedFrame& frame);
-  /// Moves a recording written under the private folder's name to the user's path.
-  void move_recording();
   void calibrate(const std::vector<std::shared_ptr<GrabbedFrame>>& frames);
   void close();
 };
@@ -230,7 +227,6 @@ void OpenNI2Grabber::Impl::open() {
         fs::weakly_canonical(options.record_path, ec) == fs::weakly_canonical(options.source, ec))
       throw GrabberError("cannot record to '" + options.record_path + "': it is the recording "
                          "being played, which recording over it would destroy");
-    record_target = options.record_path;
   }
   ensure_openni();
 
@@ -332,25 +328,6 @@ void OpenNI2Grabber::Impl::push(std::shared_ptr<GrabbedFrame> frame) {
   has_frame.notify_one();
 }
 
-void OpenNI2Grabber::Impl::move_recording() {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::rename(options.record_path, record_target, ec);
-  if (ec) {  // another file system: copy, then remove
-    fs::copy_file(options.record_path, record_target, fs::copy_options::overwrite_existing, ec);
-    if (ec) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error)
-        error = std::make_exception_ptr(GrabberError(
-            "the recording could not be moved to '" + record_target + "' (" + ec.message() +
-            "); it is kept at '" + options.record_path + "'"));
-      keep_private_folder = true;  // the private copy stays where the message says
-      return;
-    }
-    fs::remove(options.record_path, ec);
-  }
-}
-
 void OpenNI2Grabber::Impl::describe(GrabbedFrame& f) {
   f.description = extractor.process(DepthImage::uint16(f.depth.data(), f.width, f.height),
                                     intrinsics, options.T_base_camera);
@@ -409,6 +386,11 @@ void OpenNI2Grabber::Impl::run() {
         std::memcpy(frame->depth.data() + static_cast<std::size_t>(v) * width,
                     src + static_cast<std::size_t>(v) * ref.getStrideInBytes(),
                     static_cast<std::size_t>(width) * sizeof(std::uint16_t));
+      if (writer) {  // timestamps must increase, also when a repeating recording starts over
+        const auto last = writer->last_timestamp();
+        const auto ts = static_cast<std::int64_t>(frame->timestamp_us);
+        writer->add(frame->depth.data(), ts > last ? ts : last + 1);
+      }
       if (calibration > 0 && !floor_known) {  // held back until the floor gives the pose
         pending.push_back(std::move(frame));
         if (pending.size() < calibration) continue;
@@ -439,10 +421,7 @@ void OpenNI2Grabber::Impl::close() {
     stream_created = false;
   }
   if (device.isValid()) device.close();
-  if (keep_private_folder)
-    private_folder.release();
-  else
-    private_folder.remove();
+  private_folder.remove();
   if (!registered_path.empty()) {
     std::lock_guard<std::mutex> lock(open_files_mutex);
     open_files.erase(registered_path);
@@ -464,6 +443,10 @@ OpenNI2Grabber::~OpenNI2Grabber() { close(); }
 
 void OpenNI2Grabber::close() {
   stop();
+  if (impl_->writer) {
+    impl_->writer->close();  // the recording's trailer: playable from here on
+    impl_->writer.reset();
+  }
   impl_->close();
   impl_->closed = true;
 }
@@ -474,28 +457,22 @@ void OpenNI2Grabber::start() {
   Impl& d = *impl_;
   if (d.started) return;
   if (d.closed) throw GrabberError("the grabber is closed: create a new one to capture again");
-  if (!d.options.record_path.empty() && d.captured > 0)
-    throw GrabberError("a recording grabber cannot resume (OpenNI2 cannot append to '" +
-                       d.record_target + "'): create a new one");
-  if (!d.options.record_path.empty()) {
-    if (!openni_safe(d.record_target))  // written under a short ASCII name, moved at stop()
-      d.options.record_path = d.private_folder.path() + "/record.oni";
-    if (d.recorder.create(d.options.record_path.c_str()) != openni::STATUS_OK ||
-        d.recorder.attach(d.stream, false) != openni::STATUS_OK)
-      throw GrabberError("cannot record to '" + d.options.record_path + "': " + openni_error());
-  }
-  if (d.stream.start() != openni::STATUS_OK) {
-    if (d.recorder.isValid()) d.recorder.destroy();
-    throw GrabberError("the depth stream did not start: " + openni_error());
-  }
-  if (d.recorder.isValid()) {
-    if (d.recorder.start() != openni::STATUS_OK) {
-      d.stream.stop();
-      d.recorder.destroy();
-      throw GrabberError("the recorder did not start: " + openni_error());
+  if (!d.options.record_path.empty() && !d.writer) {
+    // Our own writer, not OpenNI2's Recorder: it writes each frame as the capture loop reads
+    // it, so nothing captured is missing from the file (the Recorder's own thread lost the
+    // last frame on a loaded machine), and it takes any path.
+    const Intrinsics& k = d.intrinsics;
+    try {
+      d.writer = std::make_unique<OniWriter>(d.options.record_path, d.width, d.height,
+                                             std::max(1, static_cast<int>(std::lround(d.fps))),
+                                             2 * std::atan(d.width / (2 * k.fx)),
+                                             2 * std::atan(d.height / (2 * k.fy)));
+    } catch (const std::exception& e) {
+      throw GrabberError(std::string("cannot record: ") + e.what());
     }
-    d.recording = true;
   }
+  if (d.stream.start() != openni::STATUS_OK)
+    throw GrabberError("the depth stream did not start: " + openni_error());
   d.started = true;
   d.stop_requested = false;
   {
@@ -512,23 +489,6 @@ void OpenNI2Grabber::stop() {
   d.has_room.notify_all();
   if (d.worker.valid()) d.worker.wait();
   d.stream.stop();
-  if (d.recording) {
-    // Destroying the recorder while frames still arrive deadlocked: stop the stream, let the
-    // recorder's own thread write what it has queued (the file has not grown for 0.5 s; on a
-    // loaded machine 100 ms, and 150 ms of no growth, were not always enough), then stop it.
-    std::error_code ec;
-    std::uintmax_t size = 0;
-    for (int settled = 0, waited = 0; settled < 10 && waited < 100; ++waited) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      const auto now = std::filesystem::file_size(d.options.record_path, ec);
-      settled = (!ec && now == size) ? settled + 1 : 0;
-      size = ec ? 0 : now;
-    }
-    d.recorder.stop();
-    d.recorder.destroy();
-    d.recording = false;
-    if (d.options.record_path != d.record_target) d.move_recording();
-  }
   d.started = false;
   std::lock_guard<std::mutex> lock(d.mutex);
   d.ended = true;
