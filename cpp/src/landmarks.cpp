@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "layerscan/circle_fit.hpp"
 #include "layerscan/line_fit.hpp"
@@ -137,16 +138,10 @@ bool two_lines_explain(const std::vector<Eigen::Vector2d>& p, Run run, const Clu
   if (split < 0) return false;
   const auto a = fit_line(p, first, split, 0.0), b = fit_line(p, split, last, 0.0);
   if (!a || !b || angle_between(*a, *b) < c.theta_min) return false;
-  const double n = last - first + 2;
-  const double lines_rms = std::sqrt(best / n);
-  if (!circle) return true;
-  // The circle's residual over the same readings.
-  double sum = 0;
-  for (int j = first; j <= last; ++j) {
-    const double e = (p[j] - circle->center).norm() - circle->radius;
-    sum += e * e;
-  }
-  return lines_rms <= std::sqrt(sum / (last - first + 1));
+  const double lines_rms = std::sqrt(best / (last - first + 2));
+  // The circle is fitted to the same readings: a fair comparison of the two models.
+  const auto same = circle ? fit_circle(p, first, last) : std::nullopt;
+  return !same || lines_rms <= same->residual;
 }
 
 /// Arc angle (rad) of a fitted circle between its end points, through the side facing p_mid.
@@ -164,6 +159,19 @@ bool supported_circle(const std::vector<Eigen::Vector2d>& p, Run arc, const Curv
   const double theta = arc_angle(s);
   const double sagitta = s.radius * (1 - std::cos(theta / 2));
   return theta >= c.min_arc_angle && sagitta >= c.curve_min_sagitta * sigma;
+}
+
+/// The circle through the readings of run when it explains them far better than two lines
+/// meeting at reading i (half the RMS residual, or less), else nothing.
+std::optional<CurveSegment> arc_not_corner(const std::vector<Eigen::Vector2d>& p, Run run, int i,
+                                           const ExtractorConfig& c) {
+  if (i - run.first < 2 || run.last - i < 2 || run.size() < c.l_min) return std::nullopt;
+  auto circle = fit_circle(p, run.first, run.last);
+  if (!circle) return std::nullopt;
+  const Moments m(p, run.first, run.last);
+  const double lines_rms = std::sqrt((m.residual(run.first, i) + m.residual(i, run.last)) / (run.size() + 1));
+  if (!(circle->residual < 0.5 * lines_rms)) return std::nullopt;
+  return circle;
 }
 
 struct Piece {
@@ -263,8 +271,18 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
       const double w = std::abs(k.kappa[j]);
       is_max = !(w > v || (w == v && j < i));  // first of equal maxima wins
     }
-    if (is_max && bounded_by_straight_runs(k, i, c) && significant_turn(p, k, i, cl, c))
-      gap.peaks.push_back(i);
+    if (!is_max || !bounded_by_straight_runs(k, i, c) || !significant_turn(p, k, i, cl, c))
+      continue;
+    // A peak on a shallow arc (a tin seen from the side) turns too, but a circle fits its
+    // readings far better than two lines meeting at it: then it is a curve, not a corner.
+    const Run around{std::max(cl.first, i - std::max(k.k_backward[i], c.k_min)),
+                     std::min(cl.last, i + std::max(k.k_forward[i], c.k_min))};
+    if (const auto arc = arc_not_corner(p, around, i, c)) {
+      gap.curved.push_back(around);
+      if (supported_circle(p, around, *arc, c)) gap.curves.push_back(*arc);
+      continue;
+    }
+    gap.peaks.push_back(i);
   }
   std::sort(gap.peaks.begin(), gap.peaks.end());
 }

@@ -10,10 +10,19 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-/// A 2-D laser: its own field of view and resolution for the virtual scans too, constant noise.
+/// A 2-D laser: its own field of view and resolution for the virtual scans too, constant noise,
+/// and the segmentation settings measured on the real CARMEN logs
+/// (tests/bench/laser_repeatability.py): a firmer straightness angle and corner support for
+/// scans of a degree per reading, lines of 8 readings and 0.5 m at least (shorter pieces do not
+/// come back in the next scan), walls joined across 0.4 m gaps as split-and-merge does.
 ExtractorConfig laser(double fov_deg, double step_deg, double range_min, double range_max,
                       double sigma) {
   ExtractorConfig c;
+  c.theta_min = 0.3;
+  c.k_min = 5;
+  c.l_min = 8;
+  c.line_min_length = 0.5;
+  c.line_merge_gap = 0.4;
   c.angle_min = -fov_deg / 2 * kDeg;
   c.angle_max = fov_deg / 2 * kDeg;
   c.angle_increment = step_deg * kDeg;
@@ -22,7 +31,6 @@ ExtractorConfig laser(double fov_deg, double step_deg, double range_min, double 
   c.depth_max = range_max;
   c.sigma_r = sigma;
   c.sigma_r2 = 0.0;
-  c.smoothing = 0;  // one return per bearing: nothing to take a median of
   return c;
 }
 
