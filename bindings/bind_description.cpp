@@ -105,6 +105,8 @@ void bind_description(py::module_& m) {
           "curvature",
           [](py::object self) { return readonly_view(self.cast<const Layer&>().curvature, self); },
           "float64 (M,) signed adaptive curvature kappa per reading [rad]; NaN where undefined")
+      .def_property_readonly("noise", [](const Layer& l) { return py::make_tuple(l.noise_s0, l.noise_s2); },
+                             "(s0, s2): the range noise sigma(r) = s0 + s2 r^2 [m] the thresholds used")
       .def_readonly("breakpoints", &Layer::breakpoints)
       .def_readonly("rupture_points", &Layer::rupture_points)
       .def_readonly("lines", &Layer::lines)

@@ -11,6 +11,7 @@ namespace {
 
 constexpr int kBins = 16;            // metres of range, one bin each
 constexpr int kMinPerBin = 20;       // readings a bin needs to count
+constexpr double kMinIncidence = 0.3;  // sine between ray and surface, at least
 constexpr double kChordFactor = 0.6745 * 1.224744871391589;  // median |N(0,1)| sqrt(3/2)
 
 }  // namespace
@@ -27,8 +28,14 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
       if (!(len > 0)) continue;
       const Eigen::Vector2d w = p[i] - p[i - 1];
       const double r = p[i].norm();
+      if (!(r > 0)) continue;
       const int bin = std::min(kBins - 1, static_cast<int>(r));
-      deviation[bin].push_back(std::abs(chord.x() * w.y() - chord.y() * w.x()) / len);
+      // A range error moves the reading along its ray: across the surface it shows as much as
+      // the ray meets the surface head on, so the deviation is divided by that share (the sine
+      // between ray and surface, at least kMinIncidence: grazing views say little).
+      const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x()) / (len * r);
+      deviation[bin].push_back(std::abs(chord.x() * w.y() - chord.y() * w.x()) / len /
+                               std::max(across, kMinIncidence));
       r2_sum[bin] += r * r;
     }
   // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.

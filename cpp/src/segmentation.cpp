@@ -45,6 +45,8 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
     config.sigma_r = noise.s0;
     config.sigma_r2 = noise.s2;
   }
+  layer.noise_s0 = config.sigma_r;
+  layer.noise_s2 = config.sigma_r2;
 
   // IV.A: clusters; their ends are breakpoints or rupture points.
   const auto clusters = detect_clusters(scan, points, config);

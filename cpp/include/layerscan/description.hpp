@@ -78,6 +78,9 @@ struct Layer {
   /// where scan.no_return is set. Equal to scan.ranges with robust_scan = 0.
   std::vector<float> nearest;
   std::vector<double> curvature;  ///< kappa per reading (rad, eq. 3 signed); NaN where undefined
+  /// The range noise the thresholds used: sigma(r) = noise_s0 + noise_s2 r^2 (m; measured on
+  /// the scan with estimate_noise, else the config's).
+  double noise_s0 = 0, noise_s2 = 0;
   std::vector<ScanPoint> breakpoints;
   std::vector<ScanPoint> rupture_points;
   std::vector<LineSegment> lines;

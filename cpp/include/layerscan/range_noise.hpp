@@ -20,8 +20,8 @@ struct RangeNoise {
 };
 
 /// The noise of a scan: each reading's distance to the chord of its two neighbours (on smooth
-/// surfaces sigma sqrt(3/2) times a standard normal) is summarised by its median per metre of
-/// range, and s0 + s2 r^2 fitted to those medians (s0, s2 >= 0, s0 at least the config's
+/// surfaces sigma sqrt(3/2) times a standard normal, times the sine between ray and surface,
+/// which is divided out) is summarised by its median per metre of range, and s0 + s2 r^2 fitted to those medians (s0, s2 >= 0, s0 at least the config's
 /// sigma_r). Clusters split the readings; corners are outliers the median ignores. With fewer
 /// than min_samples usable readings the config's own model is returned.
 RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& points,

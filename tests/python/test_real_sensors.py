@@ -1,0 +1,221 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Segmentation on real-sensor data: landmarks lie on their own primitives, the range noise
+is measured, the robust nearest surface, sensor presets, the structured-light simulator, and
+laser logs in the CARMEN format."""
+
+import gzip
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import layerscan
+from layerscan import sim
+from layerscan.cli import main
+from layerscan.evaluation import describe
+from layerscan.io import read_carmen
+
+SHARED = Path(__file__).resolve().parents[3] / "shared" / "data" / "real"
+
+
+def _frames():
+    """Simulated frames of both noise kinds: rooms with near boxes, the paper-like set."""
+    for seed in range(6):
+        yield sim.random_room(seed), "kinect", seed
+        yield sim.random_room(50 + seed), 0.02, seed
+        yield sim.random_scene(seed + 1), 0.01, seed
+
+
+@pytest.mark.parametrize("spec,level,seed", list(_frames()), ids=lambda x: getattr(x, "name", str(x)))
+def test_end_points_lie_on_their_primitives(spec, level, seed):
+    desc = describe(layerscan.Extractor(), spec, level, seed)
+    for layer in desc.layers:
+        for s in layer.lines:
+            n = np.array([np.cos(s.alpha), np.sin(s.alpha)])
+            assert abs(n @ np.asarray(s.start) - s.d) < 1e-9 and abs(n @ np.asarray(s.end) - s.d) < 1e-9
+        for c in layer.curves:
+            for p in (c.start, c.end):
+                assert abs(np.linalg.norm(np.asarray(p) - np.asarray(c.center)) - c.radius) < 1e-9
+            assert c.radius > 0 and np.all(np.isfinite(c.center))
+        readings = np.asarray(layer.scan.ranges)
+        assert np.all((readings >= layer.scan.range_min - 1e-6) & (readings <= layer.scan.range_max + 1e-6))
+        for b in layer.breakpoints + layer.rupture_points:
+            assert not layer.scan.no_return[b.index]
+
+
+def _noisy_wall_scan(rng, sigma_of):
+    """A room of three walls seen by a 2-D laser: ranges with noise sigma_of(r)."""
+    a = np.linspace(-1.2, 1.2, 480)
+    r = np.empty_like(a)
+    for i, t in enumerate(a):  # walls x = 6, y = +-4
+        hits = [6 / np.cos(t)] if np.cos(t) > 0 else []
+        if np.sin(t) > 1e-9:
+            hits.append(4 / np.sin(t))
+        if np.sin(t) < -1e-9:
+            hits.append(-4 / np.sin(t))
+        r[i] = min(h for h in hits if h > 0)
+    return a, r + rng.normal(0, 1, len(r)) * sigma_of(r)
+
+
+@pytest.mark.parametrize("s0,s2", [(0.02, 0.0), (0.005, 0.002)])
+def test_range_noise_is_measured_on_the_scan(s0, s2):
+    rng = np.random.default_rng(3)
+    a, r = _noisy_wall_scan(rng, lambda r: s0 + s2 * r * r)
+    cfg = layerscan.ExtractorConfig(sigma_r=0.001, sigma_r2=0.0, range_max=20.0)
+    layer = layerscan.Extractor(cfg).process_scan(r.astype(np.float32), float(a[0]), float(a[1] - a[0]))
+    m0, m2 = layer.noise
+    for dist in (4.0, 6.0):  # the walls' ranges
+        true = s0 + s2 * dist**2
+        assert abs(m0 + m2 * dist**2 - true) < 0.35 * true, (layer.noise, dist)
+    # With the measured noise the noisy walls stay lines.
+    assert len(layer.lines) >= 3, [(s.start, s.end) for s in layer.lines]
+
+
+def test_robust_scan_is_nearer_the_truth_than_the_minimum():
+    spec = sim.random_room(7)
+    cam = spec.camera()
+    clean, _ = sim.render(spec.scene, cam)
+    noisy, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
+    truth = layerscan.Extractor(layerscan.ExtractorConfig(robust_scan=0)).process_depth(
+        clean, cam.intrinsics, cam.T_base_camera)
+    got = layerscan.Extractor().process_depth(noisy, cam.intrinsics, cam.T_base_camera)
+    errors_min, errors_robust = [], []
+    for t, g in zip(truth.layers, got.layers):
+        seen = ~np.asarray(t.scan.no_return) & ~np.asarray(g.scan.no_return)
+        assert np.all(np.asarray(g.nearest)[seen] <= np.asarray(g.scan.ranges)[seen] + 1e-6)
+        errors_min += list(np.abs(np.asarray(g.nearest) - t.scan.ranges)[seen])
+        errors_robust += list(np.abs(np.asarray(g.scan.ranges) - t.scan.ranges)[seen])
+    assert np.median(errors_robust) < 0.6 * np.median(errors_min)
+
+
+def test_the_robust_scan_is_the_same_on_the_cloud_path():
+    spec = sim.load_scene("paper_room")
+    cam = spec.camera()
+    depth, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 2))
+    ex = layerscan.Extractor()
+    fused = ex.process_depth(depth, cam.intrinsics, cam.T_base_camera)
+    cloud = sim.organized_cloud(depth, cam).reshape(-1, 3)
+    sliced = ex.process_points(cloud[np.isfinite(cloud).all(1)])
+    for a, b in zip(fused.layers, sliced.layers):
+        both = ~np.asarray(a.scan.no_return) & ~np.asarray(b.scan.no_return)
+        assert np.mean(both) > 0.3 or not np.any(both)
+        assert np.median(np.abs(np.asarray(a.scan.ranges) - b.scan.ranges)[both]) < 0.005
+
+
+def test_a_box_corner_near_the_camera_is_a_real_corner_not_a_curve():
+    for yaw in (0.5, 0.8):
+        s = sim.Scene()
+        s.walls = [sim.Wall([5, -4], [5, 4], 2.5)]
+        s.boxes = [sim.Box([1.4, 0.0], [0.6, 0.6], yaw, 1.0)]
+        cam = sim.Camera.kinect(0.6)
+        for noise in (sim.Noise(), sim.Noise(sim.NoiseModel.kinect, 0.0, 3)):
+            depth, _ = sim.render(s, cam, noise)
+            layer = layerscan.Extractor().process_depth(depth, cam.intrinsics, cam.T_base_camera).layers[1]
+            vertex = min((np.asarray(c) for c in s.boxes[0].corners()), key=lambda c: c[0])
+            real = [c for c in layer.corners if c.kind.name == "real"]
+            assert any(np.hypot(c.x - vertex[0], c.y - vertex[1]) < 0.05 for c in real), (yaw, real)
+            assert not any(np.linalg.norm(np.asarray(c.center) - vertex) < 0.3 for c in layer.curves)
+
+
+def test_no_circle_on_a_straight_noisy_wall():
+    s = sim.Scene()
+    s.walls = [sim.Wall([2.0, -3], [2.0, 3], 2.5), sim.Wall([2.0, 3], [6, 3], 2.5)]
+    cam = sim.Camera.kinect(0.6, 0.05)
+    for seed in range(3):
+        for noise in (sim.Noise(sim.NoiseModel.gaussian, 0.02, seed), sim.Noise(sim.NoiseModel.kinect, 0.0, seed)):
+            depth, _ = sim.render(s, cam, noise)
+            desc = layerscan.Extractor().process_depth(depth, cam.intrinsics, cam.T_base_camera)
+            assert all(not layer.curves for layer in desc.layers)
+            assert all(len(layer.lines) == 1 for layer in desc.layers)
+
+
+def test_presets():
+    names = layerscan.ExtractorConfig.preset_names()
+    assert names == ["kinect", "xtion", "sick_lms", "hokuyo_urg", "hokuyo_utm"]
+    assert layerscan.ExtractorConfig.preset("kinect").to_dict() == layerscan.ExtractorConfig().to_dict()
+    sick = layerscan.ExtractorConfig.preset("sick_lms", l_min=12)
+    assert sick.range_max == 80.0 and sick.l_min == 12 and sick.sigma_r2 == 0.0
+    assert abs(layerscan.ExtractorConfig.preset("hokuyo_utm").angle_max - np.radians(135)) < 1e-12
+    with pytest.raises(ValueError, match="kinect, xtion, sick_lms, hokuyo_urg, hokuyo_utm"):
+        layerscan.ExtractorConfig.preset("lidar")
+    with pytest.raises(ValueError, match="range_max"):
+        layerscan.ExtractorConfig.preset("sick_lms", range_max=-1.0)
+    # A laser's far readings are not cut at a Kinect's range.
+    a = np.linspace(-np.pi / 2, np.pi / 2, 181)
+    r = np.full(181, 30.0, np.float32) / np.maximum(np.cos(a), 0.2).astype(np.float32)
+    layer = layerscan.Extractor(sick).process_scan(r, float(a[0]), float(a[1] - a[0]))
+    assert not np.any(layer.scan.no_return[60:120])
+
+
+def test_params_and_run_take_a_preset(capsys):
+    assert main(["params", "--preset", "hokuyo_urg"]) == 0
+    out = capsys.readouterr().out
+    assert "| field | hokuyo_urg |" in out and "| `range_max` | 4 |" in out
+
+
+def test_eval_with_structured_light_noise(tmp_path, capsys):
+    out = tmp_path / "t.json"
+    assert main(["eval", "--noise", "kinect", "--scenes", "2", "--json", str(out)]) == 0
+    tables = json.loads(out.read_text())
+    assert set(tables) >= {"kinect", "table1"} and tables["kinect"]["lines"]["truth"] > 0
+    assert "kinect" in capsys.readouterr().out
+
+
+def _carmen_text(n_scans=3):
+    """A CARMEN log of a square room seen from its centre, in both laser message kinds."""
+    lines = ["PARAM robot_front_laser_max 80.0 nohost 0"]
+    a = np.linspace(-np.pi / 2, np.pi / 2, 181)
+    r = 2.0 / np.maximum(np.abs(np.cos(a)), np.abs(np.sin(a)))
+    for k in range(n_scans):
+        rr = " ".join(f"{v:.3f}" for v in r)
+        lines.append(f"FLASER 181 {rr} {0.1 * k} 0 0 {0.1 * k} 0 0 {k:.3f} host {k:.3f}")
+        lines.append(f"ODOM {0.1 * k} 0 0 0 0 0 {k:.3f} host {k:.3f}")
+        lines.append(f"ROBOTLASER1 0 {-np.pi / 2} {np.pi} {np.pi / 180} 80.0 0.01 0 181 {rr} 0 "
+                     f"{0.1 * k} 0 0 {0.1 * k} 0 0 0 0 0 0 0 {k + 0.5:.3f} host {k:.3f}")
+    return "\n".join(lines) + "\n"
+
+
+def test_carmen_logs_are_read(tmp_path):
+    plain = tmp_path / "room.log"
+    plain.write_text(_carmen_text())
+    packed = tmp_path / "room.log.gz"
+    with gzip.open(packed, "wt") as f:
+        f.write(_carmen_text())
+    for path in (plain, packed):
+        recs = read_carmen(path)
+        assert len(recs) == 6 and recs[0].max_range == 80.0
+        for rec in recs:
+            assert len(rec.ranges) == 181
+            assert abs(rec.angle_min + np.pi / 2) < 1e-9 and abs(rec.angle_increment - np.pi / 180) < 1e-9
+        assert recs[2].pose == pytest.approx((0.1, 0.0, 0.0))
+        layer = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms")).process_scan(
+            recs[0].ranges, recs[0].angle_min, recs[0].angle_increment, range_max=recs[0].max_range)
+        assert len(layer.lines) == 3 and sum(c.kind.name == "real" for c in layer.corners) == 2
+
+
+def test_malformed_carmen_logs_name_the_line(tmp_path):
+    bad = tmp_path / "bad.log"
+    bad.write_text("FLASER 181 1 2 3\n")
+    with pytest.raises(ValueError, match=r"bad.log:1"):
+        read_carmen(bad)
+    cut = tmp_path / "cut.log.gz"
+    cut.write_bytes(gzip.compress(_carmen_text().encode())[:200])
+    with pytest.raises(ValueError, match="cut.log.gz"):
+        read_carmen(cut)
+    with pytest.raises(FileNotFoundError):
+        read_carmen(tmp_path / "none.log")
+    empty = tmp_path / "empty.log"
+    empty.write_text("ODOM 0 0 0 0 0 0 0 host 0\n")
+    with pytest.raises(ValueError, match="no FLASER"):
+        read_carmen(empty)
+
+
+@pytest.mark.skipif(not (SHARED / "ple_radish_carmen_logs").is_dir(), reason="the real-data kit is not present")
+def test_real_carmen_logs_give_lines_in_most_scans():
+    path = SHARED / "ple_radish_carmen_logs" / "intel-corrected.log.gz"
+    recs = read_carmen(path)[:200]
+    ex = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
+    counts = [len(ex.process_scan(r.ranges, r.angle_min, r.angle_increment, range_max=r.max_range).lines)
+              for r in recs]
+    assert np.mean(np.asarray(counts) > 0) > 0.9 and 1.5 < np.mean(counts) < 8
