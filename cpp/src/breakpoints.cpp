@@ -15,6 +15,9 @@ std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::
                                      const ExtractorConfig& config) {
   std::vector<Cluster> clusters;
   const double dphi = std::abs(scan.angle_increment);
+  // breakpoint_threshold() with its sines taken once per scan.
+  const double reach = std::sin(dphi) / std::sin(config.lambda - dphi);
+  auto threshold = [&](double r) { return r * reach + 3.0 * config.sigma_at(r); };
   int previous = -1;  // last reading with a return
   for (int j = 0; j < scan.size(); ++j) {
     if (!scan.valid(j)) continue;
@@ -24,7 +27,7 @@ std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::
       clusters.back().last_end = ClusterEnd::Rupture;
       clusters.push_back({j, j, ClusterEnd::Rupture});
     } else if ((points[j] - points[previous]).norm() >
-               breakpoint_threshold(scan.ranges[previous], dphi, config)) {
+               threshold(scan.ranges[previous])) {
       clusters.back().last_end = ClusterEnd::Breakpoint;
       clusters.push_back({j, j, ClusterEnd::Breakpoint});
     } else {

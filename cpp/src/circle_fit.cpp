@@ -16,21 +16,23 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   const auto [mean, scatter] = spread_of(p, first, last);
   const Eigen::Vector2d axes = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues();
   if (!(axes(0) > 1e-12 * axes(1))) return std::nullopt;  // collinear: no circle
-  // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense.
-  Eigen::MatrixXd A(n, 3);
-  Eigen::VectorXd rhs(n);
+  // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense, by its normal equations
+  // (centred data keep them well conditioned; no allocation).
+  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
   for (int j = first; j <= last; ++j) {
     const Eigen::Vector2d q = p[j] - mean;
-    A.row(j - first) << q.x(), q.y(), 1.0;
-    rhs(j - first) = -q.squaredNorm();
+    const Eigen::Vector3d a(q.x(), q.y(), 1.0);
+    AtA += a * a.transpose();
+    Atb -= a * q.squaredNorm();
   }
-  const Eigen::Vector3d sol = A.colPivHouseholderQr().solve(rhs);
+  const Eigen::Vector3d sol = AtA.ldlt().solve(Atb);
   Eigen::Vector2d c(-sol(0) / 2, -sol(1) / 2);
   double r2 = c.squaredNorm() - sol(2);
   if (!(r2 > 0) || !c.allFinite()) return std::nullopt;
   double r = std::sqrt(r2);
   // Gauss-Newton on the geometric distances |q - c| - r.
-  for (int it = 0; it < 20; ++it) {
+  for (int it = 0; it < 10; ++it) {
     Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
     Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
     for (int j = first; j <= last; ++j) {
@@ -45,7 +47,7 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
     if (!step.allFinite()) break;
     c += step.head<2>();
     r += step(2);
-    if (step.norm() < 1e-9) break;
+    if (step.norm() < 1e-7 * std::max(r, 1e-3)) break;
   }
   // A radius far beyond the extent of the points means a line, not a curve.
   const double extent = (p[last] - p[first]).norm();

@@ -139,8 +139,11 @@ bool two_lines_explain(const std::vector<Eigen::Vector2d>& p, Run run, const Clu
   const auto a = fit_line(p, first, split, 0.0), b = fit_line(p, split, last, 0.0);
   if (!a || !b || angle_between(*a, *b) < c.theta_min) return false;
   const double lines_rms = std::sqrt(best / (last - first + 2));
-  // The circle is fitted to the same readings: a fair comparison of the two models.
-  const auto same = circle ? fit_circle(p, first, last) : std::nullopt;
+  if (!circle) return true;
+  // Far worse than the circle on the run alone: a curve (no second fit needed). Else the
+  // circle is fitted to the same readings, for a fair comparison of the two models.
+  if (lines_rms > 3.0 * std::max(circle->residual, sigma_of(p, first, last, c))) return false;
+  const auto same = fit_circle(p, first, last);
   return !same || lines_rms <= same->residual;
 }
 
@@ -166,11 +169,12 @@ bool supported_circle(const std::vector<Eigen::Vector2d>& p, Run arc, const Curv
 std::optional<CurveSegment> arc_not_corner(const std::vector<Eigen::Vector2d>& p, Run run, int i,
                                            const ExtractorConfig& c) {
   if (i - run.first < 2 || run.last - i < 2 || run.size() < c.l_min) return std::nullopt;
-  auto circle = fit_circle(p, run.first, run.last);
-  if (!circle) return std::nullopt;
   const Moments m(p, run.first, run.last);
   const double lines_rms = std::sqrt((m.residual(run.first, i) + m.residual(i, run.last)) / (run.size() + 1));
-  if (!(circle->residual < 0.5 * lines_rms)) return std::nullopt;
+  // Two lines within the noise: a corner, and no circle to fit.
+  if (lines_rms <= 2.0 * sigma_of(p, run.first, run.last, c)) return std::nullopt;
+  auto circle = fit_circle(p, run.first, run.last);
+  if (!circle || !(circle->residual < 0.5 * lines_rms)) return std::nullopt;
   return circle;
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "layerscan/segmentation.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -14,8 +15,10 @@ namespace layerscan {
 namespace {
 
 /// Points of the scan with each range replaced by the median of the readings within half_width
-/// of it in its cluster: it damps range noise and keeps the corners.
+/// of it in its cluster: it damps range noise and keeps the corners. dirs: the readings' unit
+/// bearing vectors.
 std::vector<Eigen::Vector2d> median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
+                                             const std::vector<Eigen::Vector2d>& dirs,
                                              int half_width) {
   std::vector<Eigen::Vector2d> points(scan.ranges.size(), Eigen::Vector2d::Zero());
   std::vector<float> window;
@@ -24,8 +27,7 @@ std::vector<Eigen::Vector2d> median_filtered(const Scan& scan, const std::vector
       const int lo = std::max(cl.first, j - half_width), hi = std::min(cl.last, j + half_width);
       window.assign(scan.ranges.begin() + lo, scan.ranges.begin() + hi + 1);
       std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
-      const double r = window[window.size() / 2];
-      points[j] = {r * std::cos(scan.angle(j)), r * std::sin(scan.angle(j))};
+      points[j] = static_cast<double>(window[window.size() / 2]) * dirs[static_cast<std::size_t>(j)];
     }
   return points;
 }
@@ -34,8 +36,15 @@ std::vector<Eigen::Vector2d> median_filtered(const Scan& scan, const std::vector
 
 void describe_layer(Layer& layer, const ExtractorConfig& given) {
   const Scan& scan = layer.scan;
-  std::vector<Eigen::Vector2d> points(scan.ranges.size());
-  for (int j = 0; j < scan.size(); ++j) points[j] = scan.point(j);
+  // Unit bearings by rotation from reading to reading (one sin/cos per scan, not per reading),
+  // renormalised so that rounding does not build up.
+  std::vector<Eigen::Vector2d> dirs(scan.ranges.size()), points(scan.ranges.size());
+  const Eigen::Rotation2Dd step(scan.angle_increment);
+  for (int j = 0; j < scan.size(); ++j) {
+    dirs[j] = j % 64 == 0 ? Eigen::Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j)))
+                          : Eigen::Vector2d(step * dirs[j - 1]);
+    points[j] = static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) * dirs[j];
+  }
 
   // The range noise (section III's statistical error) is measured on the scan, on clusters cut
   // with the config's model; the thresholds that follow use the measured one.
@@ -64,7 +73,7 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   // IV.B: adaptive curvature, on median-filtered ranges; IV.C: landmarks, fitted to the raw
   // readings.
   const auto curvature =
-      adaptive_curvature(median_filtered(scan, clusters, config.smoothing), clusters, config);
+      adaptive_curvature(median_filtered(scan, clusters, dirs, config.smoothing), clusters, config);
   layer.curvature = curvature.kappa;
   find_segments_and_corners(points, clusters, curvature, config, layer);
   const double span_end = scan.angle_min + (scan.size() - 1) * scan.angle_increment;
