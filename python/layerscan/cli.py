@@ -240,7 +240,7 @@ def _cmd_eval(args) -> int:
             check_output(path, (), flag)
     config, _ = _config(args.config, args.preset)
     result = run_eval(count=args.scenes, seed=args.seed, progress=progress, noise=args.noise,
-                      config=config)
+                      config=config, scene_set=args.scene_set)
     print(file=sys.stderr)
     print(format_table1(result))
     print()
@@ -349,6 +349,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--noise", choices=["gaussian", "kinect"], default="gaussian",
                    help="gaussian: the paper's sigma 0 / 0.01 / 0.02 m; kinect: structured-light "
                         "noise on rooms up to 8 m deep")
+    e.add_argument("--scene-set", choices=["paper", "rooms"],
+                   help="paper: the paper-like room and random rooms (gaussian's default); rooms: "
+                        "deep rooms with near boxes (kinect's default)")
     e.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
                    help="the sensor's config (default: kinect); --config fields go on top")
     e.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields")

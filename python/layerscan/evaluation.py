@@ -21,10 +21,17 @@ def default_config() -> _core.ExtractorConfig:
     return _core.ExtractorConfig()
 
 
-def eval_scenes(count: int, seed: int, noise: str = "gaussian") -> list:
-    """Gaussian noise: the paper-like scene followed by count - 1 random scenes. Kinect noise:
-    count random rooms up to 8 m deep (sim.random_room)."""
-    if noise == "kinect":
+SCENE_SETS = ("paper", "rooms")
+
+
+def eval_scenes(count: int, seed: int, noise: str = "gaussian", scene_set: str | None = None) -> list:
+    """The "paper" set: the paper-like scene followed by count - 1 random scenes (the Gaussian
+    default); the "rooms" set: count random rooms up to 8 m deep with near boxes
+    (sim.random_room; the structured-light default)."""
+    scene_set = scene_set or ("rooms" if noise == "kinect" else "paper")
+    if scene_set not in SCENE_SETS:
+        raise ValueError(f"scene_set: expected one of {', '.join(SCENE_SETS)}, got '{scene_set}'")
+    if scene_set == "rooms":
         return [_sim.random_room(seed + i) for i in range(count)]
     specs = [_sim.load_scene("paper_room")]
     specs += [_sim.random_scene(seed + i) for i in range(1, max(count, 1))]
@@ -58,7 +65,7 @@ class EvalResult:
 
 
 def run_eval(count: int = 50, seed: int = 0, config=None, progress=None,
-             noise: str = "gaussian") -> EvalResult:
+             noise: str = "gaussian", scene_set: str | None = None) -> EvalResult:
     """Runs the experiments on count scenes (seeded); progress(i, n) is called per scene. noise
     "gaussian" scores the paper's three sigma levels; "kinect" one structured-light level on
     deeper rooms, with position tolerances that grow with the noise at range."""
@@ -68,7 +75,7 @@ def run_eval(count: int = 50, seed: int = 0, config=None, progress=None,
         raise ValueError(f"count: must be at least 1, got {count}")
     config = config or default_config()
     extractor = _core.Extractor(config)
-    specs = eval_scenes(count, seed, noise)
+    specs = eval_scenes(count, seed, noise, scene_set)
     levels = NOISE_LEVELS if noise == "gaussian" else ("kinect",)
     sigma = None if noise == "gaussian" else _sim.scoring.structured_light_sigma
     n_layers = config.num_layers
