@@ -28,7 +28,13 @@ DepthImage depth_view(const py::array& depth, const py::object& depth_scale, py:
     throw py::value_error("depth: expected dtype uint16 (millimetres) or float32 (metres), got " +
                           dtype_of(depth));
   }
-  if (!depth_scale.is_none()) view.scale = depth_scale.cast<double>();
+  if (!depth_scale.is_none()) {
+    if (py::isinstance<py::bool_>(depth_scale) ||
+        !(py::isinstance<py::float_>(depth_scale) || py::isinstance<py::int_>(depth_scale)))
+      throw py::type_error("depth_scale: expected a number (metres per unit), got " +
+                           py::repr(depth_scale).cast<std::string>());
+    view.scale = depth_scale.cast<double>();
+  }
   view.data = keep.data();
   view.height = static_cast<int>(keep.shape(0));
   view.width = static_cast<int>(keep.shape(1));

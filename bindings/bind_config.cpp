@@ -30,7 +30,17 @@ ExtractorConfig config_from_kwargs(const py::dict& kwargs) {
                        std::any_of(fields.begin(), fields.end(),
                                    [&](const ConfigFieldInfo& f) { return f.name == name; });
     if (!known) throw py::type_error("ExtractorConfig has no field '" + name + "'");
-    self.attr(name.c_str()) = item.second;
+    try {
+      self.attr(name.c_str()) = item.second;
+    } catch (py::error_already_set& e) {
+      if (!e.matches(PyExc_TypeError)) throw;
+      // pybind11's message lists every overload; name the field and what it takes instead.
+      std::string type = "a list of numbers (m)";
+      for (const auto& f : fields)
+        if (f.name == name) type = f.type == "int" ? "an integer" : "a number";
+      throw py::type_error(name + ": expected " + type + ", got " +
+                           py::repr(item.second).cast<std::string>());
+    }
   }
   ExtractorConfig c = self.cast<ExtractorConfig>();
   validate(c);

@@ -30,14 +30,15 @@ std::string path_of(const py::object& path) {
 
 std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const ExtractorConfig& config,
                                              const py::object& T, bool realtime, bool repeat,
-                                             const py::object& intrinsics, std::size_t queue_size,
+                                             const py::object& intrinsics, long long queue_size,
                                              const std::string& policy, const py::object& record,
                                              double frame_timeout, int floor_frames) {
   GrabberOptions o;
   if (!source.is_none()) o.source = path_of(source);
   o.realtime = realtime;
   o.repeat = repeat;
-  o.queue_size = queue_size;
+  if (queue_size < 1) throw py::value_error("queue_size: must be at least 1, got " + std::to_string(queue_size));
+  o.queue_size = static_cast<std::size_t>(queue_size);
   o.policy = policy_of(policy);
   o.frame_timeout = frame_timeout;
   o.floor_frames = floor_frames;
@@ -116,7 +117,7 @@ void bind_grabber(py::module_& m) {
       .def(py::init(&make_grabber), py::arg("source") = py::none(),
            py::arg("config") = ExtractorConfig{}, py::arg("T_base_camera") = py::none(),
            py::arg("realtime") = GrabberOptions{}.realtime, py::arg("repeat") = GrabberOptions{}.repeat,
-           py::arg("intrinsics") = py::none(), py::arg("queue_size") = GrabberOptions{}.queue_size,
+           py::arg("intrinsics") = py::none(), py::arg("queue_size") = static_cast<long long>(GrabberOptions{}.queue_size),
            py::arg("policy") = policy_name(GrabberOptions{}.policy), py::arg("record") = py::none(),
            py::arg("frame_timeout") = GrabberOptions{}.frame_timeout,
            py::arg("floor_frames") = GrabberOptions{}.floor_frames,

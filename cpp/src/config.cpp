@@ -8,6 +8,8 @@ namespace layerscan {
 
 namespace {
 
+constexpr int kMaxThreads = 1024;
+
 void require(bool ok, const std::string& field, const std::string& why) {
   if (!ok) throw std::invalid_argument(field + ": " + why);
 }
@@ -35,6 +37,8 @@ void validate(const ExtractorConfig& c) {
   require(c.angle_increment > 0, "angle_increment", "must be positive");
   require(c.angle_max - c.angle_min <= 2 * M_PI + 1e-9, "angle_max",
           "angle_max - angle_min must not exceed 2 pi");
+  require(c.angle_min >= -2 * M_PI && c.angle_max <= 2 * M_PI, "angle_min",
+          "the field of view must lie within [-2 pi, 2 pi]");
   require((c.angle_max - c.angle_min) / c.angle_increment < 1e6, "angle_increment",
           "gives more than a million readings");
   require(c.range_min >= 0, "range_min", "must be >= 0");
@@ -44,6 +48,8 @@ void validate(const ExtractorConfig& c) {
   require(c.robust_scan == 0 || c.robust_scan == 1, "robust_scan", "must be 0 or 1");
   require(c.robust_window >= 0, "robust_window", "must be >= 0");
   require(c.num_threads >= 0, "num_threads", "must be >= 0 (0 = one per core)");
+  require(c.num_threads <= kMaxThreads, "num_threads",
+          "must be at most " + std::to_string(kMaxThreads) + " (more than any machine has cores)");
   require(c.lambda > 0 && c.lambda < M_PI / 2, "lambda", "must lie in (0, pi/2)");
   require(c.sigma_r >= 0, "sigma_r", "must be >= 0");
   require(c.sigma_r2 >= 0, "sigma_r2", "must be >= 0");

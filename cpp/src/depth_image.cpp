@@ -2,6 +2,8 @@
 #include "layerscan/depth_image.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <vector>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -39,6 +41,32 @@ void validate(const DepthImage& d) {
     throw std::invalid_argument("depth: row stride is smaller than a row");
   if (!(std::isfinite(d.scale) && d.scale > 0))
     throw std::invalid_argument("depth_scale: must be positive and finite");
+}
+
+void check_units(const DepthImage& d) {
+  const bool mm = d.encoding == DepthEncoding::UInt16 && d.scale == 0.001;
+  const bool metres = d.encoding == DepthEncoding::Float32 && d.scale == 1.0;
+  if (!mm && !metres) return;
+  std::vector<double> values;
+  const auto* bytes = static_cast<const std::uint8_t*>(d.data);
+  for (int v = 8; v < d.height; v += 16)
+    for (int u = 8; u < d.width; u += 16) {
+      const double z = mm ? reinterpret_cast<const std::uint16_t*>(bytes + v * d.row_stride)[u]
+                          : reinterpret_cast<const float*>(bytes + v * d.row_stride)[u];
+      if (z > 0 && std::isfinite(z)) values.push_back(z);
+    }
+  if (values.size() < 10) return;  // too little to tell
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  const double median = values[values.size() / 2];
+  const double top = *std::max_element(values.begin(), values.end());
+  if (metres && median > 50)
+    throw std::invalid_argument("depth: float32 depth is metres, but its median is " +
+                                std::to_string(median) + ": millimetres? (divide by 1000, or "
+                                "pass depth_scale=0.001)");
+  if (mm && top <= 20)
+    throw std::invalid_argument("depth: uint16 depth is millimetres, but no value exceeds " +
+                                std::to_string(static_cast<int>(top)) + ": metres? (multiply by "
+                                "1000, or pass depth_scale=1)");
 }
 
 void validate_rigid(const Eigen::Matrix4d& T, const char* name) {

@@ -134,6 +134,7 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
   validate(depth);
   validate(intrinsics);
   validate_rigid(T_base_camera);
+  check_units(depth);
   const auto t0 = Clock::now();
   const std::size_t size = static_cast<std::size_t>(config_.num_layers()) *
                            static_cast<std::size_t>(impl_->binner.num_readings());

@@ -470,7 +470,9 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
     if (crossing < c.virtual_corner_min_angle || crossing > c.virtual_corner_max_angle) return;
     const auto x = intersect(a, b);
     if (!x) return;
-    const double bearing = std::atan2(x->y(), x->x());
+    double bearing = std::atan2(x->y(), x->x());
+    if (bearing < angle_min) bearing += 2 * M_PI;  // a field of view beyond (-pi, pi]
+    if (bearing > angle_max) bearing -= 2 * M_PI;
     if (bearing < angle_min || bearing > angle_max || x->norm() <= 0) return;
     const double da = std::min((*x - a.start).norm(), (*x - a.end).norm());
     const double db = std::min((*x - b.start).norm(), (*x - b.end).norm());

@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <exception>
+#include <stdexcept>
+#include <string>
+#include <system_error>
 #include <utility>
 
 namespace layerscan {
@@ -10,16 +13,25 @@ namespace layerscan {
 ThreadPool::ThreadPool(int threads) {
   int n = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
   n = std::max(n, 1);
-  for (int i = 1; i < n; ++i) workers_.emplace_back([this] { work(); });
+  try {
+    for (int i = 1; i < n; ++i) workers_.emplace_back([this] { work(); });
+  } catch (const std::system_error& e) {  // the system refused a thread: none is left behind
+    shut_down();
+    throw std::runtime_error("num_threads: could not start " + std::to_string(n) +
+                             " threads (" + e.what() + ")");
+  }
 }
 
-ThreadPool::~ThreadPool() {
+ThreadPool::~ThreadPool() { shut_down(); }
+
+void ThreadPool::shut_down() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
   for (auto& t : workers_) t.join();
+  workers_.clear();
 }
 
 void ThreadPool::run_tasks() {

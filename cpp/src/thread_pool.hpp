@@ -28,6 +28,7 @@ class ThreadPool {
  private:
   void work();
   void run_tasks();
+  void shut_down();  ///< stops and joins the workers
 
   std::vector<std::thread> workers_;
   std::mutex call_mutex_;  // one parallel_for at a time

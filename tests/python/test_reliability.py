@@ -149,3 +149,73 @@ def test_run_twice_on_one_grabber_is_an_error_not_silence():
     assert g.run(lambda f: None) == 5
     with pytest.raises(layerscan.GrabberError, match="closed"):
         g.run(lambda f: None)
+
+
+def test_a_full_ring_fills_every_reading():
+    cfg = layerscan.ExtractorConfig(angle_min=0.0, angle_max=2 * np.pi - 0.01, angle_increment=0.01,
+                                    range_max=10.0)
+    t = np.linspace(0, 2 * np.pi, 20000, endpoint=False)
+    ring = np.stack([3 * np.cos(t), 3 * np.sin(t), np.full_like(t, 0.5)], 1)
+    layer = layerscan.Extractor(cfg).process_points(ring).layers[2]
+    assert not np.any(layer.scan.no_return), int(np.sum(layer.scan.no_return))
+    with pytest.raises(ValueError, match="angle"):
+        layerscan.ExtractorConfig(angle_min=-7.0, angle_max=-1.0)
+
+
+def test_virtual_corners_past_pi_are_kept():
+    # Two walls meeting behind the sensor, seen by a scan from 0 to 2 pi: their virtual corner
+    # lies at a bearing past pi.
+    a = np.arange(0.0, 2 * np.pi, 0.01)
+    x, y = np.cos(a), np.sin(a)
+    with np.errstate(divide="ignore"):
+        r = np.where((x < 0) & (y > 0.3), -3.0 / x, np.where((y < 0) & (x < -0.3), -3.0 / y, np.inf))
+    r[(r > 8)] = np.inf
+    cfg = layerscan.ExtractorConfig(angle_min=0.0, angle_max=2 * np.pi - 0.01, angle_increment=0.01,
+                                    range_max=20.0, virtual_corner_max_distance=5.0)
+    layer = layerscan.Extractor(cfg).process_scan(r.astype(np.float32), 0.0, 0.01)
+    assert len(layer.lines) == 2
+    corners = [c for c in layer.corners if c.kind.name == "virtual"]
+    assert len(corners) == 1 and abs(corners[0].x + 3) < 0.05 and abs(corners[0].y + 3) < 0.05
+
+
+def test_depth_in_the_wrong_unit_is_an_error():
+    ex = layerscan.Extractor()
+    K = layerscan.Intrinsics(52.5, 52.5, 31.5, 23.5)
+    with pytest.raises(ValueError, match="millimetres"):
+        ex.process_depth(np.full((48, 64), 1500.0, np.float32), K, POSE)
+    with pytest.raises(ValueError, match="metres"):
+        ex.process_depth(np.full((48, 64), 2, np.uint16), K, POSE)
+    # A scale given on purpose is the caller's choice.
+    ex.process_depth(np.full((48, 64), 1500.0, np.float32), K, POSE, depth_scale=0.001)
+
+
+@pytest.mark.parametrize("kwargs,error,field", [
+    (dict(num_threads=2.5), TypeError, "num_threads"),
+    (dict(layer_heights="abc"), TypeError, "layer_heights"),
+    (dict(range_max="far"), TypeError, "range_max"),
+    (dict(num_threads=100000), ValueError, "num_threads"),
+])
+def test_config_errors_name_the_field(kwargs, error, field):
+    with pytest.raises(error, match=field) as e:
+        layerscan.ExtractorConfig(**kwargs)
+    assert len(str(e.value)) < 200
+
+
+def test_grabber_and_depth_arguments_name_the_field():
+    with pytest.raises(ValueError, match="queue_size"):
+        layerscan.OpenNI2Grabber(RECORDING, queue_size=-1)
+    with pytest.raises(TypeError, match="depth_scale"):
+        layerscan.Extractor().process_depth(np.full((48, 64), 2000, np.uint16),
+                                            layerscan.Intrinsics(52.5, 52.5, 31.5, 23.5), POSE,
+                                            depth_scale="0.001")
+
+
+def test_config_file_errors_name_the_key(tmp_path, capsys):
+    cfg = tmp_path / "c.json"
+    cfg.write_text('{"num_threads": 2.5}')
+    assert main(["run", str(RECORDING), "--config", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert "num_threads" in err and len(err) < 300
+    cfg.write_text('{"range_maxx": 3}')
+    assert main(["run", str(RECORDING), "--config", str(cfg)]) == 2
+    assert "range_maxx" in capsys.readouterr().err

@@ -32,6 +32,12 @@ struct DepthImage {
 void validate(const Intrinsics& intrinsics);
 /// Throws std::invalid_argument when the view is empty, null or its stride too small.
 void validate(const DepthImage& depth);
+/// Throws std::invalid_argument when the values of depth cannot be in its unit (a sparse sample):
+/// float32 metres whose median exceeds 50 (millimetres?), uint16 millimetres none of which
+/// exceeds 20 (metres?). Only for the default scales (1 and 0.001): a scale given means the
+/// caller chose the unit.
+void check_units(const DepthImage& depth);
+
 /// Throws std::invalid_argument unless T is a finite rigid transform (orthonormal rotation with
 /// determinant +1, last row 0 0 0 1); name is the argument's name for the message.
 void validate_rigid(const Eigen::Matrix4d& T, const char* name = "T_base_camera");

@@ -20,9 +20,12 @@ class ScanBinner {
 
   int num_readings() const { return num_readings_; }
 
-  /// Reading index of bearing phi (rad), or -1 outside the field of view.
+  /// Reading index of bearing phi (rad), or -1 outside the field of view. A field of view
+  /// beyond (-pi, pi] (angle_min below -pi, or angle_max above pi) is reached a turn around.
   int bin(double phi) const {
-    const double j = std::floor((phi - angle_min_) * inv_increment_ + 0.5);
+    double j = std::floor((phi - angle_min_) * inv_increment_ + 0.5);
+    if (j < 0) j = std::floor((phi + 2 * M_PI - angle_min_) * inv_increment_ + 0.5);
+    else if (j >= num_readings_) j = std::floor((phi - 2 * M_PI - angle_min_) * inv_increment_ + 0.5);
     return (j >= 0 && j < num_readings_) ? static_cast<int>(j) : -1;
   }
 
