@@ -39,6 +39,7 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
       r2_sum[bin] += r * r;
     }
   // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.
+  std::array<float, kBins> per_metre{};
   double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
   int samples = 0;
   for (int b = 0; b < kBins; ++b) {
@@ -47,12 +48,14 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
     if (n < kMinPerBin) continue;
     std::nth_element(d.begin(), d.begin() + n / 2, d.end());
     const double sigma = d[n / 2] / kChordFactor, x = r2_sum[b] / n, w = n;
+    per_metre[static_cast<std::size_t>(b)] = static_cast<float>(std::max(sigma, c.sigma_r));
     sw += w, sx += w * x, sy += w * sigma, sxx += w * x * x, sxy += w * x * sigma;
     samples += n;
   }
   if (samples == 0) return model;
   RangeNoise out;
   out.samples = samples;
+  out.per_metre = per_metre;
   const double det = sw * sxx - sx * sx;
   if (det > 1e-12 * sw * sxx) {
     out.s2 = (sw * sxy - sx * sy) / det;

@@ -53,6 +53,8 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
     const RangeNoise noise = estimate_noise(points, detect_clusters(scan, points, given), given);
     config.sigma_r = noise.s0;
     config.sigma_r2 = noise.s2;
+    config.measured_sigma = noise.per_metre;
+    config.noise_measured = noise.samples > 0;
   }
   layer.noise_s0 = config.sigma_r;
   layer.noise_s2 = config.sigma_r2;

@@ -2,6 +2,7 @@
 // ExtractorConfig: every parameter of the method in one plain struct (metres, radians, readings).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -18,9 +19,23 @@ struct ExtractorConfig {
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_DECLARE_FIELD)
 #undef LAYERSCAN_DECLARE_FIELD
 
-  /// Range noise (m) of a reading at range r (m): sigma_r + sigma_r2 r^2 (section III's
-  /// statistical error; quadratic for structured light, constant for lasers).
-  double sigma_at(double r) const { return sigma_r + sigma_r2 * r * r; }
+  /// The range noise measured on a scan, per metre of range (m; 0 where the scan had too few
+  /// readings there). Not a parameter: the segmentation fills it in its own copy of the config
+  /// when estimate_noise is set (see range_noise.hpp); empty, sigma_at() is the model's.
+  std::array<float, 16> measured_sigma{};
+  bool noise_measured = false;
+
+  /// Range noise (m) of a reading at range r (m), section III's statistical error: the measured
+  /// one where there is one, else sigma_r + sigma_r2 r^2 (quadratic for structured light,
+  /// constant for lasers).
+  double sigma_at(double r) const {
+    if (noise_measured) {
+      const int bin = r < 0 ? 0 : r >= 15 ? 15 : static_cast<int>(r);
+      if (measured_sigma[static_cast<std::size_t>(bin)] > 0)
+        return measured_sigma[static_cast<std::size_t>(bin)];
+    }
+    return sigma_r + sigma_r2 * r * r;
+  }
 
   /// Number of layers N.
   int num_layers() const { return static_cast<int>(layer_heights.size()) - 1; }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "layerscan/breakpoints.hpp"
@@ -12,10 +13,11 @@
 
 namespace layerscan {
 
-/// sigma(r) = s0 + s2 r^2 (m).
+/// sigma(r) = s0 + s2 r^2 (m), and the measurement per metre of range behind it.
 struct RangeNoise {
   double s0 = 0, s2 = 0;
   int samples = 0;  ///< readings the estimate rests on (0: the config's model)
+  std::array<float, 16> per_metre{};  ///< m, per metre of range; 0 where too few readings
   double at(double r) const { return s0 + s2 * r * r; }
 };
 
