@@ -82,7 +82,7 @@ void bind_description(py::module_& m) {
 
   py::class_<Corner>(m, "Corner", "A real or virtual corner.")
       .def(py::init([](double x, double y, CornerKind kind, double angle, int index) {
-             return Corner{x, y, kind, angle, index};
+             return Corner{x, y, kind, angle, index, -1, -1};
            }),
            py::arg("x"), py::arg("y"), py::arg("kind") = CornerKind::Real, py::arg("angle") = 0.0,
            py::arg("index") = -1)
@@ -90,7 +90,9 @@ void bind_description(py::module_& m) {
       .def_readonly("y", &Corner::y)
       .def_readonly("kind", &Corner::kind)
       .def_readonly("angle", &Corner::angle)
-      .def_readonly("index", &Corner::index);
+      .def_readonly("index", &Corner::index)
+      .def_readonly("line_a", &Corner::line_a, "virtual corners: index of one line in layer.lines (-1 for real)")
+      .def_readonly("line_b", &Corner::line_b, "virtual corners: index of the other line (-1 for real)");
 
   py::class_<Layer>(m, "Layer", "One virtual laser and its landmarks.")
       .def_readonly("z_min", &Layer::z_min)

@@ -464,7 +464,9 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
       if (rc.index >= a.last && rc.index <= b.first) return true;
     return false;
   };
-  auto try_pair = [&](const LineSegment& a, const LineSegment& b) {
+  auto try_pair = [&](std::size_t ia, std::size_t ib) {
+    const LineSegment& a = lines[ia];
+    const LineSegment& b = lines[ib];
     if (meet_in_real_corner(a, b)) return;
     const double crossing = M_PI - angle_between(a, b);  // interior angle of the corner
     if (crossing < c.virtual_corner_min_angle || crossing > c.virtual_corner_max_angle) return;
@@ -482,16 +484,18 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
     v.x = x->x();
     v.y = x->y();
     v.angle = crossing;
+    v.line_a = static_cast<int>(ia);
+    v.line_b = static_cast<int>(ib);
     out.push_back(v);
   };
   auto mean_range = [](const LineSegment& s) { return 0.5 * (s.start.norm() + s.end.norm()); };
   for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
-    try_pair(lines[i], lines[i + 1]);
+    try_pair(i, i + 1);
     // Skip one segment that stands in front of both neighbours: it occludes their meeting.
     if (i + 2 < lines.size()) {
       const auto& mid = lines[i + 1];
       if (mean_range(mid) < lines[i].end.norm() && mean_range(mid) < lines[i + 1 + 1].start.norm())
-        try_pair(lines[i], lines[i + 2]);
+        try_pair(i, i + 2);
     }
   }
   return out;

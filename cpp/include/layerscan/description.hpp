@@ -65,6 +65,9 @@ struct Corner {
   CornerKind kind = CornerKind::Real;
   double angle = 0;     ///< rad, angle between the two lines (pi = straight)
   int index = -1;       ///< reading at the curvature peak (real corners), -1 for virtual ones
+  /// Virtual corners: the two lines (indices into the layer's lines) whose extensions meet
+  /// here; -1 for real corners.
+  int line_a = -1, line_b = -1;
 };
 
 /// One virtual (or real) laser and what was found in it.

@@ -125,9 +125,19 @@ def score_layer(layer, truth, sigma=None) -> dict[str, Tally]:
         tl.angle_errors.append(math.acos(min(1.0, abs(float(np.dot(ud, ut))))))
     out["lines"] = tl
 
+    def midpoint(s):
+        return 0.5 * (np.asarray(s.start) + np.asarray(s.end))
+
+    def from_counted_lines(c):
+        """A virtual corner made from a line left out (an object whose top lies in the band)
+        is left out too, as the truth makes its virtual corners from counted lines only."""
+        return c.kind.name != "virtual" or c.line_a < 0 or not any(
+            truth.is_ignored(midpoint(layer.lines[i])) for i in (c.line_a, c.line_b))
+
     for key, kind, true_list in (("corners", "real", truth.corners),
                                  ("virtual_corners", "virtual", truth.virtual_corners)):
-        det = counted([c for c in layer.corners if c.kind.name == kind], _point)
+        det = counted([c for c in layer.corners if c.kind.name == kind and from_counted_lines(c)],
+                      _point)
         costs = [(d, i, j) for i, c in enumerate(det) for j, t in enumerate(true_list)
                  if (d := float(np.linalg.norm(_point(c) - _point(t)))) <= grown(CORNER_DISTANCE, _point(t))]
         pairs = _greedy(costs)
