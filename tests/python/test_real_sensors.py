@@ -14,6 +14,7 @@ import layerscan
 from layerscan import sim
 from layerscan.cli import main
 from layerscan.evaluation import describe
+import layerscan.io
 from layerscan.io import read_carmen
 
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data" / "real"
@@ -219,3 +220,39 @@ def test_real_carmen_logs_give_lines_in_most_scans():
     counts = [len(ex.process_scan(r.ranges, r.angle_min, r.angle_increment, range_max=r.max_range).lines)
               for r in recs]
     assert np.mean(np.asarray(counts) > 0) > 0.9 and 1.5 < np.mean(counts) < 8
+
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "real"
+
+
+def _tabletop():
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    import tabletop_eval
+
+    return tabletop_eval
+
+
+def test_tabletop_cylinders_are_found_as_circles():
+    tally = _tabletop().evaluate(DATA / "mosd_learn33.pcd", show=False)
+    assert tally["truth"] >= 10
+    assert tally["found"] / tally["truth"] >= 0.5
+    assert tally["false"] <= 0.15 * max(tally["detected"], 1)
+
+
+def test_tabletop_boxes_invent_nothing_large():
+    tt = _tabletop()
+    cloud = layerscan.io.read_pcd(DATA / "mosd_learn0.pcd")
+    floor = layerscan.estimate_floor(cloud.points)
+    T = np.asarray(floor.T_base_camera)
+    p = cloud.points.reshape(-1, 3).astype(np.float64)
+    p = p[np.isfinite(p).all(1)] @ T[:3, :3].T + T[:3, 3]
+    desc = layerscan.Extractor(tt.config()).process_points(p.astype(np.float32))
+    for i, layer in enumerate(desc.layers):
+        band = p[(p[:, 2] >= tt.HEIGHTS[i]) & (p[:, 2] < tt.HEIGHTS[i + 1]), :2]
+        assert all(c.radius < 0.1 for c in layer.curves)
+        for s in layer.lines:  # every line lies on the band's points
+            mid = 0.5 * (np.asarray(s.start) + np.asarray(s.end))
+            assert np.min(np.hypot(*(band - mid).T)) < 0.02
+        assert sum(c.kind.name == "real" for c in layer.corners) <= 2
