@@ -5,31 +5,17 @@ as `layerscan calibrate` writes it."""
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 from . import _core
+from .textfiles import read_json_or_yaml
 
 CAMERA_KEYS = ("height", "pitch", "roll")
 
 
 def _read_mapping(path: Path) -> dict:
-    text = path.read_text()
-    if path.suffix.lower() in (".yaml", ".yml"):
-        try:
-            import yaml
-        except ImportError as e:
-            raise ValueError(f"{path}: reading YAML needs PyYAML: pip install pyyaml") from e
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as e:
-            raise ValueError(f"{path}: not valid YAML: {e}") from e
-    else:
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as e:
-            raise ValueError(f"{path}: not valid JSON: {e}") from e
+    data = read_json_or_yaml(path)
     if data is None:
         data = {}
     if not isinstance(data, dict):

@@ -30,21 +30,6 @@ def check_output(path, inputs=(), what: str = "output") -> Path:
 
 
 @contextlib.contextmanager
-def atomic_output(path, inputs=(), what: str = "output", mode: str = "w"):
-    """An open file that becomes path only when the block ends without an exception."""
-    out = check_output(path, inputs, what)
-    fd, tmp = tempfile.mkstemp(dir=out.parent if str(out.parent) else ".", prefix=f".{out.name}.")
-    try:
-        with os.fdopen(fd, mode) as f:
-            yield f
-        os.replace(tmp, out)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
-@contextlib.contextmanager
 def atomic_path(path, inputs=(), what: str = "output"):
     """A temporary path (same folder, same suffix) that becomes path when the block succeeds:
     for writers that open the file themselves (pictures, .oni writers)."""
@@ -59,3 +44,10 @@ def atomic_path(path, inputs=(), what: str = "output"):
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+@contextlib.contextmanager
+def atomic_output(path, inputs=(), what: str = "output", mode: str = "w"):
+    """An open file that becomes path only when the block ends without an exception."""
+    with atomic_path(path, inputs, what) as tmp, open(tmp, mode) as f:
+        yield f

@@ -4,7 +4,6 @@ by layerscan's .oni writer (no camera is attached to a CI machine)."""
 
 import math
 import os
-import signal
 import subprocess
 import sys
 import textwrap

@@ -11,7 +11,6 @@ import pytest
 
 import layerscan
 from layerscan import sim
-from layerscan.sim import scoring
 
 F, CX, CY = 525.0, 319.5, 239.5
 

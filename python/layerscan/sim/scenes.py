@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .._core import sim as _sim
+from ..textfiles import read_json_or_yaml
 
 
 @dataclass
@@ -109,21 +110,10 @@ def load_scene(source: str | Path) -> SceneSpec:
             raise FileNotFoundError(f"no scene file or bundled scene named '{source}' "
                                     f"(bundled: {', '.join(bundled_scenes())})")
         return scene_from_dict(json.loads(bundled.read_text()))
-    text = path.read_text()
     try:
-        if path.suffix.lower() in (".yaml", ".yml"):
-            try:
-                import yaml  # optional dependency
-            except ImportError as e:
-                raise ValueError(f"{path}: reading YAML scenes needs PyYAML: pip install pyyaml") from e
-            try:
-                data = yaml.safe_load(text)
-            except yaml.YAMLError as e:
-                raise ValueError(f"{path}: not a valid scene file: {e}") from e
-        else:
-            data = json.loads(text)
-    except (json.JSONDecodeError, ValueError) as e:
-        raise ValueError(f"{path}: not a valid scene file: {e}") from e
+        data = read_json_or_yaml(path)
+    except ValueError as e:
+        raise ValueError(f"not a valid scene file: {e}") from e
     return scene_from_dict(data)
 
 
@@ -135,6 +125,18 @@ def bundled_scenes() -> list[str]:
 
 def _far_from(p, placed, gap) -> bool:
     return all(np.hypot(p[0] - q[0], p[1] - q[1]) > gap + r for q, r in placed)
+
+
+def _place_cylinder(rng, placed, radii, xs, ys, gap, attempts) -> list:
+    """[a cylinder] of radius in radii at a free spot (x in xs, y in ys, at least gap from what
+    is placed, within the camera's view), or [] after attempts tries; placed grows."""
+    for _attempt in range(attempts):
+        radius = float(rng.uniform(*radii))
+        c = (rng.uniform(*xs), rng.uniform(*ys))
+        if _far_from(c, placed, radius + gap) and abs(c[1]) < c[0] * 0.5:
+            placed.append((c, radius))
+            return [_sim.Cylinder(list(c), radius, float(rng.uniform(0.8, 2.2)))]
+    return []
 
 
 def random_scene(seed: int) -> SceneSpec:
@@ -159,13 +161,8 @@ def random_scene(seed: int) -> SceneSpec:
                 boxes.append(_sim.Box(list(c), size.tolist(), float(rng.uniform(-0.8, 0.8)), height))
                 break
     for _ in range(int(rng.integers(0, 3))):
-        for _attempt in range(50):
-            radius = float(rng.uniform(0.15, 0.35))
-            c = (rng.uniform(1.5, depth - 0.8), rng.uniform(-half + 0.6, half - 0.6))
-            if _far_from(c, placed, radius + 0.4) and abs(c[1]) < c[0] * 0.5:
-                placed.append((c, radius))
-                cylinders.append(_sim.Cylinder(list(c), radius, float(rng.uniform(0.8, 2.2))))
-                break
+        cylinders += _place_cylinder(rng, placed, (0.15, 0.35), (1.5, depth - 0.8),
+                                     (-half + 0.6, half - 0.6), 0.4, 50)
     s.boxes, s.cylinders = boxes, cylinders
     return SceneSpec(name=f"random_{seed}", scene=s, camera_height=float(rng.uniform(0.5, 0.8)),
                      camera_pitch=float(rng.uniform(0.0, 0.1)),
@@ -217,13 +214,8 @@ def random_room(seed: int) -> SceneSpec:
     for _ in range(int(rng.integers(0, 3))):
         place_box(1.8, depth - 0.8)
     for _ in range(int(rng.integers(0, 3))):
-        for _attempt in range(60):
-            radius = float(rng.uniform(0.1, 0.35))
-            c = (rng.uniform(1.2, min(depth - 0.6, 5.0)), rng.uniform(-half + 0.5, half - 0.5))
-            if _far_from(c, placed, radius + 0.35) and abs(c[1]) < c[0] * 0.5:
-                placed.append((c, radius))
-                cylinders.append(_sim.Cylinder(list(c), radius, float(rng.uniform(0.8, 2.2))))
-                break
+        cylinders += _place_cylinder(rng, placed, (0.1, 0.35), (1.2, min(depth - 0.6, 5.0)),
+                                     (-half + 0.5, half - 0.5), 0.35, 60)
     s.boxes, s.cylinders = boxes, cylinders
     return SceneSpec(name=f"room_{seed}", scene=s, camera_height=float(rng.uniform(0.4, 1.0)),
                      camera_pitch=float(rng.uniform(0.0, 0.15)),
