@@ -189,6 +189,7 @@ struct Gap {
   std::vector<Run> curved;          ///< curved runs: no corner peak inside
   std::vector<CurveSegment> curves;  ///< their circles that the readings support
   std::vector<int> peaks;            ///< real corners
+  std::vector<int> two_line_peaks;   ///< peaks of curved runs that two lines explain better
   bool empty() const { return curved.empty() && peaks.empty(); }
 };
 
@@ -233,24 +234,28 @@ std::vector<Gap> gaps_between(const std::vector<Piece>& lines, Run defined) {
   int cursor = defined.first;
   for (const auto& piece : lines) {
     if (piece.run.first > cursor)
-      gaps.push_back({{cursor, std::min(piece.run.first - 1, defined.last)}, {}, {}, {}});
+      gaps.push_back({{cursor, std::min(piece.run.first - 1, defined.last)}, {}, {}, {}, {}});
     cursor = piece.run.last + 1;
   }
-  if (cursor <= defined.last) gaps.push_back({{cursor, defined.last}, {}, {}, {}});
+  if (cursor <= defined.last) gaps.push_back({{cursor, defined.last}, {}, {}, {}, {}});
   return gaps;
 }
 
 /// True when the scan really turns at reading i: lines fitted to the readings of its support on
-/// either side (at least k_min) meet at an angle above theta_min and above three times the
-/// angle their noise alone would give (a spike of quantised depth on a far wall does not).
+/// either side (at least k_min, within `within`) meet at an angle above theta_min and above
+/// three times the angle their noise alone would give (a spike of quantised depth on a far wall
+/// does not).
 bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i,
-                      const Cluster& cl, const ExtractorConfig& c) {
-  const int wb = std::clamp(k.k_backward[i], c.k_min, c.k_max);
-  const int wf = std::clamp(k.k_forward[i], c.k_min, c.k_max);
-  const int lo = std::max(cl.first, i - wb), hi = std::min(cl.last, i + wf);
-  if (i - lo < 2 || hi - i < 2) return false;
-  const auto a = fit_line(p, lo, i, sigma_of(p, lo, i, c));
-  const auto b = fit_line(p, i, hi, sigma_of(p, i, hi, c));
+                      Run within, const ExtractorConfig& c) {
+  // Half a line's readings at least on each side, and the peak's own reading left out of both
+  // fits: a lone noise spike on a face otherwise bends both short fits toward it.
+  const int least = std::max(c.k_min, c.l_min / 2);
+  const int wb = std::clamp(k.k_backward[i], least, std::max(least, c.k_max));
+  const int wf = std::clamp(k.k_forward[i], least, std::max(least, c.k_max));
+  const int lo = std::max(within.first, i - wb), hi = std::min(within.last, i + wf);
+  if (i - lo < 3 || hi - i < 3) return false;
+  const auto a = fit_line(p, lo, i - 1, sigma_of(p, lo, i - 1, c));
+  const auto b = fit_line(p, i + 1, hi, sigma_of(p, i + 1, hi, c));
   if (!a || !b) return false;
   const double noise = std::sqrt(std::max(0.0, a->covariance(0, 0) + b->covariance(0, 0)));
   return angle_between(*a, *b) > std::max(c.theta_min, 3.0 * noise);
@@ -260,6 +265,7 @@ bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
 /// the largest within their own support [i - K_b, i + K_f] and lie outside every curve.
 void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
                        const Curvature& k, Gap& gap, const ExtractorConfig& c) {
+  std::vector<int> candidates;
   for (int i = gap.run.first; i <= gap.run.last; ++i) {
     const double v = std::abs(k.kappa[i]);
     if (!(v > c.corner_threshold)) continue;
@@ -275,12 +281,33 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
       const double w = std::abs(k.kappa[j]);
       is_max = !(w > v || (w == v && j < i));  // first of equal maxima wins
     }
-    if (!is_max || !bounded_by_straight_runs(k, i, c) || !significant_turn(p, k, i, cl, c))
-      continue;
+    if (is_max && bounded_by_straight_runs(k, i, c)) candidates.push_back(i);
+  }
+  // The peaks of runs that two lines explain better than a circle are candidates too (their
+  // runs were no curve), then sharpest first: a weaker peak's turn is measured between the
+  // corners already taken, so that the window of a noise spike (or of a face the adaptive window
+  // still bends) does not reach across the face's real corner.
+  for (int i : gap.two_line_peaks)
+    if (std::find(candidates.begin(), candidates.end(), i) == candidates.end()) candidates.push_back(i);
+  std::sort(candidates.begin(), candidates.end(),
+            [&](int a, int b) { return std::abs(k.kappa[a]) > std::abs(k.kappa[b]); });
+  for (int i : candidates) {
+    const bool two_lines = std::find(gap.two_line_peaks.begin(), gap.two_line_peaks.end(), i) !=
+                           gap.two_line_peaks.end();
+    Run within{cl.first, cl.last};
+    for (int q : gap.peaks) {
+      if (q < i) within.first = std::max(within.first, q + 1);
+      if (q > i) within.last = std::min(within.last, q - 1);
+    }
+    if (!significant_turn(p, k, i, within, c)) continue;
     // A peak on a shallow arc (a tin seen from the side) turns too, but a circle fits its
     // readings far better than two lines meeting at it: then it is a curve, not a corner.
     const Run around{std::max(cl.first, i - std::max(k.k_backward[i], c.k_min)),
                      std::min(cl.last, i + std::max(k.k_forward[i], c.k_min))};
+    if (two_lines) {
+      gap.peaks.push_back(i);
+      continue;
+    }
     if (const auto arc = arc_not_corner(p, around, i, c)) {
       gap.curved.push_back(around);
       if (supported_circle(p, around, *arc, c)) gap.curves.push_back(*arc);
@@ -289,6 +316,17 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
     gap.peaks.push_back(i);
   }
   std::sort(gap.peaks.begin(), gap.peaks.end());
+  // Peaks of one sign with no face between them (fewer than l_min readings apart) are one
+  // corner, rounded by noise: the sharper one stays.
+  std::vector<int> kept;
+  for (int i : gap.peaks) {
+    if (!kept.empty() && i - kept.back() < c.l_min && k.kappa[i] * k.kappa[kept.back()] > 0) {
+      if (std::abs(k.kappa[i]) > std::abs(k.kappa[kept.back()])) kept.back() = i;
+      continue;
+    }
+    kept.push_back(i);
+  }
+  gap.peaks.swap(kept);
 }
 
 /// IV.C.2 in one gap: curves are same-sign runs of |kappa| >= theta_min, l_min long, whose
@@ -307,7 +345,7 @@ void classify_gap(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run 
       if (arc.size() < c.l_min || ci <= c.u_c) continue;
       const auto circle = fit_circle(p, arc.first, arc.last);
       if (two_lines_explain(p, r, cl, circle ? &*circle : nullptr, c)) {
-        gap.peaks.push_back(peak_of(k, r));
+        gap.two_line_peaks.push_back(peak_of(k, r));
         continue;
       }
       // A curved run is no corner even when no circle fits it (a noisy column).
