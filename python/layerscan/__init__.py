@@ -31,6 +31,7 @@ from ._core import (
     list_devices,
 )
 from ._serialize import description_to_dict, layer_to_dict
+from . import io
 from .capture import run as _run
 
 Description.to_dict = description_to_dict
@@ -59,6 +60,7 @@ __all__ = [
     "camera_pose",
     "description_to_dict",
     "estimate_floor",
+    "io",
     "layer_to_dict",
     "list_devices",
 ]
