@@ -203,6 +203,17 @@ std::vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Clust
   std::vector<Piece> lines;
   const int seed_size = std::max(c.k_min, c.l_min / 2);
   int floor_index = cl.first;  // lines do not overlap: growth stops at the previous line
+  // Nor does a line grow into an arc: the readings of a curve candidate (a long same-sign run
+  // of curvature with a high cornerity index, eq. 4) stay for the curve or corner tests.
+  std::vector<Run> arcs;
+  for (int sign : {+1, -1})
+    for (const Run& r : bridged(runs(defined.first, defined.last,
+                                     [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
+                                c.k_min))
+      if (r.size() >= c.l_min && cornerity_index(k.kappa, r.first, r.last) > c.u_c) arcs.push_back(r);
+  auto in_arc = [&](int j) {
+    return std::any_of(arcs.begin(), arcs.end(), [&](Run r) { return r.contains(j); });
+  };
   for (Run r : runs(defined.first, defined.last,
                     [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; })) {
     if (r.first == defined.first) r.first = cl.first;
@@ -216,7 +227,7 @@ std::vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Clust
       const double kj = std::abs(k.kappa[j]), ki = std::abs(k.kappa[inner]);
       const bool past_peak = ki >= c.theta_min && kj < ki;
       return distance_to(*seed, p[j]) < 3.0 * c.sigma_at(p[j].norm()) &&
-             !(kj >= c.corner_threshold) && !past_peak;
+             !(kj >= c.corner_threshold) && !past_peak && !in_arc(j);
     };
     while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
     while (r.last < cl.last && fits(r.last + 1, r.last)) ++r.last;

@@ -237,7 +237,7 @@ def _tabletop():
 def test_tabletop_cylinders_are_found_as_circles():
     tally = _tabletop().evaluate(DATA / "mosd_learn33.pcd", show=False)
     assert tally["truth"] >= 10
-    assert tally["found"] / tally["truth"] >= 0.5
+    assert tally["found"] / tally["truth"] >= 0.75
     assert tally["false"] <= 0.15 * max(tally["detected"], 1)
 
 

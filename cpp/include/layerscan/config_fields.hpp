@@ -35,7 +35,7 @@
   X(double, u_c, 0.6, "1", "eq. 4 cornerity index above which a run is a curve")              \
   X(double, curve_max_residual, 0.01, "m", "RMS circle-fit residual above which it is no curve") \
   X(double, min_arc_angle, 0.6, "rad", "a curve's arc must span at least this angle")           \
-  X(double, curve_min_sagitta, 3.0, "sigma", "a curve's arc must bulge this many sigma(r)")    \
+  X(double, curve_min_sagitta, 2.0, "sigma", "a curve's arc must bulge this many sigma(r)")    \
   X(double, corner_threshold, 0.6, "rad", "a peak of abs(kappa) above this is a real corner")       \
   X(double, line_merge_angle, 0.05, "rad", "neighbouring lines closer in direction are merged") \
   X(double, line_merge_distance, 0.05, "m", "... and closer than this in d (plus 3 sigma(r))")  \
