@@ -256,20 +256,33 @@ std::vector<Gap> gaps_between(const std::vector<Piece>& lines, Run defined) {
 /// either side (at least k_min, within `within`) meet at an angle above theta_min and above
 /// three times the angle their noise alone would give (a spike of quantised depth on a far wall
 /// does not).
-bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i,
-                      Run within, const ExtractorConfig& c) {
-  // Half a line's readings at least on each side, and the peak's own reading left out of both
-  // fits: a lone noise spike on a face otherwise bends both short fits toward it.
+/// Lines fitted to the readings on either side of reading i: its support (half a line's
+/// readings at least, within `within`), the peak's own reading left out of both fits (a lone
+/// noise spike on a face otherwise bends both short fits toward it).
+std::optional<std::pair<LineSegment, LineSegment>> side_lines(const std::vector<Eigen::Vector2d>& p,
+                                                              const Curvature& k, int i, Run within,
+                                                              const ExtractorConfig& c) {
   const int least = std::max(c.k_min, c.l_min / 2);
   const int wb = std::clamp(k.k_backward[i], least, std::max(least, c.k_max));
   const int wf = std::clamp(k.k_forward[i], least, std::max(least, c.k_max));
   const int lo = std::max(within.first, i - wb), hi = std::min(within.last, i + wf);
-  if (i - lo < 3 || hi - i < 3) return false;
+  if (i - lo < 3 || hi - i < 3) return std::nullopt;
   const auto a = fit_line(p, lo, i - 1, sigma_of(p, lo, i - 1, c));
   const auto b = fit_line(p, i + 1, hi, sigma_of(p, i + 1, hi, c));
-  if (!a || !b) return false;
-  const double noise = std::sqrt(std::max(0.0, a->covariance(0, 0) + b->covariance(0, 0)));
-  return angle_between(*a, *b) > std::max(c.theta_min, 3.0 * noise);
+  if (!a || !b) return std::nullopt;
+  return std::make_pair(*a, *b);
+}
+
+/// True when the scan really turns at reading i: its side lines meet at an angle above
+/// theta_min and above three times the angle their noise alone would give (a spike of
+/// quantised depth on a far wall does not).
+bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i,
+                      Run within, const ExtractorConfig& c) {
+  const auto sides = side_lines(p, k, i, within, c);
+  if (!sides) return false;
+  const auto& [a, b] = *sides;
+  const double noise = std::sqrt(std::max(0.0, a.covariance(0, 0) + b.covariance(0, 0)));
+  return angle_between(a, b) > std::max(c.theta_min, 3.0 * noise);
 }
 
 /// Real corners of one gap between line runs: peaks of |kappa| above corner_threshold that are
@@ -408,8 +421,9 @@ void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfi
 }
 
 /// IV.C.3: real corners; a lone corner between two lines sits where the lines cross.
-void place_corners(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
-                   const std::vector<Piece>& lines, const std::vector<Gap>& gaps, Layer& layer) {
+void place_corners(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, const Curvature& k,
+                   const std::vector<Piece>& lines, const std::vector<Gap>& gaps,
+                   const ExtractorConfig& c, Layer& layer) {
   for (const Gap& gap : gaps) {
     const LineSegment* before = nullptr;
     const LineSegment* after = nullptr;
@@ -417,20 +431,32 @@ void place_corners(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
       if (piece.run.last < gap.run.first) before = &piece.line;
       if (piece.run.first > gap.run.last && !after) after = &piece.line;
     }
-    for (int i : gap.peaks) {
+    for (std::size_t n = 0; n < gap.peaks.size(); ++n) {
+      const int i = gap.peaks[n];
       Corner corner;
       corner.kind = CornerKind::Real;
       corner.index = i;
       corner.x = p[i].x();
       corner.y = p[i].y();
       corner.angle = M_PI - std::abs(k.kappa[i]);
+      // Where the lines beside the corner cross: the lines around the gap for a lone corner,
+      // else the corner's own side lines (between its neighbouring corners). Trusted only near
+      // the peak; nearly collinear lines cross far away.
+      std::optional<std::pair<LineSegment, LineSegment>> sides;
       if (gap.peaks.size() == 1 && before && after) {
-        const auto x = intersect(*before, *after);
-        // Trust the crossing only near the peak; nearly collinear lines cross far away.
-        if (x && (*x - p[i]).norm() < 0.5 * (before->end - after->start).norm() + 0.1) {
+        sides = std::make_pair(*before, *after);
+      } else {
+        const Run within{n > 0 ? gap.peaks[n - 1] + 1 : cl.first,
+                         n + 1 < gap.peaks.size() ? gap.peaks[n + 1] - 1 : cl.last};
+        sides = side_lines(p, k, i, within, c);
+      }
+      if (sides) {
+        const auto x = intersect(sides->first, sides->second);
+        const double reach = 0.5 * (sides->first.end - sides->second.start).norm() + 0.1;
+        if (x && (*x - p[i]).norm() < std::min(reach, 0.25)) {
           corner.x = x->x();
           corner.y = x->y();
-          corner.angle = interior_angle(*before, *after);
+          corner.angle = interior_angle(sides->first, sides->second);
         }
       }
       layer.corners.push_back(corner);
@@ -494,7 +520,7 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     auto gaps = gaps_between(lines, defined);
     for (Gap& gap : gaps) classify_gap(p, cl, defined, k, c, gap);
     merge_collinear(p, c, lines, gaps);
-    place_corners(p, k, lines, gaps, layer);
+    place_corners(p, cl, k, lines, gaps, c, layer);
     for (const auto& piece : lines) layer.lines.push_back(piece.line);
   }
   if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines, 0);
