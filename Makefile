@@ -8,7 +8,7 @@ SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMake
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-sanitize deps install bench clean
+.PHONY: demo test test-cpp test-python test-sanitize test-properties deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
@@ -25,7 +25,7 @@ $(VENV)/.deps:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv python3-dev)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest matplotlib pillow pyyaml
+	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml
 	touch $@
 
 install: $(VENV)/.installed
@@ -43,6 +43,10 @@ test-cpp: $(VENV)/.deps
 
 test-python: install
 	$(PY) -m pytest
+
+# A longer hunt of the property tests (tests/python/test_properties.py), outside make test.
+test-properties: install
+	LAYERSCAN_PROPERTY_EXAMPLES=5000 $(PY) -m pytest -q tests/python/test_properties.py
 
 bench: install
 	$(PY) tests/bench/bench_extractor.py
