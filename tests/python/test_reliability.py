@@ -219,3 +219,61 @@ def test_config_file_errors_name_the_key(tmp_path, capsys):
     cfg.write_text('{"range_maxx": 3}')
     assert main(["run", str(RECORDING), "--config", str(cfg)]) == 2
     assert "range_maxx" in capsys.readouterr().err
+
+
+def _pcd_variants(tmp_path):
+    good = (Path(__file__).resolve().parents[1] / "data" / "real" / "pcl_office1.pcd").read_bytes()
+    flipped = bytearray(good)
+    for i in range(2000, len(flipped), 997):
+        flipped[i] ^= 0x5A
+    rng = np.random.default_rng(0)
+    header_end = good.index(b"DATA")
+    variants = {"junk": b"hello world\n", "empty": b"", "truncated": good[: len(good) // 2],
+                "header_only": good[:header_end + 30], "flipped": bytes(flipped),
+                "random": rng.integers(0, 256, 5000, dtype=np.uint8).tobytes(),
+                "bad_numbers": good.replace(b"WIDTH 640", b"WIDTH -5", 1),
+                "huge_points": good.replace(b"POINTS 307200", b"POINTS 99999999999", 1)}
+    paths = {}
+    for name, data in variants.items():
+        paths[name] = tmp_path / f"{name}.pcd"
+        paths[name].write_bytes(data)
+    return paths
+
+
+def test_malformed_pcd_files_are_errors_not_crashes(tmp_path):
+    paths = _pcd_variants(tmp_path)
+    done = _in_child(f"""
+        import layerscan
+        for name, path in {({k: str(v) for k, v in paths.items()})!r}.items():
+            try:
+                layerscan.io.read_pcd(path)
+                print(name, "read")
+            except ValueError as e:
+                print(name, "ValueError", "pcd" in str(e))
+    """)
+    assert done.returncode == 0, done.stderr
+    lines = dict(line.split(" ", 1) for line in done.stdout.strip().splitlines())
+    assert set(lines) == set(paths)
+    for name, result in lines.items():
+        assert result.startswith("ValueError True") or (name == "flipped" and result == "read"), (name, result)
+
+
+def test_ascii_and_binary_pcd_files_are_read(tmp_path):
+    pts = np.array([[0.5, -0.2, 1.5], [np.nan, np.nan, np.nan], [1.0, 2.0, 3.0]], np.float32)
+    header = ("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\n"
+              "COUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n")
+    ascii_file = tmp_path / "a.pcd"
+    ascii_file.write_text(header + "DATA ascii\n" + "".join(
+        f"{x} {y} {z} {i}\n" for i, (x, y, z) in enumerate(pts)))
+    binary_file = tmp_path / "b.pcd"
+    rows = np.zeros(3, dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("label", "<u4")])
+    rows["x"], rows["y"], rows["z"], rows["label"] = pts[:, 0], pts[:, 1], pts[:, 2], [0, 1, 2]
+    binary_file.write_bytes((header + "DATA binary\n").encode() + rows.tobytes())
+    for path in (ascii_file, binary_file):
+        cloud = layerscan.io.read_pcd(path)
+        assert not cloud.organized and cloud.points.shape == (3, 3)
+        np.testing.assert_allclose(cloud.points[[0, 2]], pts[[0, 2]])
+        assert np.all(np.isnan(cloud.points[1]))
+        np.testing.assert_array_equal(cloud.fields["label"], [0, 1, 2])
+    with pytest.raises(FileNotFoundError):
+        layerscan.io.read_pcd(tmp_path / "none.pcd")

@@ -8,6 +8,10 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
 #include <limits>
 #include <stdexcept>
 
@@ -38,10 +42,78 @@ std::size_t size_of(std::uint8_t datatype) {
   }
 }
 
+[[noreturn]] void bad(const std::string& path, const std::string& why) {
+  throw std::runtime_error(path + ": not a readable .pcd file (" + why + ")");
+}
+
+/// Checks the header (and, for binary data, the data's size) before PCL reads the file: PCL's
+/// reader crashed on a file that is not a .pcd at all.
+void check_header(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::map<std::string, std::vector<std::string>> keys;
+  std::string line, data;
+  for (int n = 0; n < 64 && data.empty() && std::getline(f, line); ++n) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    std::vector<std::string> values;
+    for (std::string w; words >> w;) values.push_back(w);
+    if (key == "DATA") data = values.empty() ? "?" : values[0];
+    keys[key] = values;
+  }
+  for (const char* k : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS"})
+    if (!keys.count(k)) bad(path, std::string("no ") + k + " line in the header");
+  if (data != "ascii" && data != "binary" && data != "binary_compressed")
+    bad(path, "DATA must be ascii, binary or binary_compressed");
+  const auto& fields = keys["FIELDS"];
+  const std::size_t n_fields = fields.size();
+  if (n_fields == 0 || keys["SIZE"].size() != n_fields || keys["TYPE"].size() != n_fields ||
+      (keys.count("COUNT") && keys["COUNT"].size() != n_fields))
+    bad(path, "FIELDS, SIZE, TYPE and COUNT disagree");
+  auto number = [&](const std::string& text, const char* what) {
+    try {
+      std::size_t used = 0;
+      const long long v = std::stoll(text, &used);
+      if (used != text.size() || v < 0) throw std::invalid_argument(what);
+      return static_cast<std::uint64_t>(v);
+    } catch (const std::exception&) {
+      bad(path, std::string("bad ") + what + " '" + text + "'");
+    }
+  };
+  std::uint64_t point_size = 0;
+  for (std::size_t i = 0; i < n_fields; ++i) {
+    const auto size = number(keys["SIZE"][i], "SIZE");
+    const auto count = keys.count("COUNT") ? number(keys["COUNT"][i], "COUNT") : 1;
+    const std::string& type = keys["TYPE"][i];
+    if (!(size == 1 || size == 2 || size == 4 || size == 8) || (type != "I" && type != "U" && type != "F") ||
+        count == 0 || count > 4096)
+      bad(path, "field '" + fields[i] + "' has an unusable SIZE, TYPE or COUNT");
+    point_size += size * count;
+  }
+  const auto width = number(keys["WIDTH"].empty() ? "" : keys["WIDTH"][0], "WIDTH");
+  const auto height = number(keys["HEIGHT"].empty() ? "" : keys["HEIGHT"][0], "HEIGHT");
+  const auto points = number(keys["POINTS"].empty() ? "" : keys["POINTS"][0], "POINTS");
+  if (width * height != points || points > (1ull << 31)) bad(path, "WIDTH x HEIGHT is not POINTS");
+  if (data == "ascii") return;
+  const std::uint64_t at = static_cast<std::uint64_t>(f.tellg());
+  f.seekg(0, std::ios::end);
+  const std::uint64_t size = static_cast<std::uint64_t>(f.tellg());
+  if (data == "binary" && size < at + points * point_size) bad(path, "the binary data is cut short");
+  if (data == "binary_compressed") {
+    std::uint32_t sizes[2] = {0, 0};
+    f.seekg(static_cast<std::streamoff>(at));
+    if (!f.read(reinterpret_cast<char*>(sizes), sizeof sizes) || size < at + 8 + sizes[0] ||
+        sizes[1] != points * point_size)
+      bad(path, "the compressed data is cut short or of the wrong size");
+  }
+}
+
 }  // namespace
 
 PcdFile read_pcd(const std::string& path) {
   if (!std::ifstream(path).good()) throw std::runtime_error(path + ": no such readable file");
+  check_header(path);
   pcl::PCLPointCloud2 cloud;
   const auto verbosity = pcl::console::getVerbosityLevel();
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // the error is ours to report
