@@ -277,3 +277,33 @@ def test_ascii_and_binary_pcd_files_are_read(tmp_path):
         np.testing.assert_array_equal(cloud.fields["label"], [0, 1, 2])
     with pytest.raises(FileNotFoundError):
         layerscan.io.read_pcd(tmp_path / "none.pcd")
+
+
+def test_corrupted_recordings_play_or_raise(tmp_path):
+    good = RECORDING.read_bytes()
+    rng = np.random.default_rng(1)
+    paths = []
+    for k in range(9):
+        b = bytearray(good)
+        if k % 3 == 0:  # the header and the first records
+            for i in rng.integers(0, 2000, 8):
+                b[i] ^= int(rng.integers(1, 256))
+        elif k % 3 == 1:  # cut anywhere
+            b = b[: int(rng.integers(24, len(b)))]
+        else:  # anywhere
+            for i in rng.integers(0, len(b), 50):
+                b[i] ^= int(rng.integers(1, 256))
+        paths.append(tmp_path / f"c{k}.oni")
+        paths[-1].write_bytes(bytes(b))
+    done = _in_child(f"""
+        import layerscan
+        for p in {[str(p) for p in paths]!r}:
+            try:
+                with layerscan.OpenNI2Grabber(p, T_base_camera=layerscan.camera_pose(0.6), frame_timeout=1.0) as g:
+                    n = sum(1 for _ in g)
+                print("played", n)
+            except layerscan.GrabberError as e:
+                print("refused")
+    """)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("played") + done.stdout.count("refused") == 9
