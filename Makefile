@@ -8,7 +8,7 @@ SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMake
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-sanitize test-properties deps install bench clean
+.PHONY: demo test test-cpp test-python test-sanitize test-properties soak deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
@@ -47,6 +47,10 @@ test-python: install
 # A longer hunt of the property tests (tests/python/test_properties.py), outside make test.
 test-properties: install
 	LAYERSCAN_PROPERTY_EXAMPLES=5000 $(PY) -m pytest -q tests/python/test_properties.py
+
+# Long runs of the capture path (tests/soak/): 100,000 frames and 1,000 open/close cycles.
+soak: install
+	$(PY) tests/soak/soak_grabber.py
 
 bench: install
 	$(PY) tests/bench/bench_extractor.py
