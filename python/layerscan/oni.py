@@ -33,11 +33,7 @@ class OniWriter(_core.OniWriter):
 
     def __init__(self, path, width: int, height: int, fps: int = 30,
                  hfov: float | None = KINECT_HFOV, vfov: float | None = KINECT_VFOV):
-        if width <= 0 or height <= 0:
-            raise ValueError(f"size: width and height must be positive, got {width}x{height}")
-        if fps <= 0:
-            raise ValueError(f"fps: must be positive, got {fps}")
-        super().__init__(path, int(width), int(height), int(fps), hfov, vfov)
+        super().__init__(path, int(width), int(height), int(fps), hfov, vfov)  # checks them
         self.path = Path(path)
 
 
