@@ -4,6 +4,7 @@
 
 #include "bindings.hpp"
 #include "layerscan/sim/camera.hpp"
+#include "layerscan/structured_light.hpp"
 
 namespace layerscan::bindings {
 
@@ -68,6 +69,9 @@ void bind_sim(py::module_& m) {
       .def_readwrite("sigma", &Noise::sigma)
       .def_readwrite("seed", &Noise::seed);
 
+  s.def("structured_light_sigma", [](double z) { return structured_light_sigma(z); }, py::arg("z"),
+        "Depth noise (m) of a structured-light camera at depth z (m), Nguyen et al. 2012: "
+        "0.0012 + 0.0019 (z - 0.4)^2, constant below 0.4 m.");
   s.def(
       "render",
       [](const Scene& scene, const Camera& camera, const Noise& noise) {

@@ -117,14 +117,8 @@ Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) cons
   const auto sliced = slice_with_passthrough(cloud, config_);
   auto out = describe(sliced.nearest, sliced.robust, ms_since(t0));
   if (!impl_->all_warned(kNoReadings | kBelowGround)) {
-    int valid = 0, below = 0;
-    for (std::size_t i = 0; i < cloud.size(); i += kCheckStep) {
-      const auto& p = cloud[i];
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
-      ++valid;
-      below += p.z < -PoseLimits{}.below_margin;
-    }
-    impl_->frame_warnings(config_, valid, below, out);
+    const FrameCheck check = check_frame(cloud, kCheckStep);
+    impl_->frame_warnings(config_, check.valid, check.below, out);
   }
   return out;
 }

@@ -58,8 +58,7 @@ struct Samples {
 };
 
 double sigma_at(const Eigen::Vector3f& p, const FloorOptions& o) {
-  const double z = std::max(0.0, static_cast<double>(p.z()) - 0.4);
-  return o.sigma_0 + o.sigma_2 * z * z;
+  return structured_light_sigma(p.z(), o.sigma_0, o.sigma_2);
 }
 
 Plane oriented(const Eigen::Vector3d& n, double d) {

@@ -90,6 +90,12 @@ int peak_of(const Curvature& k, Run r) {
   return best;
 }
 
+/// The support of reading i, [i - K_b, i + K_f] (at least k_min each way, eq. 1), within `within`.
+Run support_of(const Curvature& k, int i, Run within, const ExtractorConfig& c) {
+  return {std::max(within.first, i - std::max(k.k_backward[i], c.k_min)),
+          std::min(within.last, i + std::max(k.k_forward[i], c.k_min))};
+}
+
 /// Prefix sums of point moments: the total-least-squares residual of any run in O(1).
 class Moments {
  public:
@@ -252,10 +258,6 @@ std::vector<Gap> gaps_between(const std::vector<Piece>& lines, Run defined) {
   return gaps;
 }
 
-/// True when the scan really turns at reading i: lines fitted to the readings of its support on
-/// either side (at least k_min, within `within`) meet at an angle above theta_min and above
-/// three times the angle their noise alone would give (a spike of quantised depth on a far wall
-/// does not).
 /// Lines fitted to the readings on either side of reading i: its support (half a line's
 /// readings at least, within `within`), the peak's own reading left out of both fits (a lone
 /// noise spike on a face otherwise bends both short fits toward it).
@@ -296,11 +298,10 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
     if (std::any_of(gap.curved.begin(), gap.curved.end(), [&](Run r) { return r.contains(i); }) ||
         std::find(gap.peaks.begin(), gap.peaks.end(), i) != gap.peaks.end())
       continue;
-    const int lo = std::max(gap.run.first, i - std::max(k.k_backward[i], c.k_min));
-    const int hi = std::min(gap.run.last, i + std::max(k.k_forward[i], c.k_min));
+    const Run support = support_of(k, i, gap.run, c);
     // A peak of the other sign nearby is another corner (the two ends of a recess' side).
     bool is_max = true;
-    for (int j = lo; j <= hi && is_max; ++j) {
+    for (int j = support.first; j <= support.last && is_max; ++j) {
       if (k.kappa[j] * k.kappa[i] <= 0) continue;
       const double w = std::abs(k.kappa[j]);
       is_max = !(w > v || (w == v && j < i));  // first of equal maxima wins
@@ -324,14 +325,13 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
       if (q > i) within.last = std::min(within.last, q - 1);
     }
     if (!significant_turn(p, k, i, within, c)) continue;
-    // A peak on a shallow arc (a tin seen from the side) turns too, but a circle fits its
-    // readings far better than two lines meeting at it: then it is a curve, not a corner.
-    const Run around{std::max(cl.first, i - std::max(k.k_backward[i], c.k_min)),
-                     std::min(cl.last, i + std::max(k.k_forward[i], c.k_min))};
     if (two_lines) {
       gap.peaks.push_back(i);
       continue;
     }
+    // A peak on a shallow arc (a tin seen from the side) turns too, but a circle fits its
+    // readings far better than two lines meeting at it: then it is a curve, not a corner.
+    const Run around = support_of(k, i, {cl.first, cl.last}, c);
     if (const auto arc = arc_not_corner(p, around, i, c)) {
       gap.curved.push_back(around);
       if (supported_circle(p, around, *arc, c)) gap.curves.push_back(*arc);
@@ -410,7 +410,7 @@ void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfi
       }
       merge = std::sqrt(sum / (last - first + 1)) <= 1.5 * sigma && worst <= 4.0;
     }
-    if (merge && joint) {
+    if (merge) {
       lines[i] = {{first, last}, *joint};
       lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i) + 1);
       if (gap != gaps.end()) gaps.erase(gap);
@@ -469,9 +469,9 @@ void place_corners(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, con
 /// line_merge_gap metres (a wall seen past a pillar or through a door frame) and that one line
 /// fits within the noise: their readings refitted as one.
 void merge_across_clusters(const std::vector<Eigen::Vector2d>& p, const ExtractorConfig& c,
-                           std::vector<LineSegment>& lines, std::size_t first_line) {
+                           std::vector<LineSegment>& lines) {
   std::vector<Eigen::Vector2d> both;
-  for (std::size_t i = first_line; i + 1 < lines.size();) {
+  for (std::size_t i = 0; i + 1 < lines.size();) {
     const LineSegment& a = lines[i];
     const LineSegment& b = lines[i + 1];
     if ((b.start - a.end).norm() > c.line_merge_gap || angle_between(a, b) > 4 * c.line_merge_angle) {
@@ -523,7 +523,7 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     place_corners(p, cl, k, lines, gaps, c, layer);
     for (const auto& piece : lines) layer.lines.push_back(piece.line);
   }
-  if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines, 0);
+  if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines);
   layer.lines.erase(std::remove_if(layer.lines.begin(), layer.lines.end(),
                                    [&](const LineSegment& s) { return s.length() < c.line_min_length; }),
                     layer.lines.end());
@@ -543,7 +543,7 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
     const LineSegment& a = lines[ia];
     const LineSegment& b = lines[ib];
     if (meet_in_real_corner(a, b)) return;
-    const double crossing = M_PI - angle_between(a, b);  // interior angle of the corner
+    const double crossing = interior_angle(a, b);
     if (crossing < c.virtual_corner_min_angle || crossing > c.virtual_corner_max_angle) return;
     const auto x = intersect(a, b);
     if (!x) return;
@@ -569,7 +569,7 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
     // Skip one segment that stands in front of both neighbours: it occludes their meeting.
     if (i + 2 < lines.size()) {
       const auto& mid = lines[i + 1];
-      if (mean_range(mid) < lines[i].end.norm() && mean_range(mid) < lines[i + 1 + 1].start.norm())
+      if (mean_range(mid) < lines[i].end.norm() && mean_range(mid) < lines[i + 2].start.norm())
         try_pair(i, i + 2);
     }
   }

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "layerscan/pose_sanity.hpp"
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
 #include <cmath>
 #include <cstdint>
 #include <sstream>
@@ -65,6 +68,18 @@ FrameCheck check_frame(const DepthImage& depth, const Intrinsics& intrinsics,
   return depth.encoding == DepthEncoding::UInt16
              ? check_rows<std::uint16_t>(depth, intrinsics, T, step, limits)
              : check_rows<float>(depth, intrinsics, T, step, limits);
+}
+
+FrameCheck check_frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, int step,
+                       const PoseLimits& limits) {
+  FrameCheck c;
+  for (std::size_t i = 0; i < cloud.size(); i += static_cast<std::size_t>(step)) {
+    const auto& p = cloud[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    ++c.valid;
+    c.below += p.z < -limits.below_margin;
+  }
+  return c;
 }
 
 }  // namespace layerscan

@@ -9,7 +9,7 @@ namespace layerscan {
 
 namespace {
 
-constexpr int kBins = 16;            // metres of range, one bin each
+constexpr int kBins = ExtractorConfig::kNoiseBins;  // metres of range, one bin each
 constexpr int kMinPerBin = 20;       // readings a bin needs to count
 constexpr double kMinIncidence = 0.3;  // sine between ray and surface, at least
 constexpr double kChordFactor = 0.6745 * 1.224744871391589;  // median |N(0,1)| sqrt(3/2)
@@ -19,7 +19,9 @@ constexpr double kChordFactor = 0.6745 * 1.224744871391589;  // median |N(0,1)| 
 RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
                           const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
   const RangeNoise model{c.sigma_r, c.sigma_r2, 0};
-  std::array<std::vector<double>, kBins> deviation;
+  // Per-thread scratch: this runs for every layer of every frame, the bins keep their capacity.
+  thread_local std::array<std::vector<double>, kBins> deviation;
+  for (auto& d : deviation) d.clear();
   std::array<double, kBins> r2_sum{};
   for (const auto& cl : clusters)
     for (int i = cl.first + 1; i < cl.last; ++i) {

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/curvature.hpp"
@@ -48,14 +49,17 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
 
   // The range noise (section III's statistical error) is measured on the scan, on clusters cut
   // with the config's model; the thresholds that follow use the measured one.
-  ExtractorConfig config = given;
+  // Only then is the config copied (it holds the layer heights: a heap copy per layer).
+  std::optional<ExtractorConfig> measured;
   if (given.estimate_noise) {
     const RangeNoise noise = estimate_noise(points, detect_clusters(scan, points, given), given);
-    config.sigma_r = noise.s0;
-    config.sigma_r2 = noise.s2;
-    config.measured_sigma = noise.per_metre;
-    config.noise_measured = noise.samples > 0;
+    measured = given;
+    measured->sigma_r = noise.s0;
+    measured->sigma_r2 = noise.s2;
+    measured->measured_sigma = noise.per_metre;
+    measured->noise_measured = noise.samples > 0;
   }
+  const ExtractorConfig& config = measured ? *measured : given;
   layer.noise_s0 = config.sigma_r;
   layer.noise_s2 = config.sigma_r2;
 

@@ -22,7 +22,8 @@ struct ExtractorConfig {
   /// The range noise measured on a scan, per metre of range (m; 0 where the scan had too few
   /// readings there). Not a parameter: the segmentation fills it in its own copy of the config
   /// when estimate_noise is set (see range_noise.hpp); empty, sigma_at() is the model's.
-  std::array<float, 16> measured_sigma{};
+  static constexpr int kNoiseBins = 16;  ///< one per metre of range; the last takes the rest
+  std::array<float, kNoiseBins> measured_sigma{};
   bool noise_measured = false;
 
   /// Range noise (m) of a reading at range r (m), section III's statistical error: the measured
@@ -30,7 +31,7 @@ struct ExtractorConfig {
   /// constant for lasers).
   double sigma_at(double r) const {
     if (noise_measured) {
-      const int bin = r < 0 ? 0 : r >= 15 ? 15 : static_cast<int>(r);
+      const int bin = r < 0 ? 0 : r >= kNoiseBins - 1 ? kNoiseBins - 1 : static_cast<int>(r);
       if (measured_sigma[static_cast<std::size_t>(bin)] > 0)
         return measured_sigma[static_cast<std::size_t>(bin)];
     }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "layerscan/depth_image.hpp"
+#include "layerscan/structured_light.hpp"
 
 namespace layerscan {
 
@@ -37,10 +38,10 @@ struct FloorOptions {
   /// rad: a point whose local normal is farther than this from the plane's is not on it (the
   /// foot of a wall lies near the floor but faces sideways)
   double normal_tolerance = 0.5;
-  /// Depth noise sigma(z) = sigma_0 + sigma_2 (z - 0.4)^2 (m; structured light, Nguyen et al.
-  /// 2012): it weights the least-squares refinement and bounds its inlier distance.
-  double sigma_0 = 0.0012;  ///< m
-  double sigma_2 = 0.0019;  ///< 1/m
+  /// Depth noise sigma(z) = sigma_0 + sigma_2 (z - 0.4)^2 (structured_light_sigma): it weights
+  /// the least-squares refinement and bounds its inlier distance.
+  double sigma_0 = StructuredLightNoise::sigma_0;  ///< m
+  double sigma_2 = StructuredLightNoise::sigma_2;  ///< 1/m
 };
 
 /// The floor seen by the camera and the pose it implies.

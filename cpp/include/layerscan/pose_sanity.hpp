@@ -9,6 +9,12 @@
 
 #include "layerscan/depth_image.hpp"
 
+namespace pcl {
+struct PointXYZ;
+template <typename PointT>
+class PointCloud;
+}  // namespace pcl
+
 namespace layerscan {
 
 /// Limits beyond which a pose is most likely a unit mistake.
@@ -39,5 +45,9 @@ struct FrameCheck {
 /// Samples every step-th pixel of every step-th row of depth, moved by T_base_camera.
 FrameCheck check_frame(const DepthImage& depth, const Intrinsics& intrinsics,
                        const Eigen::Matrix4d& T_base_camera, int step, const PoseLimits& limits = {});
+
+/// The same for a cloud already in the robot frame: every step-th point.
+FrameCheck check_frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, int step,
+                       const PoseLimits& limits = {});
 
 }  // namespace layerscan

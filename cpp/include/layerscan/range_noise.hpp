@@ -13,12 +13,12 @@
 
 namespace layerscan {
 
-/// sigma(r) = s0 + s2 r^2 (m), and the measurement per metre of range behind it.
+/// sigma(r) = s0 + s2 r^2 (m; ExtractorConfig::sigma_at evaluates it), and the measurement per metre of range behind it.
 struct RangeNoise {
   double s0 = 0, s2 = 0;
   int samples = 0;  ///< readings the estimate rests on (0: the config's model)
-  std::array<float, 16> per_metre{};  ///< m, per metre of range; 0 where too few readings
-  double at(double r) const { return s0 + s2 * r * r; }
+  /// m, per metre of range; 0 where too few readings
+  std::array<float, ExtractorConfig::kNoiseBins> per_metre{};
 };
 
 /// The noise of a scan: each reading's distance to the chord of its two neighbours (on smooth

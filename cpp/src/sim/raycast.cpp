@@ -9,6 +9,7 @@
 
 #include "layerscan/camera_pose.hpp"
 #include "layerscan/sim/camera.hpp"
+#include "layerscan/structured_light.hpp"
 
 namespace layerscan::sim {
 
@@ -115,7 +116,8 @@ void kinect_noise(Rendering& r, const Noise& noise, std::mt19937_64& rng) {
         r.depth[p] = 0;
         continue;
       }
-      const double sigma = noise.sigma + 0.0019 * (z - 0.4) * (z - 0.4);
+      const double near = z - StructuredLightNoise::z_0;  // the sim does not clamp below z_0
+      const double sigma = noise.sigma + StructuredLightNoise::sigma_2 * near * near;
       const double noisy = z + sigma * gauss(rng);
       // Disparity (1 / z) is quantised evenly, so depth steps grow as 2.85e-3 z^2.
       constexpr double q = 2.85e-3;

@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._core.sim import structured_light_sigma  # noqa: F401 (the Kinect noise, for tolerances)
+
 LINE_ANGLE = math.radians(5.0)  # rad: directions may differ by at most this
 LINE_OFFSET = 0.06  # m: detected midpoint to the true line
 LINE_OVERLAP = 0.5  # of the shorter segment
@@ -17,10 +19,6 @@ CIRCLE_CENTER = 0.10  # m, or r/2 if larger
 TYPES = ("lines", "corners", "virtual_corners", "circles")
 TOLERANCE_SIGMAS = 3.0  # with a range-dependent noise, tolerances are at least this many sigma
 
-
-def structured_light_sigma(r: float) -> float:
-    """Depth noise of a structured-light camera at range r (m), Nguyen et al. 2012."""
-    return 0.0012 + 0.0019 * max(r - 0.4, 0.0) ** 2
 
 
 @dataclass
