@@ -100,7 +100,8 @@ void bind_config(py::module_& m) {
              validate(k);
              return k;
            }),
-           py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"))
+           py::arg("fx") = Intrinsics{}.fx, py::arg("fy") = Intrinsics{}.fy,
+           py::arg("cx") = Intrinsics{}.cx, py::arg("cy") = Intrinsics{}.cy)
       .def_readonly("fx", &Intrinsics::fx)
       .def_readonly("fy", &Intrinsics::fy)
       .def_readonly("cx", &Intrinsics::cx)

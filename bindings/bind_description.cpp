@@ -133,8 +133,12 @@ py::object& pose_warning() {
   return category;
 }
 
+void warn_pose(const std::vector<std::string>& messages) {
+  for (const auto& w : messages) py::warnings::warn(w.c_str(), pose_warning(), 2);
+}
+
 Description with_warnings(Description d) {
-  for (const auto& w : d.warnings) py::warnings::warn(w.c_str(), pose_warning(), 2);
+  warn_pose(d.warnings);
   return d;
 }
 

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
-#include <pybind11/warnings.h>
 
 #include <string>
 
@@ -93,8 +92,7 @@ void bind_extractor(py::module_& m) {
            "Segment one real 2-D scan: ranges [m] at angle_min + j * angle_increment [rad]. "
            "NaN, inf, 0 and ranges outside [range_min, range_max) are no return.");
   m.def("camera_pose", [](double height, double pitch, double roll, double x, double y) {
-          for (const auto& w : pose_warnings(height, pitch, roll))
-            py::warnings::warn(w.c_str(), pose_warning(), 2);
+          warn_pose(pose_warnings(height, pitch, roll));
           return camera_pose(height, pitch, roll, x, y);
         }, py::arg("height"), py::arg("pitch") = 0.0,
         py::arg("roll") = 0.0, py::arg("x") = 0.0, py::arg("y") = 0.0,

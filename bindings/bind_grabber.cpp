@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
-#include <pybind11/warnings.h>
 
 #include <filesystem>
 
@@ -64,7 +63,7 @@ FramePtr next_frame(OpenNI2Grabber& g) {
       f = g.next(0.1);
     }
     if (f) {
-      for (const auto& w : f->description.warnings) py::warnings::warn(w.c_str(), pose_warning(), 2);
+      warn_pose(f->description.warnings);
       return f;
     }
     if (g.finished()) throw py::stop_iteration();

@@ -27,6 +27,8 @@ void bind_oni(py::module_& m);
 /// The PoseWarning category, and a description handed back after its warnings were raised as
 /// Python warnings (the GIL must be held).
 py::object& pose_warning();
+/// Each message raised as a PoseWarning (Python's warning filters then decide).
+void warn_pose(const std::vector<std::string>& messages);
 Description with_warnings(Description d);
 
 /// "(H, W)"-style shape and the dtype's name, for error messages.

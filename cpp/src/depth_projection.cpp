@@ -225,7 +225,7 @@ void DepthProjector::window_limits(const float* ranges, const ExtractorConfig& c
   // Cell layout of the work space: band-major, with one extra cell for pixels out of every band.
   for (std::size_t i = 0; i < cells_; ++i)
     limits[i] = std::isfinite(ranges[i])
-                    ? static_cast<float>(ranges[i] + c.robust_window * c.sigma_at(ranges[i]))
+                    ? static_cast<float>(c.robust_limit(ranges[i]))
                     : -std::numeric_limits<float>::infinity();
   limits[cells_] = -std::numeric_limits<float>::infinity();
 }
@@ -269,9 +269,8 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
       if (!(d > depth_min_ && d <= depth_max_)) continue;  // 0, NaN, inf, out of range
       const int band = band_of(tz_ + d * (z0 + static_cast<float>(u) * z_du_), h, bands);
       if (band < 0) continue;
-      const double x = tx_ + d * x_per_depth_[p0 + u], y = ty_ + d * y_per_depth_[p0 + u];
-      const double r = std::hypot(x, y);
-      const int j = binner_.in_range(r) ? binner_.bin(std::atan2(y, x)) : -1;
+      double r;
+      const int j = binner_.reading_of(tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u], r);
       if (j < 0) continue;
       cell[m] = band * readings_ + j;
       range[m] = static_cast<float>(r);

@@ -47,10 +47,10 @@ SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       std::vector<int> count(static_cast<std::size_t>(readings), 0);
       for (const auto index : band) {
         const auto& p = cloud[static_cast<std::size_t>(index)];
-        const double r = std::hypot(p.x, p.y);
-        if (!binner.in_range(r)) continue;
-        const int j = binner.bin(std::atan2(p.y, p.x));
-        if (j < 0 || !(r <= scan[j] + config.robust_window * config.sigma_at(scan[j]))) continue;
+        double exact;
+        const int j = binner.reading_of(p.x, p.y, exact);
+        const float r = static_cast<float>(exact);  // a range as the scan holds it
+        if (j < 0 || !(r <= config.robust_limit(scan[j]))) continue;
         sum[static_cast<std::size_t>(j)] += r;
         ++count[static_cast<std::size_t>(j)];
       }

@@ -5,11 +5,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
 
 from . import _core
+
+# The camera pose without --height/--pitch/--roll, --floor auto or a config file's camera section.
+DEFAULT_POSE = {"height": 0.6, "pitch": 0.0, "roll": 0.0}
 
 
 def _require(ok: bool, message: str) -> None:
@@ -38,13 +42,11 @@ def _pose_args(args, camera) -> dict:
         if args.floor_frames < 1:
             raise ValueError(f"--floor-frames: must be at least 1, got {args.floor_frames}")
         return {"floor_frames": args.floor_frames}
-    pose = {"height": 0.6, "pitch": 0.0, "roll": 0.0, **(camera or {}), **given}
+    pose = {**DEFAULT_POSE, **(camera or {}), **given}
     return {"T_base_camera": _core.camera_pose(pose["height"], pose["pitch"], pose["roll"])}
 
 
 def _print_floor(floor) -> None:
-    import math
-
     print(f"floor: height {floor.height:.3f} m, pitch {floor.pitch:.4f} rad "
           f"({math.degrees(floor.pitch):.2f} deg), roll {floor.roll:.4f} rad "
           f"({math.degrees(floor.roll):.2f} deg), {100 * floor.inlier_ratio:.0f}% of the points on it")
@@ -203,7 +205,7 @@ def _cmd_convert(args) -> int:
 
     for name in ("fx", "fy"):
         v = getattr(args, name)
-        _require(v > 0 and v == v and v != float("inf"), f"--{name}: must be a positive number, got {v}")
+        _require(v > 0 and math.isfinite(v), f"--{name}: must be a positive number, got {v}")
     _require(args.fps >= 1, f"--fps: must be at least 1, got {args.fps}")
     check_output(args.output, args.inputs, "--output")
     with atomic_path(args.output, args.inputs, "--output") as tmp:
@@ -285,6 +287,7 @@ def _cmd_params(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="layerscan", description=__doc__)
+    lens = _core.Intrinsics()  # the Kinect's nominal intrinsics, C++ Intrinsics' defaults
     p.add_argument("--version", action="version", version=_core.__version__)
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -296,9 +299,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="describe live Kinect frames or an .oni recording")
     r.add_argument("source", help="'kinect' (the first OpenNI2 device), a device URI or an .oni file")
-    r.add_argument("--height", type=float, help="camera height above the ground (m; default 0.6)")
-    r.add_argument("--pitch", type=float, help="camera pitch, positive down (rad; default 0)")
-    r.add_argument("--roll", type=float, help="camera roll (rad; default 0)")
+    r.add_argument("--height", type=float,
+                   help=f"camera height above the ground (m; default {DEFAULT_POSE['height']:g})")
+    r.add_argument("--pitch", type=float,
+                   help=f"camera pitch, positive down (rad; default {DEFAULT_POSE['pitch']:g})")
+    r.add_argument("--roll", type=float, help=f"camera roll (rad; default {DEFAULT_POSE['roll']:g})")
     r.add_argument("--floor", choices=["auto"],
                    help="'auto': the pose from the floor seen in the first --floor-frames frames")
     r.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
@@ -327,8 +332,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("inputs", nargs="+", help="16-bit depth images, in frame order")
     c.add_argument("--output", required=True, help=".oni file to write")
     c.add_argument("--scale", type=float, default=0.001, help="metres per unit of the images")
-    c.add_argument("--fx", type=float, default=525.0)
-    c.add_argument("--fy", type=float, default=525.0)
+    c.add_argument("--fx", type=float, default=lens.fx)
+    c.add_argument("--fy", type=float, default=lens.fy)
     c.add_argument("--fps", type=int, default=30)
     c.set_defaults(func=_cmd_convert)
 
@@ -337,10 +342,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--frames", type=int, default=10, help="recordings: frames to pool")
     k.add_argument("--output", help="write the pose as a config file (JSON, or YAML by suffix)")
     k.add_argument("--scale", type=float, default=0.001, help="depth images: metres per unit")
-    k.add_argument("--fx", type=float, default=525.0)
-    k.add_argument("--fy", type=float, default=525.0)
-    k.add_argument("--cx", type=float, default=319.5)
-    k.add_argument("--cy", type=float, default=239.5)
+    for name in ("fx", "fy", "cx", "cy"):
+        k.add_argument(f"--{name}", type=float, default=getattr(lens, name))
     k.set_defaults(func=_cmd_calibrate)
 
     e = sub.add_parser("eval", help="reproduce the paper's Tables I and II on the simulator")

@@ -32,11 +32,17 @@ class ScanBinner {
   /// True when a projected range r (m) may become a reading: range_min <= r < range_max.
   bool in_range(double r) const { return r >= range_min_ && r < range_max_; }
 
+  /// The reading the projected point (x, y) (m) falls in, its range in r; -1 when it is out of
+  /// range (NaN too) or outside the field of view.
+  int reading_of(double x, double y, double& r) const {
+    r = std::hypot(x, y);
+    return in_range(r) ? bin(std::atan2(y, x)) : -1;
+  }
+
   /// Adds the projected point (x, y) (m) to ranges (num_readings() floats): min range per bin.
   void add(float* ranges, double x, double y) const {
-    const double r = std::hypot(x, y);
-    if (!in_range(r)) return;  // also rejects NaN
-    const int j = bin(std::atan2(y, x));
+    double r;
+    const int j = reading_of(x, y, r);
     if (j >= 0 && static_cast<float>(r) < ranges[j]) ranges[j] = static_cast<float>(r);
   }
 
