@@ -6,12 +6,7 @@
 #include <vector>
 
 #include "layerscan/config.hpp"
-
-namespace pcl {
-struct PointXYZ;
-template <typename PointT>
-class PointCloud;
-}  // namespace pcl
+#include "layerscan/pcl_fwd.hpp"
 
 namespace layerscan {
 

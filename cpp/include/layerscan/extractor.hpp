@@ -9,12 +9,7 @@
 #include "layerscan/config.hpp"
 #include "layerscan/depth_image.hpp"
 #include "layerscan/description.hpp"
-
-namespace pcl {
-struct PointXYZ;
-template <typename PointT>
-class PointCloud;
-}  // namespace pcl
+#include "layerscan/pcl_fwd.hpp"
 
 namespace layerscan {
 

@@ -8,12 +8,7 @@
 #include <vector>
 
 #include "layerscan/depth_image.hpp"
-
-namespace pcl {
-struct PointXYZ;
-template <typename PointT>
-class PointCloud;
-}  // namespace pcl
+#include "layerscan/pcl_fwd.hpp"
 
 namespace layerscan {
 
