@@ -52,52 +52,177 @@ def _print_floor(floor) -> None:
           f"({math.degrees(floor.roll):.2f} deg), {100 * floor.inlier_ratio:.0f}% of the points on it")
 
 
-def _play(source, config, pose, args, picture=None, scene=None, title=None) -> int:
-    """Runs a grabber over source, printing a line per frame and the last frame's table."""
+class _GrabberStream:
+    """The OpenNI2 grabber over a device or an .oni recording."""
+
+    def __init__(self, source, config, pose, args):
+        self.source, self.config, self.pose, self.args = source, config, pose, args
+        self.grabber = None
+
+    def __enter__(self):
+        a = self.args
+        self.grabber = _core.OpenNI2Grabber(self.source, config=self.config, **self.pose,
+                                            realtime=getattr(a, "realtime", False),
+                                            repeat=getattr(a, "repeat", False),
+                                            record=getattr(a, "record", None)).__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        return self.grabber.__exit__(*exc)
+
+    def header(self) -> str:
+        g, k = self.grabber, self.grabber.intrinsics
+        return (f"source: {self.source or 'first OpenNI2 device'} ({g.width}x{g.height} @ "
+                f"{g.fps:g} Hz, fx {k.fx:.1f} fy {k.fy:.1f}"
+                + (f", {g.frame_count} frames)" if g.is_file else ")"))
+
+    @property
+    def count(self):
+        g = self.grabber
+        return g.frame_count if g.is_file and not getattr(self.args, "repeat", False) else None
+
+    @property
+    def floor(self):
+        return self.grabber.floor
+
+    @property
+    def scan_time(self) -> float:
+        return 1.0 / self.grabber.fps if self.grabber.fps > 0 else 0.0
+
+    def frames(self):
+        from .runner import grabber_frames
+
+        return grabber_frames(self.grabber)
+
+    def footer(self) -> str:
+        return f", {self.grabber.dropped} dropped"
+
+
+class _FileStream:
+    """A sources.Source (bag, .pcd, images, CARMEN log) described by an Extractor."""
+
+    def __init__(self, open_source, config, pose):
+        self.open_source, self.config, self.pose = open_source, config, pose
+        self.source = self.describer = None
+
+    def __enter__(self):
+        from .runner import SourceDescriber
+
+        self.source = self.open_source()
+        try:
+            if self.source.kind == "scan" and self.config is None:
+                import warnings
+
+                warnings.warn("laser scans with the kinect config: pass --preset (sick_lms, "
+                              "hokuyo_urg, hokuyo_utm) for the laser's noise and limits",
+                              UserWarning, stacklevel=1)
+            self.describer = SourceDescriber(self.source, self.config or _core.ExtractorConfig(),
+                                             self.pose.get("T_base_camera"),
+                                             self.pose.get("floor_frames", 0))
+        except BaseException:
+            self.source.close()
+            raise
+        return self
+
+    def __exit__(self, *exc):
+        self.source.close()
+        return False
+
+    def header(self) -> str:
+        n = f", {self.source.count} frames" if self.source.count else ""
+        return f"source: {self.source.name} ({self.source.kind}{n})"
+
+    @property
+    def count(self):
+        return self.source.count
+
+    @property
+    def floor(self):
+        return self.describer.floor
+
+    scan_time = 0.0
+
+    def frames(self):
+        return iter(self.describer)
+
+    def footer(self) -> str:
+        return ""
+
+
+def _progress(count):
+    """A tqdm bar (frames, frames/s) on stderr when it is a terminal; None without tqdm."""
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    return tqdm(total=count, unit="frame", file=sys.stderr, disable=None, leave=False,
+                dynamic_ncols=True)
+
+
+def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
+    """Runs a stream, printing a line per frame and the last frame's table, writing JSON lines
+    (--json) and a ROS 2 bag (--bag-out) as it goes: Ctrl-C leaves whole lines and a closed bag."""
     from .report import landmark_table
 
     from .outputs import atomic_path, check_output
 
     _require(args.frames >= 0, f"--frames: must be >= 0 (0 = all), got {args.frames}")
-    inputs = [source, getattr(args, "record", None)]
+    inputs = [*inputs, getattr(args, "record", None)]
     if picture:
         check_output(picture, inputs, "--picture")
-    if getattr(args, "json", None):  # JSON lines go straight to the file: Ctrl-C keeps whole lines
-        check_output(args.json, inputs, "--json")
+    json_path, bag_path = getattr(args, "json", None), getattr(args, "bag_out", None)
+    if json_path:  # JSON lines go straight to the file: Ctrl-C keeps whole lines
+        check_output(json_path, inputs, "--json")
+    if bag_path:
+        from .bag_writer import check_bag_output
+
+        check_bag_output(bag_path)
     last, n, t0 = None, 0, time.perf_counter()
-    out = open(args.json, "w") if getattr(args, "json", None) else None
+    out = bag = bar = None
     try:
-        with _core.OpenNI2Grabber(source, config=config, **pose,
-                                  realtime=getattr(args, "realtime", False),
-                                  repeat=getattr(args, "repeat", False),
-                                  record=getattr(args, "record", None)) as g:
-            k = g.intrinsics
-            print(f"source: {source or 'first OpenNI2 device'} ({g.width}x{g.height} @ {g.fps:g} Hz, "
-                  f"fx {k.fx:.1f} fy {k.fy:.1f}"
-                  + (f", {g.frame_count} frames)" if g.is_file else ")"))
-            for frame in g:
-                if n == 0 and g.floor is not None:
-                    _print_floor(g.floor)
+        with stream:
+            print(stream.header())
+            out = open(json_path, "w") if json_path else None
+            if bag_path:
+                from .bag_writer import BagWriter
+
+                bag = BagWriter(bag_path, frame_id=args.frame_id, scan_time=stream.scan_time)
+            total = stream.count if not args.frames else min(args.frames, stream.count or args.frames)
+            bar = _progress(total)
+            say = bar.write if bar is not None else print
+            for frame in stream.frames():
+                if n == 0 and stream.floor is not None:
+                    _print_floor(stream.floor)
                 n += 1
                 last = frame
                 d = frame.description
                 counts = [sum(len(getattr(l, a)) for l in d.layers) for a in ("lines", "curves", "corners")]
-                print(f"frame {frame.index:5d}  t={frame.timestamp:8.3f} s  lines {counts[0]:3d}  "
-                      f"curves {counts[1]:3d}  corners {counts[2]:3d}  {d.timing_ms['total']:6.2f} ms")
+                say(f"frame {frame.index:5d}  t={frame.timestamp:8.3f} s  lines {counts[0]:3d}  "
+                    f"curves {counts[1]:3d}  corners {counts[2]:3d}  {d.timing_ms['total']:6.2f} ms")
                 if out:
                     out.write(json.dumps({"index": frame.index, "timestamp": frame.timestamp,
                                           **d.to_dict()}) + "\n")
+                if bag:
+                    bag.write(d, frame.stamp_ns)
+                if bar is not None:
+                    bar.update()
                 if args.frames and n >= args.frames:
                     break
-            dropped = g.dropped
+            footer = stream.footer()
     finally:
+        if bar is not None:
+            bar.close()
         if out:
             out.close()
+        if bag:
+            bag.close()
     elapsed = time.perf_counter() - t0
     if last is None:
         print("no frame was captured")
         return 1
-    print(f"\n{n} frames in {elapsed:.2f} s ({n / elapsed:.1f} frames/s), {dropped} dropped")
+    print(f"\n{n} frames in {elapsed:.2f} s ({n / elapsed:.1f} frames/s){footer}")
+    if bag:
+        print(f"ROS 2 bag written to {bag_path} ({bag.frames} frames)")
     print(f"landmarks of frame {last.index}:")
     print(landmark_table(last.description))
     if picture:
@@ -122,15 +247,67 @@ def _cmd_demo(args) -> int:
     print(f"scene '{spec.name}': {spec.description}")
     print("playing the bundled Kinect-like recording through the OpenNI2 grabber\n")
     T = _core.camera_pose(spec.camera_height, spec.camera_pitch, spec.camera_roll)
-    return _play(_bundled_recording(), _core.ExtractorConfig(), {"T_base_camera": T}, args,
-                 picture=args.output,
+    args.frame_id, args.bag_out = "base_link", None
+    stream = _GrabberStream(_bundled_recording(), _core.ExtractorConfig(), {"T_base_camera": T}, args)
+    return _play(stream, args, picture=args.output, inputs=[_bundled_recording()],
                  scene=spec.scene, title="layerscan demo: the bundled paper-like scene")
 
 
-def _cmd_run(args) -> int:
-    source = None if args.source == "kinect" else args.source
+def _is_grabber_source(source: str) -> bool:
+    """'kinect', a device URI or an .oni recording: the OpenNI2 grabber's sources."""
+    return source == "kinect" or source.lower().endswith(".oni") or \
+        ("://" in source and not Path(source).exists())
+
+
+def _intrinsics_args(args):
+    """Intrinsics from --fx --fy --cx --cy: None when none is given (camera_info or the
+    defaults decide), the C++ defaults for those left out."""
+    given = {k: getattr(args, k, None) for k in ("fx", "fy", "cx", "cy")}
+    if all(v is None for v in given.values()):
+        return None
+    lens = _core.Intrinsics()
+    v = {k: (getattr(lens, k) if x is None else x) for k, x in given.items()}
+    for k in ("fx", "fy"):
+        _require(v[k] > 0 and math.isfinite(v[k]), f"--{k}: must be a positive number, got {v[k]}")
+    return _core.Intrinsics(v["fx"], v["fy"], v["cx"], v["cy"])
+
+
+def _run_config(args):
+    """(config, camera section) of run-like commands: --preset, then --config, then --layers."""
     config, camera = _config(args.config, args.preset)
-    return _play(source, config, _pose_args(args, camera), args, picture=args.picture)
+    if getattr(args, "layers", None):
+        try:
+            heights = [float(h) for h in args.layers.split(",")]
+        except ValueError:
+            raise ValueError(f"--layers: expected heights in metres like 0.1,0.3,0.5, got "
+                             f"'{args.layers}'") from None
+        config.layer_heights = heights
+        try:
+            config.validate()
+        except ValueError as e:
+            raise ValueError(f"--layers: {e}") from None
+    return config, camera
+
+
+def _cmd_run(args) -> int:
+    config, camera = _run_config(args)
+    pose = _pose_args(args, camera)
+    if _is_grabber_source(args.source):
+        source = None if args.source == "kinect" else args.source
+        return _play(_GrabberStream(source, config, pose, args), args, picture=args.picture,
+                     inputs=[args.source])
+    from .sources import open_source
+
+    k = _intrinsics_args(args)
+
+    def opened():
+        return open_source(args.source, topic=args.topic, intrinsics=k, scale=args.scale,
+                           depth_format=args.depth_format, fps=args.fps)
+
+    # No --preset and no --config: None tells the stream to warn if the source is a laser.
+    default = args.preset is None and args.config is None and not args.layers
+    return _play(_FileStream(opened, None if default else config, pose), args,
+                 picture=args.picture, inputs=[args.source])
 
 
 def _floor_of_source(args):
@@ -280,6 +457,36 @@ def parameter_table(preset=None) -> str:
     return "\n".join(rows)
 
 
+def _yaml_float(v: float) -> str:
+    """A float YAML 1.1 reads back as one (its exponents need a mantissa with a dot)."""
+    text = repr(float(v))
+    if "e" in text and "." not in text.split("e")[0]:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}.0e{exponent}"
+    return text
+
+
+def config_yaml(preset=None) -> str:
+    """The config (defaults, or a preset's values) as a YAML file `--config` reads, each field
+    with its unit and meaning as a comment."""
+    values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
+    doc = _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0]
+    out = [f"# layerscan ExtractorConfig ({preset or 'defaults'}); pass it to --config",
+           f"# {doc} [m]", "layer_heights: [" + ", ".join(_yaml_float(h) for h in values["layer_heights"]) + "]"]
+    for f in _core.ExtractorConfig.fields():
+        v = values[f["name"]]
+        shown = _yaml_float(v) if f["type"] == "double" else str(int(v))
+        out.append(f"# {f['doc']} [{f['unit']}]")
+        out.append(f"{f['name']}: {shown}")
+    return "\n".join(out) + "\n"
+
+
+def _cmd_config(args) -> int:
+    _require(args.dump, "config: nothing to do; --dump prints the config as YAML")
+    print(config_yaml(args.preset), end="")
+    return 0
+
+
 def _cmd_params(args) -> int:
     print(parameter_table(args.preset))
     return 0
@@ -297,8 +504,11 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
     d.set_defaults(func=_cmd_demo)
 
-    r = sub.add_parser("run", help="describe live Kinect frames or an .oni recording")
-    r.add_argument("source", help="'kinect' (the first OpenNI2 device), a device URI or an .oni file")
+    r = sub.add_parser("run", help="describe a Kinect, an .oni recording, a ROS bag, .pcd files, "
+                                   "depth images or a CARMEN log")
+    r.add_argument("source", help="'kinect' (the first OpenNI2 device), a device URI, an .oni file, "
+                                  "a ROS bag (ROS 2 folder, .mcap, ROS 1 .bag), a .pcd file or folder, "
+                                  "depth images (a file, a folder, TUM's depth.txt) or a CARMEN log")
     r.add_argument("--height", type=float,
                    help=f"camera height above the ground (m; default {DEFAULT_POSE['height']:g})")
     r.add_argument("--pitch", type=float,
@@ -310,12 +520,28 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
                    help="the sensor's config (default: kinect); --config fields go on top")
     r.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
+    r.add_argument("--layers", help="layer_heights: the bands' boundaries (m), comma-separated, rising: 0.1,0.3,0.5 gives two layers")
     r.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
     r.add_argument("--realtime", action="store_true", help="recordings: play at the recorded rate")
     r.add_argument("--repeat", action="store_true", help="recordings: loop")
     r.add_argument("--record", help="record the stream to this .oni file")
     r.add_argument("--json", help="write each frame's description (JSON lines)")
+    r.add_argument("--bag-out", help="write a ROS 2 bag (MCAP) of every layer's LaserScan and the "
+                                     "landmarks' MarkerArray to this new folder")
+    r.add_argument("--frame-id", default="base_link", help="frame_id of the bag's messages")
     r.add_argument("--picture", help="draw the last frame's layers (PNG)")
+    r.add_argument("--topic", help="ROS bags: the topic to read (default: the one depth image, "
+                                   "point cloud or laser scan topic)")
+    for name in ("fx", "fy", "cx", "cy"):
+        r.add_argument(f"--{name}", type=float,
+                       help=f"depth images, bags without camera_info: {name} (px; default "
+                            f"{getattr(lens, name):g})")
+    r.add_argument("--scale", type=float,
+                   help="depth images: metres per unit (default 0.001; TUM's depth.txt 0.0002)")
+    r.add_argument("--depth-format", choices=["raw", "tum", "sun", "nyu"], default="raw",
+                   help="depth images: the dataset's encoding")
+    r.add_argument("--fps", type=float, default=30.0,
+                   help="files without stamps: frame i is stamped i / fps")
     r.set_defaults(func=_cmd_run)
 
     m = sub.add_parser("simulate", help="render a scene into an .oni recording")
@@ -365,6 +591,11 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
                    help="print a sensor preset's values instead of the defaults")
     t.set_defaults(func=_cmd_params)
+    g = sub.add_parser("config", help="print the config as a YAML file for --config")
+    g.add_argument("--dump", action="store_true", help="print every field with its value")
+    g.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
+                   help="a sensor preset's values instead of the defaults")
+    g.set_defaults(func=_cmd_config)
     return p
 
 

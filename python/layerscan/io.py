@@ -9,9 +9,31 @@ from pathlib import Path
 import numpy as np
 
 
-def read_depth_image(path, scale: float = 0.001) -> np.ndarray:
+#: Depth image encodings: raw (value x scale m, 0.001 by default), tum (TUM RGB-D: 1/5000 m per
+#: unit), sun (SUN3D / SUN RGB-D: the 16 bits rotated right by 3, millimetres), nyu (NYU Depth v2
+#: raw Kinect disparity, byte-swapped: 351.3 / (1092.5 - d) m, 2047 = no return).
+DEPTH_FORMATS = ("raw", "tum", "sun", "nyu")
+
+
+def _decode_depth(a: np.ndarray, scale: float | None, depth_format: str) -> np.ndarray:
+    """Metres (float64, 0 = none) of a file's 16-bit values."""
+    v = a.astype(np.uint32)
+    if depth_format == "sun":
+        return (((v >> 3) | (v << 13)) & 0xFFFF).astype(np.float64) * 0.001
+    if depth_format == "nyu":
+        d = (((v >> 8) | (v << 8)) & 0xFFFF).astype(np.float64)
+        with np.errstate(divide="ignore"):
+            m = 351.3 / (1092.5 - d)
+        return np.where((d < 2047) & (m > 0) & (m < 20.0), m, 0.0)  # 2047: no return
+    if scale is None:
+        scale = 1 / 5000 if depth_format == "tum" else 0.001
+    return v.astype(np.float64) * scale
+
+
+def read_depth_image(path, scale: float | None = None, depth_format: str = "raw") -> np.ndarray:
     """A 16-bit single-channel depth image as uint16 millimetres; scale is metres per unit of
-    the file (0.001 for millimetres, 0.0002 for TUM's 1/5000 m). 0 stays "no measurement"."""
+    the file (default 0.001, TUM 0.0002); depth_format one of DEPTH_FORMATS. 0 stays "no
+    measurement"."""
     try:
         from PIL import Image
     except ImportError as e:  # pragma: no cover - depends on the environment
@@ -19,8 +41,10 @@ def read_depth_image(path, scale: float = 0.001) -> np.ndarray:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no such depth image: '{path}'")
-    if not (scale > 0):
-        raise ValueError(f"scale: must be positive, got {scale}")
+    if scale is not None and not (scale > 0 and np.isfinite(scale)):
+        raise ValueError(f"scale: must be a positive number, got {scale}")
+    if depth_format not in DEPTH_FORMATS:
+        raise ValueError(f"depth format '{depth_format}': expected one of {', '.join(DEPTH_FORMATS)}")
     try:
         with Image.open(path) as im:
             a = np.asarray(im)
@@ -29,7 +53,7 @@ def read_depth_image(path, scale: float = 0.001) -> np.ndarray:
     if a.ndim != 2 or a.dtype.kind not in "ui" or a.dtype.itemsize < 2:
         raise ValueError(f"{path}: expected a 16-bit single-channel depth image, got "
                          f"{a.dtype} {a.shape}")
-    mm = np.round(a.astype(np.float64) * (scale * 1000.0))
+    mm = np.round(_decode_depth(a, scale, depth_format) * 1000.0)
     if mm.max(initial=0) > 65535:
         raise ValueError(f"{path}: depth beyond 65.535 m after scaling; is scale right?")
     return mm.astype(np.uint16)

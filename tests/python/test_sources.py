@@ -1,0 +1,151 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""`layerscan run` on files: .pcd files and folders, depth image sequences (TUM's depth.txt,
+the SUN and NYU encodings), CARMEN logs; `layerscan config --dump`."""
+
+import gzip
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import layerscan
+from layerscan import cli, sim
+from layerscan.config_file import load_config
+from layerscan.io import read_depth_image
+from layerscan.runner import to_base
+from layerscan.sources import open_source
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "real"
+
+
+def run(*argv):
+    return cli.main([str(a) for a in argv])
+
+
+def _png(path, a):
+    from PIL import Image
+
+    Image.fromarray(a).save(path)
+    return path
+
+
+def test_pcd_folder_is_one_frame_per_file_in_order(tmp_path, capsys):
+    folder = tmp_path / "clouds"
+    folder.mkdir()
+    for name in ("b.pcd", "c.pcd", "a.pcd"):  # one static view, three files
+        shutil.copy(DATA / "mosd_learn0.pcd", folder / name)
+    (folder / "notes.txt").write_text("other files are left alone")
+    src = open_source(folder)
+    assert src.kind == "points" and src.count == 3
+    got = list(src)
+    want = layerscan.io.read_pcd(folder / "c.pcd").points
+    np.testing.assert_array_equal(got[2].points, want)
+    assert [f.stamp_ns for f in got] == [0, 33_333_333, 66_666_667]
+    assert run("run", folder, "--floor", "auto", "--floor-frames", 1, "--json", tmp_path / "o.jsonl") == 0
+    out = capsys.readouterr().out
+    assert "floor: height" in out
+    frames = [json.loads(x) for x in (tmp_path / "o.jsonl").read_text().splitlines()]
+    assert len(frames) == 3
+    # The same as process_points on the cloud moved by the floor's pose.
+    floor = layerscan.estimate_floor(layerscan.io.read_pcd(folder / "a.pcd").points)
+    d = layerscan.Extractor(layerscan.ExtractorConfig()).process_points(to_base(want, floor.T_base_camera))
+    assert json.dumps(frames[2]["layers"]) == json.dumps(d.to_dict()["layers"])
+
+
+def test_tum_depth_txt_gives_stamps_and_its_scale(tmp_path):
+    seq = tmp_path / "rgbd_dataset"
+    (seq / "depth").mkdir(parents=True)
+    lines = ["# depth maps", "# file: 'x.bag'", "# timestamp filename"]
+    for i in range(3):
+        _png(seq / "depth" / f"{i}.png", np.full((48, 64), 10000 + 500 * i, np.uint16))
+        lines.append(f"{1305031102.160407 + 0.033 * i:.6f} depth/{i}.png")
+    (seq / "depth.txt").write_text("\n".join(lines) + "\n")
+    for path in (seq, seq / "depth.txt"):
+        got = list(open_source(path))
+        assert [f.depth[0, 0] for f in got] == [2000, 2100, 2200]  # 1/5000 m per unit, in mm
+        assert got[1].stamp_ns == round((1305031102.160407 + 0.033) * 1e9)
+    (seq / "depth.txt").write_text("# header\n1305031102.1 depth/0.png\nnot-a-number depth/1.png\n")
+    with pytest.raises(ValueError, match="depth.txt:3"):
+        open_source(seq)
+
+
+def test_dataset_encodings_decode_to_millimetres(tmp_path):
+    mm = np.array([[1000, 2500, 0, 7000]], np.uint16)
+    sun = ((mm.astype(np.uint32) << 3) | (mm.astype(np.uint32) >> 13)).astype(np.uint16)
+    np.testing.assert_array_equal(read_depth_image(_png(tmp_path / "s.png", sun), depth_format="sun"), mm)
+    raw = np.array([[1092.5 - 351.3 / 2.0, 1092.5 - 351.3 / 4.0, 2047, 1200]]).round().astype(np.uint16)
+    got = read_depth_image(_png(tmp_path / "n.png", raw.byteswap()), depth_format="nyu")
+    want = np.round(1000 * 351.3 / (1092.5 - raw[0, :2].astype(float)))
+    np.testing.assert_array_equal(got[0, :2], want)
+    assert abs(int(got[0, 0]) - 2000) < 3 and abs(int(got[0, 1]) - 4000) < 20
+    assert got[0, 2] == 0 and got[0, 3] == 0  # 2047: the Kinect's no-return; beyond the pole
+    with pytest.raises(ValueError, match="depth format"):
+        read_depth_image(tmp_path / "s.png", depth_format="kitti")
+
+
+def test_image_folder_needs_one_size_and_one_kind(tmp_path, capsys):
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    _png(folder / "0.png", np.full((48, 64), 2000, np.uint16))
+    _png(folder / "1.png", np.full((40, 64), 2000, np.uint16))
+    with pytest.raises(ValueError, match="first image has 64x48"):
+        list(open_source(folder))
+    shutil.copy(DATA / "mosd_learn0.pcd", folder / "x.pcd")
+    with pytest.raises(ValueError, match="both .pcd files and depth images"):
+        open_source(folder)
+    (tmp_path / "empty").mkdir()
+    assert run("run", tmp_path / "empty") == 2
+    assert "folder without" in capsys.readouterr().err
+    (tmp_path / "x.txt").write_text("hello")
+    assert run("run", tmp_path / "x.txt") == 2
+    assert "unknown kind of source" in capsys.readouterr().err
+
+
+def test_depth_image_with_intrinsics_flags(tmp_path):
+    spec = sim.load_scene("paper_room")
+    cam = spec.camera()
+    depth = sim.to_millimetres(sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.none, 0, 0))[0])
+    p = _png(tmp_path / "f.png", depth)
+    assert run("run", p, "--height", spec.camera_height, "--fx", 525, "--fy", 525, "--cx", 319.5,
+               "--cy", 239.5, "--json", tmp_path / "o.jsonl") == 0
+    got = json.loads((tmp_path / "o.jsonl").read_text())
+    T = layerscan.camera_pose(spec.camera_height, spec.camera_pitch, spec.camera_roll)
+    want = layerscan.Extractor(layerscan.ExtractorConfig()).process_depth(
+        depth, layerscan.Intrinsics(525, 525, 319.5, 239.5), T)
+    assert json.dumps(got["layers"]) == json.dumps(want.to_dict()["layers"])
+    assert run("run", p, "--fx", -1) == 2
+
+
+@pytest.mark.filterwarnings("always::UserWarning")
+def test_carmen_log_through_run(tmp_path, capsys):
+    beams = np.full(181, 4.0)
+    beams[:40] = 80.0  # no return
+    log = tmp_path / "x.log.gz"
+    with gzip.open(log, "wt") as f:
+        for i in range(3):
+            f.write("FLASER 181 " + " ".join(f"{r:.2f}" for r in beams)
+                    + f" 0 0 0 0 0 0 {100 + 0.1 * i:.3f} host {100 + 0.1 * i:.3f}\n")
+    assert run("run", log, "--preset", "sick_lms", "--json", tmp_path / "o.jsonl") == 0
+    frames = [json.loads(x) for x in (tmp_path / "o.jsonl").read_text().splitlines()]
+    assert len(frames) == 3 and frames[1]["timestamp"] == pytest.approx(100.1)
+    # The arc of r = 4 m is one curve (a circle about the laser), or lines along it: never empty.
+    layer = frames[0]["layers"][0]
+    assert layer["curves"] or layer["lines"]
+    capsys.readouterr()
+    assert run("run", log, "--frames", 1) == 0
+    assert "warning: laser scans with the kinect config: pass --preset" in capsys.readouterr().err
+
+
+def test_config_dump_round_trips(tmp_path, capsys):
+    for preset in (None, "hokuyo_utm"):
+        assert run("config", "--dump", *(["--preset", preset] if preset else [])) == 0
+        text = capsys.readouterr().out
+        path = tmp_path / "c.yaml"
+        path.write_text(text)
+        config, camera = load_config(path)
+        want = layerscan.ExtractorConfig.preset(preset) if preset else layerscan.ExtractorConfig()
+        assert config.to_dict() == want.to_dict() and camera is None
+        assert "# " in text and "[m]" in text
+    assert run("config") == 2
