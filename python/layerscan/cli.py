@@ -170,6 +170,8 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
     inputs = [*inputs, getattr(args, "record", None)]
     if picture:
         check_output(picture, inputs, "--picture")
+    if getattr(args, "picture_3d", None):
+        check_output(args.picture_3d, inputs, "--picture-3d")
     json_path, bag_path = getattr(args, "json", None), getattr(args, "bag_out", None)
     if json_path:  # JSON lines go straight to the file: Ctrl-C keeps whole lines
         check_output(json_path, inputs, "--json")
@@ -226,11 +228,21 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
     print(f"landmarks of frame {last.index}:")
     print(landmark_table(last.description))
     if picture:
-        from .plotting import plot_description
+        from .plotting import plot_description, plot_layers
 
         with atomic_path(picture, inputs, "--picture") as tmp:
-            plot_description(last.description, tmp, scene=scene, title=title)
+            if scene is not None:  # the demo: the paper's Fig. 6 layout beside the scene
+                plot_description(last.description, tmp, scene=scene, title=title)
+            else:
+                plot_layers(last.description, tmp, title=f"frame {last.index}")
         print(f"picture written to {picture}")
+    picture_3d = getattr(args, "picture_3d", None)
+    if picture_3d:
+        from .plotting import plot_layers_3d
+
+        with atomic_path(picture_3d, inputs, "--picture-3d") as tmp:
+            plot_layers_3d(last.description, tmp, title=f"frame {last.index}: the layers at their heights")
+        print(f"3-D picture written to {picture_3d}")
     return 0
 
 
@@ -529,7 +541,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--bag-out", help="write a ROS 2 bag (MCAP) of every layer's LaserScan and the "
                                      "landmarks' MarkerArray to this new folder")
     r.add_argument("--frame-id", default="base_link", help="frame_id of the bag's messages")
-    r.add_argument("--picture", help="draw the last frame's layers (PNG)")
+    r.add_argument("--picture", help="draw the last frame's layers, each with its landmarks (PNG)")
+    r.add_argument("--picture-3d", help="draw the last frame's layers stacked at their heights (PNG)")
     r.add_argument("--topic", help="ROS bags: the topic to read (default: the one depth image, "
                                    "point cloud or laser scan topic)")
     for name in ("fx", "fy", "cx", "cy"):

@@ -130,3 +130,61 @@ def plot_floor(points, estimate, path, title=None, band=0.03):
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
+
+
+def plot_layers(description, path, title=None, columns: int = 3):
+    """Writes a PNG with one top view per layer: its scan and all its landmarks."""
+    plt = _plt()
+    n = len(description.layers)
+    cols = min(columns, n)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.5 * cols, 4.5 * rows), squeeze=False)
+    for i, ax in enumerate(axes.flat):
+        if i >= n:
+            ax.set_axis_off()
+            continue
+        layer = description.layers[i]
+        draw_layer(ax, layer, color=f"C{i % 10}")
+        ax.plot(0, 0, "k>", ms=8)
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.set_title(f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m: {len(layer.lines)} lines, "
+                     f"{len(layer.curves)} curves, {len(layer.corners)} corners", fontsize=9)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def plot_layers_3d(description, path, title=None):
+    """Writes a PNG of the layers stacked at their heights (each at its band's mid height): the
+    scan points, line segments, circles and corners in 3-D."""
+    plt = _plt()
+    fig = plt.figure(figsize=(8, 7))
+    ax = fig.add_subplot(projection="3d")
+    t = np.linspace(0, 2 * np.pi, 48)
+    for i, layer in enumerate(description.layers):
+        z = 0.5 * (layer.z_min + layer.z_max)
+        scan, color = layer.scan, f"C{i % 10}"
+        seen = ~scan.no_return
+        a, r = scan.angles[seen], scan.ranges[seen]
+        ax.scatter(r * np.cos(a), r * np.sin(a), np.full(len(r), z), s=1, color=color,
+                   label=f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m")
+        for s in layer.lines:
+            ax.plot([s.start[0], s.end[0]], [s.start[1], s.end[1]], [z, z], "-", color="k", lw=1.5)
+        for c in layer.curves:
+            ax.plot(c.center[0] + c.radius * np.cos(t), c.center[1] + c.radius * np.sin(t),
+                    np.full(len(t), z), "-", color="g", lw=1.2)
+        for c in layer.corners:
+            ax.scatter([c.x], [c.y], [z], marker="^", s=30, color="r" if c.kind.name == "real" else "orange")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.legend(fontsize=7, markerscale=6, loc="upper left")
+    ax.set_title(title or "layers at their heights")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

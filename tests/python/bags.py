@@ -2,6 +2,8 @@
 """Input bags for the tests: depth images with camera_info, point clouds and laser scans of
 the simulator, written with rosbags as a camera driver would record them."""
 
+from pathlib import Path
+
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
@@ -66,7 +68,7 @@ def read_bag(path):
     from rosbags.highlevel import AnyReader
 
     out = {}
-    with AnyReader([path]) as r:
+    with AnyReader([Path(path)]) as r:
         for conn, t, raw in r.messages():
             out.setdefault(conn.topic, []).append((t, r.deserialize(raw, conn.msgtype)))
     return out

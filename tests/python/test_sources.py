@@ -149,3 +149,16 @@ def test_config_dump_round_trips(tmp_path, capsys):
         assert config.to_dict() == want.to_dict() and camera is None
         assert "# " in text and "[m]" in text
     assert run("config") == 2
+
+
+def test_pictures_of_every_layer_and_in_3d(tmp_path):
+    pytest.importorskip("matplotlib")
+    from PIL import Image
+
+    assert run("run", DATA / "pcl_office1.pcd", "--floor", "auto", "--layers", "0.1,0.3,0.5,0.7",
+               "--picture", tmp_path / "p.png", "--picture-3d", tmp_path / "p3.png") == 0
+    for name in ("p.png", "p3.png"):
+        with Image.open(tmp_path / name) as im:
+            a = np.asarray(im.convert("L"))
+        assert a.shape[0] > 300 and (a < 128).mean() > 0.002  # drawn, not blank
+    assert not list(tmp_path.glob(".p*"))  # no temporary left behind
