@@ -66,9 +66,11 @@ void bind_config(py::module_& m) {
         for (const auto& f : config_fields())
           out.append(py::dict(py::arg("name") = f.name, py::arg("type") = f.type,
                               py::arg("unit") = f.unit, py::arg("doc") = f.doc,
-                              py::arg("default") = f.default_value));
+                              py::arg("default") = f.default_value, py::arg("min") = f.lo,
+                              py::arg("max") = f.hi));
         return out;
-      }, "The scalar fields: name, type, unit, doc, default (layer_heights aside).")
+      }, "The scalar fields: name, type, unit, doc, default, min and max (the closed bounds "
+         "validate() checks, +-inf where there is none; layer_heights aside).")
       .def_static("preset", [](const std::string& name, const py::kwargs& overrides) {
         py::dict fields = py::cast(preset(name)).attr("to_dict")();
         for (const auto& item : overrides) fields[item.first] = item.second;
@@ -79,7 +81,7 @@ void bind_config(py::module_& m) {
       .def_static("preset_names", &preset_names, "The sensors preset() knows.")
       .def(py::pickle([](const ExtractorConfig& c) { return py::cast(c).attr("to_dict")(); },
                       [](const py::dict& d) { return config_from_kwargs(d); }));
-#define LAYERSCAN_BIND_FIELD(type, name, value, unit, doc) \
+#define LAYERSCAN_BIND_FIELD(type, name, value, lo, hi, unit, doc) \
   cfg.def_readwrite(#name, &ExtractorConfig::name, field_doc(unit, doc, value).c_str());
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_BIND_FIELD)
 #undef LAYERSCAN_BIND_FIELD

@@ -2,6 +2,7 @@
 #include "layerscan/config.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 namespace layerscan {
@@ -12,6 +13,13 @@ constexpr int kMaxThreads = 1024;
 
 void require(bool ok, const std::string& field, const std::string& why) {
   if (!ok) throw std::invalid_argument(field + ": " + why);
+}
+
+std::string bound(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream s;
+  s << v;
+  return s.str();
 }
 
 }  // namespace
@@ -29,7 +37,7 @@ void validate(const ExtractorConfig& c) {
       require(h[i] > h[i - 1], "layer_heights",
               "heights must be strictly increasing (index " + std::to_string(i) + ")");
   }
-#define LAYERSCAN_CHECK_FINITE(type, name, value, unit, doc) \
+#define LAYERSCAN_CHECK_FINITE(type, name, value, lo, hi, unit, doc) \
   require(std::isfinite(static_cast<double>(c.name)), #name, "must be finite");
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_CHECK_FINITE)
 #undef LAYERSCAN_CHECK_FINITE
@@ -77,12 +85,18 @@ void validate(const ExtractorConfig& c) {
   require(c.virtual_corner_max_angle >= M_PI / 2 && c.virtual_corner_max_angle < M_PI,
           "virtual_corner_max_angle", "must lie in [pi/2, pi)");
   require(c.virtual_corner_max_distance > 0, "virtual_corner_max_distance", "must be positive");
+  // The table's bounds (config_fields.hpp), after the checks above with their own messages.
+#define LAYERSCAN_CHECK_BOUNDS(type, name, value, lo, hi, unit, doc)                        \
+  require(static_cast<double>(c.name) >= (lo) && static_cast<double>(c.name) <= (hi), #name, \
+          "must lie in [" + bound(lo) + ", " + bound(hi) + "]");
+  LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_CHECK_BOUNDS)
+#undef LAYERSCAN_CHECK_BOUNDS
 }
 
 const std::vector<ConfigFieldInfo>& config_fields() {
   static const std::vector<ConfigFieldInfo> fields = {
-#define LAYERSCAN_FIELD_INFO(type, name, value, unit, doc) \
-  {#name, #type, unit, doc, static_cast<double>(value)},
+#define LAYERSCAN_FIELD_INFO(type, name, value, lo, hi, unit, doc) \
+  {#name, #type, unit, doc, static_cast<double>(value), static_cast<double>(lo), static_cast<double>(hi)},
       LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_FIELD_INFO)
 #undef LAYERSCAN_FIELD_INFO
   };

@@ -454,18 +454,27 @@ def _cmd_eval(args) -> int:
     return 0
 
 
+def _bounds(field) -> str:
+    """The closed bounds of a field as text: [0, inf), [0, 1], ..."""
+    def text(v):
+        return "inf" if v == math.inf else "-inf" if v == -math.inf else f"{v:.4g}"
+
+    lo, hi = field["min"], field["max"]
+    return f"{'(' if math.isinf(lo) else '['}{text(lo)}, {text(hi)}{')' if math.isinf(hi) else ']'}"
+
+
 def parameter_table(preset=None) -> str:
     """The Markdown table of ExtractorConfig's fields, from the C++ field table: the defaults,
     or a preset's values."""
     values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
     head = "default" if preset is None else f"{preset}"
-    rows = [f"| field | {head} | unit | meaning |", "|---|---|---|---|",
-            "| `layer_heights` | `" + str(values["layer_heights"]) + "` | m | "
+    rows = [f"| field | {head} | range | unit | meaning |", "|---|---|---|---|---|",
+            "| `layer_heights` | `" + str(values["layer_heights"]) + "` | rising | m | "
             + _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0] + " |"]
     for f in _core.ExtractorConfig.fields():
         v = values[f["name"]]
         shown = f"{v:g}" if f["type"] == "double" else str(int(v))
-        rows.append(f"| `{f['name']}` | {shown} | {f['unit']} | {f['doc']} |")
+        rows.append(f"| `{f['name']}` | {shown} | {_bounds(f)} | {f['unit']} | {f['doc']} |")
     return "\n".join(rows)
 
 

@@ -13,6 +13,14 @@ using layerscan::ExtractorConfig;
 
 namespace {
 
+/// Sets the scalar field called name (the table's fields, as Python's setattr does).
+void py_like_set(ExtractorConfig& c, const std::string& name, double v) {
+#define LAYERSCAN_SET_FIELD(type, field, value, lo, hi, unit, doc) \
+  if (name == #field) c.field = static_cast<type>(v);
+  LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_SET_FIELD)
+#undef LAYERSCAN_SET_FIELD
+}
+
 /// Expects validate() to reject the config with a message starting with field.
 void expect_rejected(const std::function<void(ExtractorConfig&)>& change, const std::string& field) {
   ExtractorConfig c;
@@ -70,5 +78,26 @@ TEST(Config, FieldTableMatchesTheStruct) {
   for (const auto& f : fields) {
     EXPECT_FALSE(f.unit.empty()) << f.name;
     EXPECT_FALSE(f.doc.empty()) << f.name;
+  }
+}
+
+// Each field's table bounds hold its default and are what validate() enforces: a value just
+// outside a finite bound is refused, naming the field.
+TEST(Config, FieldBoundsAreEnforcedByValidate) {
+  for (const auto& f : layerscan::config_fields()) {
+    EXPECT_LE(f.lo, f.default_value) << f.name;
+    EXPECT_GE(f.hi, f.default_value) << f.name;
+    const double step = f.type == "int" ? 1.0 : 1e-6;
+    for (const double outside : {f.lo - step, f.hi + step}) {
+      if (!std::isfinite(outside)) continue;
+      ExtractorConfig c;
+      py_like_set(c, f.name, outside);
+      try {
+        layerscan::validate(c);
+        ADD_FAILURE() << f.name << " = " << outside << " was accepted";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find(f.name), std::string::npos) << e.what();
+      }
+    }
   }
 }

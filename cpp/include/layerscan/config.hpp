@@ -15,7 +15,7 @@ struct ExtractorConfig {
   /// layer i holds the points with layer_heights[i] <= z < layer_heights[i + 1] (section III).
   std::vector<double> layer_heights{0.1, 0.3, 0.5, 0.7, 0.9, 1.1};
 
-#define LAYERSCAN_DECLARE_FIELD(type, name, value, unit, doc) type name = value;
+#define LAYERSCAN_DECLARE_FIELD(type, name, value, lo, hi, unit, doc) type name = value;
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_DECLARE_FIELD)
 #undef LAYERSCAN_DECLARE_FIELD
 
@@ -58,6 +58,8 @@ struct ConfigFieldInfo {
   std::string unit;
   std::string doc;
   double default_value;
+  double lo;  ///< the value must lie in [lo, hi] (-inf / inf: no bound)
+  double hi;
 };
 
 /// The scalar fields in declaration order (layer_heights is documented on its own).
