@@ -26,6 +26,7 @@ $(VENV)/.deps:
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm
+	$(VENV)/bin/pip install -q ros-rclpy ros-sensor-msgs ros-visualization-msgs ros-diagnostic-msgs ros-rmw-fastrtps-cpp
 	touch $@
 
 install: $(VENV)/.installed

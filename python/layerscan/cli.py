@@ -508,6 +508,21 @@ def _cmd_config(args) -> int:
     return 0
 
 
+def _cmd_ros(args) -> int:
+    try:
+        from . import ros
+    except ImportError as e:
+        raise ValueError(str(e)) from None
+    config, camera = _run_config(args)
+    given = {k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None}
+    if args.floor == "auto" and given:
+        raise ValueError("--floor auto finds height, pitch and roll: give it or them, not both")
+    _require(args.floor_frames >= 1, f"--floor-frames: must be at least 1, got {args.floor_frames}")
+    pose = {**DEFAULT_POSE, **(camera or {}), **given}
+    return ros.main(["layerscan", *args.ros_args], config, pose["height"], pose["pitch"],
+                    pose["roll"], args.floor_frames if args.floor == "auto" else 0)
+
+
 def _cmd_params(args) -> int:
     print(parameter_table(args.preset))
     return 0
@@ -613,6 +628,18 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
                    help="print a sensor preset's values instead of the defaults")
     t.set_defaults(func=_cmd_params)
+    o = sub.add_parser("ros", help="run the ROS 2 node: depth images in, layer scans and landmark "
+                                   "markers out (needs the ros extra); ROS arguments after --ros-args")
+    o.add_argument("--height", type=float, help=f"camera height (m; default {DEFAULT_POSE['height']:g})")
+    o.add_argument("--pitch", type=float, help="camera pitch, positive down (rad; default 0)")
+    o.add_argument("--roll", type=float, help="camera roll (rad; default 0)")
+    o.add_argument("--floor", choices=["auto"], help="'auto': the pose from the floor of the first frames")
+    o.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
+    o.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
+                   help="the sensor's config (default: kinect); --config fields go on top")
+    o.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
+    o.add_argument("--layers", help="layer_heights: the bands' boundaries (m), comma-separated")
+    o.set_defaults(func=_cmd_ros, ros_args=[])
     g = sub.add_parser("config", help="print the config as a YAML file for --config")
     g.add_argument("--dump", action="store_true", help="print every field with its value")
     g.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
@@ -628,7 +655,16 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
 def main(argv=None) -> int:
     import warnings
 
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ros_args = []
+    if "--ros-args" in argv:  # the ROS node's own arguments (remappings, parameters, ...)
+        i = argv.index("--ros-args")
+        argv, ros_args = argv[:i], argv[i:]
     args = build_parser().parse_args(argv)
+    if ros_args:
+        if args.command != "ros":
+            raise SystemExit("layerscan: error: --ros-args belongs to 'layerscan ros'")
+        args.ros_args = ros_args
     shown, warnings.showwarning = warnings.showwarning, _show_warning
     try:
         return args.func(args)
