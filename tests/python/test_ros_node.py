@@ -124,6 +124,8 @@ def ros():
                 node.wait(15)
             except subprocess.TimeoutExpired:
                 node.kill()
+                node.wait()
+        node.stdout.close()
         peer.node.destroy_node()
         rclpy.shutdown()
 
