@@ -149,6 +149,15 @@ class _FileStream:
         return ""
 
 
+def json_line(frame, timing: bool = False) -> str:
+    """One frame's JSON line: index, timestamp and the description, without the timings unless
+    timing (they differ run to run; without them two runs of one input give the same bytes)."""
+    record = {"index": frame.index, "timestamp": frame.timestamp, **frame.description.to_dict()}
+    if not timing:
+        del record["timing_ms"]
+    return json.dumps(record) + "\n"
+
+
 def _progress(count):
     """A tqdm bar (frames, frames/s) on stderr when it is a terminal; None without tqdm."""
     try:
@@ -202,8 +211,7 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
                 say(f"frame {frame.index:5d}  t={frame.timestamp:8.3f} s  lines {counts[0]:3d}  "
                     f"curves {counts[1]:3d}  corners {counts[2]:3d}  {d.timing_ms['total']:6.2f} ms")
                 if out:
-                    out.write(json.dumps({"index": frame.index, "timestamp": frame.timestamp,
-                                          **d.to_dict()}) + "\n")
+                    out.write(json_line(frame, getattr(args, "timing", False)))
                 if bag:
                     bag.write(d, frame.stamp_ns)
                 if bar is not None:
@@ -523,9 +531,72 @@ def _cmd_ros(args) -> int:
                     pose["roll"], args.floor_frames if args.floor == "auto" else 0)
 
 
+def _cmd_batch(args) -> int:
+    from . import batch
+
+    _require(args.frames >= 0, f"--frames: must be >= 0 (0 = all), got {args.frames}")
+    _run_config(args)  # a bad --config, --preset or --layers fails here, before any work
+    summary = batch.run(args.inputs, args.out, batch.run_argv(args), workers=args.workers,
+                        ray=args.ray, force=args.force)
+    for e in summary["inputs"]:
+        state = "skipped (done)" if e.get("skipped") else f"error: {e['error']}" if e["error"] \
+            else f"{e['frames']} frames in {e['seconds']:.2f} s"
+        print(f"{e['input']}: {state}")
+    done = len(summary["inputs"]) - summary["failed"]
+    print(f"\n{done} of {len(summary['inputs'])} inputs described ({summary['frames']} frames, "
+          f"{summary['seconds']:.2f} s, workers: {summary['workers']}); summary in "
+          f"{Path(args.out) / batch.SUMMARY}")
+    return 1 if summary["failed"] else 0
+
+
 def _cmd_params(args) -> int:
     print(parameter_table(args.preset))
     return 0
+
+
+def add_run_outputs(p) -> None:
+    """The outputs of 'layerscan run' (one input's files)."""
+    p.add_argument("--realtime", action="store_true", help="recordings: play at the recorded rate")
+    p.add_argument("--repeat", action="store_true", help="recordings: loop")
+    p.add_argument("--record", help="record the stream to this .oni file")
+    p.add_argument("--json", help="write each frame's description (JSON lines)")
+    p.add_argument("--bag-out", help="write a ROS 2 bag (MCAP) of every layer's LaserScan and the "
+                                     "landmarks' MarkerArray to this new folder")
+    p.add_argument("--frame-id", default="base_link", help="frame_id of the bag's messages")
+    p.add_argument("--picture", help="draw the last frame's layers, each with its landmarks (PNG)")
+    p.add_argument("--picture-3d", help="draw the last frame's layers stacked at their heights (PNG)")
+
+
+def add_run_options(p) -> None:
+    """How 'layerscan run' reads and describes a source: the options 'layerscan batch' passes
+    on to it."""
+    lens = _core.Intrinsics()
+    p.add_argument("--height", type=float,
+                   help=f"camera height above the ground (m; default {DEFAULT_POSE['height']:g})")
+    p.add_argument("--pitch", type=float,
+                   help=f"camera pitch, positive down (rad; default {DEFAULT_POSE['pitch']:g})")
+    p.add_argument("--roll", type=float, help=f"camera roll (rad; default {DEFAULT_POSE['roll']:g})")
+    p.add_argument("--floor", choices=["auto"],
+                   help="'auto': the pose from the floor seen in the first --floor-frames frames")
+    p.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
+    p.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
+                   help="the sensor's config (default: kinect); --config fields go on top")
+    p.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
+    p.add_argument("--layers", help="layer_heights: the bands' boundaries (m), comma-separated, rising: 0.1,0.3,0.5 gives two layers")
+    p.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
+    p.add_argument("--topic", help="ROS bags: the topic to read (default: the one depth image, "
+                                   "point cloud or laser scan topic)")
+    for name in ("fx", "fy", "cx", "cy"):
+        p.add_argument(f"--{name}", type=float,
+                       help=f"depth images, bags without camera_info: {name} (px; default "
+                            f"{getattr(lens, name):g})")
+    p.add_argument("--scale", type=float,
+                   help="depth images: metres per unit (default 0.001; TUM's depth.txt 0.0002)")
+    p.add_argument("--depth-format", choices=["raw", "tum", "sun", "nyu"], default="raw",
+                   help="depth images: the dataset's encoding")
+    p.add_argument("--fps", type=float, default=30.0,
+                   help="files without stamps: frame i is stamped i / fps")
+    p.add_argument("--timing", action="store_true", help="JSON lines: also each frame's timing_ms")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -545,41 +616,20 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("source", help="'kinect' (the first OpenNI2 device), a device URI, an .oni file, "
                                   "a ROS bag (ROS 2 folder, .mcap, ROS 1 .bag), a .pcd file or folder, "
                                   "depth images (a file, a folder, TUM's depth.txt) or a CARMEN log")
-    r.add_argument("--height", type=float,
-                   help=f"camera height above the ground (m; default {DEFAULT_POSE['height']:g})")
-    r.add_argument("--pitch", type=float,
-                   help=f"camera pitch, positive down (rad; default {DEFAULT_POSE['pitch']:g})")
-    r.add_argument("--roll", type=float, help=f"camera roll (rad; default {DEFAULT_POSE['roll']:g})")
-    r.add_argument("--floor", choices=["auto"],
-                   help="'auto': the pose from the floor seen in the first --floor-frames frames")
-    r.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
-    r.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
-                   help="the sensor's config (default: kinect); --config fields go on top")
-    r.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
-    r.add_argument("--layers", help="layer_heights: the bands' boundaries (m), comma-separated, rising: 0.1,0.3,0.5 gives two layers")
-    r.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
-    r.add_argument("--realtime", action="store_true", help="recordings: play at the recorded rate")
-    r.add_argument("--repeat", action="store_true", help="recordings: loop")
-    r.add_argument("--record", help="record the stream to this .oni file")
-    r.add_argument("--json", help="write each frame's description (JSON lines)")
-    r.add_argument("--bag-out", help="write a ROS 2 bag (MCAP) of every layer's LaserScan and the "
-                                     "landmarks' MarkerArray to this new folder")
-    r.add_argument("--frame-id", default="base_link", help="frame_id of the bag's messages")
-    r.add_argument("--picture", help="draw the last frame's layers, each with its landmarks (PNG)")
-    r.add_argument("--picture-3d", help="draw the last frame's layers stacked at their heights (PNG)")
-    r.add_argument("--topic", help="ROS bags: the topic to read (default: the one depth image, "
-                                   "point cloud or laser scan topic)")
-    for name in ("fx", "fy", "cx", "cy"):
-        r.add_argument(f"--{name}", type=float,
-                       help=f"depth images, bags without camera_info: {name} (px; default "
-                            f"{getattr(lens, name):g})")
-    r.add_argument("--scale", type=float,
-                   help="depth images: metres per unit (default 0.001; TUM's depth.txt 0.0002)")
-    r.add_argument("--depth-format", choices=["raw", "tum", "sun", "nyu"], default="raw",
-                   help="depth images: the dataset's encoding")
-    r.add_argument("--fps", type=float, default=30.0,
-                   help="files without stamps: frame i is stamped i / fps")
+    add_run_options(r)
+    add_run_outputs(r)
     r.set_defaults(func=_cmd_run)
+
+    b = sub.add_parser("batch", help="describe many recordings into OUT/<stem>.jsonl (as 'run --json') "
+                                     "and OUT/summary.json, in parallel processes or on Ray")
+    b.add_argument("inputs", nargs="+", help="files, folders and globs of any source 'run' reads")
+    b.add_argument("--out", required=True, help="output folder")
+    b.add_argument("--workers", type=int, help="parallel processes (default: one per core)")
+    b.add_argument("--ray", metavar="ADDRESS",
+                   help="run the inputs as Ray tasks: a cluster address, or 'local' (the ray extra)")
+    b.add_argument("--force", action="store_true", help="redo inputs whose output exists")
+    add_run_options(b)
+    b.set_defaults(func=_cmd_batch)
 
     m = sub.add_parser("simulate", help="render a scene into an .oni recording")
     m.add_argument("scene", help="bundled scene name or scene file (JSON/YAML)")
