@@ -8,12 +8,12 @@ SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMake
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-sanitize test-properties soak deps install bench clean
+.PHONY: demo test test-cpp test-python test-no-openni2 test-sanitize test-properties soak deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
 
-test: test-cpp test-python
+test: test-cpp test-python test-no-openni2
 
 deps: $(VENV)/.deps
 $(VENV)/.deps:
@@ -44,6 +44,13 @@ test-cpp: $(VENV)/.deps
 
 test-python: install
 	$(PY) -m pytest
+
+# The Python package built without OpenNI2 (-Ccmake.define.LAYERSCAN_WITH_OPENNI2=OFF).
+test-no-openni2: $(VENV)/.deps
+	rm -rf build/no-openni2-pkg
+	$(VENV)/bin/pip install -q --no-build-isolation --no-deps --target build/no-openni2-pkg \
+	  -Ccmake.define.LAYERSCAN_WITH_OPENNI2=OFF -Cbuild-dir=build/no-openni2 .
+	PYTHONPATH=build/no-openni2-pkg $(PY) tests/build/check_without_openni2.py
 
 # A longer hunt of the property tests (tests/python/test_properties.py), outside make test.
 test-properties: install

@@ -9,10 +9,16 @@ pybind11_add_module(_core MODULE
   bind_description.cpp
   bind_extractor.cpp
   bind_sim.cpp
-  bind_grabber.cpp
+  bind_frames.cpp
   bind_floor.cpp
   bind_io.cpp
   bind_oni.cpp)
-target_link_libraries(_core PRIVATE layerscan::core layerscan::sim layerscan::io layerscan::openni2)
+target_link_libraries(_core PRIVATE layerscan::core layerscan::sim layerscan::io)
+if(LAYERSCAN_WITH_OPENNI2)
+  target_sources(_core PRIVATE bind_grabber.cpp)
+  target_link_libraries(_core PRIVATE layerscan::openni2)
+else()  # the grabber's stand-in says it was left out
+  target_sources(_core PRIVATE bind_grabber_unavailable.cpp)
+endif()
 layerscan_set_warnings(_core)
 install(TARGETS _core LIBRARY DESTINATION layerscan COMPONENT python)

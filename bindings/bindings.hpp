@@ -19,7 +19,8 @@ void bind_config(py::module_& m);
 void bind_description(py::module_& m);
 void bind_extractor(py::module_& m);
 void bind_sim(py::module_& m);
-void bind_grabber(py::module_& m);
+void bind_frames(py::module_& m);   ///< GrabbedFrame, DeviceInfo, GrabberError
+void bind_grabber(py::module_& m);  ///< OpenNI2Grabber, list_devices (or their stand-ins)
 void bind_floor(py::module_& m);
 void bind_io(py::module_& m);
 void bind_oni(py::module_& m);

@@ -81,8 +81,13 @@ if(LAYERSCAN_INSTALL_CPP)
   include(CMakePackageConfigHelpers)
   install(TARGETS ${LAYERSCAN_EXPORTED_TARGETS} EXPORT layerscanTargets COMPONENT dev
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY include/layerscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
-          FILES_MATCHING PATTERN "*.hpp")
+  if(LAYERSCAN_WITH_OPENNI2)
+    install(DIRECTORY include/layerscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
+            FILES_MATCHING PATTERN "*.hpp")
+  else()  # no grabber library, so no grabber header
+    install(DIRECTORY include/layerscan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev
+            FILES_MATCHING PATTERN "*.hpp" PATTERN "openni2_grabber.hpp" EXCLUDE)
+  endif()
   set(LAYERSCAN_PACKAGE_WITH_OPENNI2 ${LAYERSCAN_WITH_OPENNI2})
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/layerscan/version.hpp
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/layerscan COMPONENT dev)

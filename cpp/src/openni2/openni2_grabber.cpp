@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The capture path, on OpenNI2's own Device / VideoStream / VideoFrameRef: the same code serves
 // a Kinect and an .oni recording (played by OpenNI2's OniFile driver). Pitfalls measured on
-// OpenNI2 2.2 are in ../shared/docs/OPENNI2_NOTES.md; each workaround below cites them.
+// OpenNI2 2.2 are in docs/openni2.md; each workaround below cites them.
 #include "layerscan/openni2_grabber.hpp"
 
 #include <OpenNI.h>
@@ -28,6 +28,7 @@
 #include <cerrno>
 #include <cstdlib>
 
+#include "capture_threads.hpp"
 #include "layerscan/extractor.hpp"
 #include "layerscan/oni_writer.hpp"
 
@@ -57,7 +58,7 @@ bool looks_like_file(const std::string& source) {
 }
 
 /// True when OpenNI2 can take path as it is: printable ASCII and under 255 characters (it
-/// crashed on a non-ASCII path and fails on 256+ characters, OPENNI2_NOTES).
+/// crashed on a non-ASCII path and fails on 256+ characters, docs/openni2.md).
 bool openni_safe(const std::string& path) {
   if (path.size() >= 200) return false;
   return std::all_of(path.begin(), path.end(), [](char c) { return c >= 0x20 && c < 0x7f; });
@@ -113,67 +114,6 @@ void require_writable(const std::string& path) {
 std::mutex open_files_mutex;
 std::set<std::string> open_files;
 
-/// Threads for the capture loops that live as long as the process. OpenNI2 keeps state for
-/// every thread that ever called waitForAnyStream; with capture threads that come and go
-/// (a grabber started and stopped many times) it crashed in pthread_kill on a dead thread's id
-/// under load (seen 4 runs in 5 of the test suite). Reused threads never die.
-class CaptureThreads {
- public:
-  static CaptureThreads& instance() {
-    static auto* pool = new CaptureThreads;  // never destroyed: its threads outlive main()
-    return *pool;
-  }
-
-  /// Runs job on an idle capture thread (a new one when none is idle). The future is ready
-  /// once the thread is idle again, so that a following run() finds it.
-  std::future<void> run(std::function<void()> job) {
-    Job j{std::move(job), {}};
-    auto done = j.done.get_future();
-    std::lock_guard<std::mutex> lock(mutex_);
-    jobs_.push_back(std::move(j));
-    if (jobs_.size() > idle_) {  // more waiting jobs than idle threads: one more thread
-      ++idle_;                   // it counts as idle from now on
-      std::thread([this] { serve(); }).detach();
-    }
-    wake_.notify_one();
-    return done;
-  }
-
- private:
-  struct Job {
-    std::function<void()> fn;
-    std::promise<void> done;
-  };
-
-  void serve() {
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      wake_.wait(lock, [&] { return !jobs_.empty(); });
-      --idle_;
-      Job job = std::move(jobs_.front());
-      jobs_.pop_front();
-      lock.unlock();
-      std::exception_ptr error;
-      try {
-        job.fn();
-      } catch (...) {
-        error = std::current_exception();
-      }
-      lock.lock();
-      ++idle_;  // idle again before the job is announced done, so the next run() finds it
-      if (error)
-        job.done.set_exception(error);
-      else
-        job.done.set_value();
-    }
-  }
-
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::deque<Job> jobs_;
-  std::size_t idle_ = 0;
-};
-
 }  // namespace
 
 struct OpenNI2Grabber::Impl {
@@ -205,6 +145,10 @@ struct OpenNI2Grabber::Impl {
   std::optional<FloorEstimate> floor;  ///< guarded by mutex, like options.T_base_camera's writes
 
   void open();
+  void check_options() const;
+  void open_device();
+  void configure_stream();
+  void read_mode();
   void run();
   void push(std::shared_ptr<GrabbedFrame> frame);
   void describe(GrabbedFrame& frame);
@@ -213,6 +157,18 @@ struct OpenNI2Grabber::Impl {
 };
 
 void OpenNI2Grabber::Impl::open() {
+  check_options();
+  ensure_openni();
+  open_device();
+  if (!device.hasSensor(openni::SENSOR_DEPTH) ||
+      stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK)
+    throw GrabberError("the source has no depth stream: " + openni_error());
+  stream_created = true;
+  configure_stream();
+  read_mode();
+}
+
+void OpenNI2Grabber::Impl::check_options() const {
   validate_rigid(options.T_base_camera);
   if (options.floor_frames < 0) throw std::invalid_argument("floor_frames: must be >= 0");
   if (options.floor_frames > 0) validate(options.floor_options);
@@ -228,8 +184,9 @@ void OpenNI2Grabber::Impl::open() {
       throw GrabberError("cannot record to '" + options.record_path + "': it is the recording "
                          "being played, which recording over it would destroy");
   }
-  ensure_openni();
+}
 
+void OpenNI2Grabber::Impl::open_device() {
   const std::string& src = options.source;
   file = looks_like_file(src);
   if (file) {
@@ -259,12 +216,9 @@ void OpenNI2Grabber::Impl::open() {
   } else if (device.open(src.c_str()) != openni::STATUS_OK) {
     throw GrabberError("cannot open OpenNI2 device '" + src + "': " + openni_error());
   }
+}
 
-  if (!device.hasSensor(openni::SENSOR_DEPTH) ||
-      stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK)
-    throw GrabberError("the source has no depth stream: " + openni_error());
-  stream_created = true;
-
+void OpenNI2Grabber::Impl::configure_stream() {
   if (file) {
     openni::PlaybackControl* playback = device.getPlaybackControl();
     // Repeat stays on in OpenNI2 (off, its player spins a core after the last frame); the
@@ -273,7 +227,7 @@ void OpenNI2Grabber::Impl::open() {
     // Manual speed (-1): a frame is produced per waitForAnyStream, every frame exactly once.
     playback->setSpeed(options.realtime ? 1.0f : -1.0f);
     frames = playback->getNumberOfFrames(stream);
-    if (frames <= 0) throw GrabberError("recording '" + src + "' holds no depth frames");
+    if (frames <= 0) throw GrabberError("recording '" + options.source + "' holds no depth frames");
   } else {
     // setVideoMode fails on file devices; on a live device ask for the requested mode.
     const auto& modes = stream.getSensorInfo().getSupportedVideoModes();
@@ -290,8 +244,10 @@ void OpenNI2Grabber::Impl::open() {
                          " Hz DEPTH_1_MM mode");
     stream.setMirroringEnabled(false);
   }
+}
 
-  // Mode and field of view are read once, before start().
+/// Mode and field of view, read once, before start().
+void OpenNI2Grabber::Impl::read_mode() {
   const openni::VideoMode mode = stream.getVideoMode();
   if (mode.getPixelFormat() != openni::PIXEL_FORMAT_DEPTH_1_MM)
     throw GrabberError("the depth stream is not in millimetres (pixel format " +
@@ -479,7 +435,7 @@ void OpenNI2Grabber::start() {
     std::lock_guard<std::mutex> lock(d.mutex);
     d.ended = false;
   }
-  d.worker = CaptureThreads::instance().run([&d] { d.run(); });
+  d.worker = detail::CaptureThreads::instance().run([&d] { d.run(); });
 }
 
 void OpenNI2Grabber::stop() {
