@@ -55,7 +55,7 @@ Curvature adaptive_curvature(const std::vector<Eigen::Vector2d>& p,
       const double cosine = std::clamp(f.dot(b) / (nf * nb), -1.0, 1.0);
       const double cross = f.x() * b.y() - f.y() * b.x();
       // Eq. 3 gives the angle between f and b (pi on a straight line); kappa is its signed
-      // deviation from straight, so that thresholds like theta_min apply (ALGORITHM_NOTES).
+      // deviation from straight, so that thresholds like theta_min apply (docs/algorithm.md).
       out.kappa[i] = (cross >= 0 ? 1.0 : -1.0) * (M_PI - std::acos(cosine));
     }
   }

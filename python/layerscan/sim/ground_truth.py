@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Ground truth per layer: what a perfect (noise-free) virtual laser sees in each band of a
 simulated scene, occlusions included, derived from the scene's exact geometry and the
-renderer's per-pixel labels, never from a detector's output (ALGORITHM_NOTES, "Judging")."""
+renderer's per-pixel labels, never from a detector's output (docs/algorithm.md, "Judging accuracy")."""
 
 from __future__ import annotations
 

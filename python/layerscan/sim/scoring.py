@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""TruePos / FalsePos of detected landmarks against ground truth (ALGORITHM_NOTES, "Judging
+"""TruePos / FalsePos of detected landmarks against ground truth (docs/algorithm.md, "Judging
 accuracy", after Nguyen et al. 2005). One definition for tests, benchmarks and users."""
 
 from __future__ import annotations
