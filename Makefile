@@ -3,17 +3,17 @@
 SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
-APT_PACKAGES := g++ libpcl-dev libopenni2-dev libeigen3-dev libgtest-dev pkg-config
+APT_PACKAGES := g++ libpcl-dev libopenni2-dev libeigen3-dev libgtest-dev pkg-config clang-format
 SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMakeLists.txt pyproject.toml 2>/dev/null)
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-no-openni2 test-sanitize test-properties soak deps install bench clean
+.PHONY: demo test test-cpp test-python test-no-openni2 check-format format test-sanitize test-properties soak deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
 
-test: test-cpp test-python test-no-openni2
+test: check-format test-cpp test-python test-no-openni2
 
 deps: $(VENV)/.deps
 $(VENV)/.deps:
@@ -25,7 +25,7 @@ $(VENV)/.deps:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv python3-dev)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray
+	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray ruff
 	$(VENV)/bin/pip install -q ros-rclpy ros-sensor-msgs ros-visualization-msgs ros-diagnostic-msgs ros-rmw-fastrtps-cpp
 	touch $@
 
@@ -44,6 +44,17 @@ test-cpp: $(VENV)/.deps
 
 test-python: install
 	$(PY) -m pytest
+
+# Formatting: clang-format (.clang-format) for C++, ruff (pyproject.toml) for Python.
+CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'bindings/*.cpp' 'bindings/*.hpp' 'tests/cpp/*.cpp' 'tests/cpp/*.hpp')
+check-format: $(VENV)/.deps
+	@clang-format --dry-run --Werror $(CXX_SOURCES) && echo "C++ formatting: clean"
+	$(VENV)/bin/ruff format --check --quiet python tests docs
+	$(VENV)/bin/ruff check --quiet python tests docs
+
+format: $(VENV)/.deps
+	clang-format -i $(CXX_SOURCES)
+	$(VENV)/bin/ruff format --quiet python tests docs
 
 # The Python package built without OpenNI2 (-Ccmake.define.LAYERSCAN_WITH_OPENNI2=OFF).
 test-no-openni2: $(VENV)/.deps

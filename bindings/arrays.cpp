@@ -10,7 +10,9 @@ std::string shape_of(const py::array& a) {
   return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
-std::string dtype_of(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
+std::string dtype_of(const py::array& a) {
+  return py::str(a.dtype()).cast<std::string>();
+}
 
 DepthImage depth_view(const py::array& depth, const py::object& depth_scale, py::array& keep) {
   if (depth.ndim() != 2)

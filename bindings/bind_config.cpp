@@ -59,25 +59,32 @@ void bind_config(py::module_& m) {
                      "layer_heights[i] <= z < layer_heights[i+1]")
       .def_property_readonly("num_layers", &ExtractorConfig::num_layers)
       .def_property_readonly("num_readings", &ExtractorConfig::num_readings)
-      .def("validate", [](const ExtractorConfig& c) { validate(c); },
-           "Raise ValueError naming the first invalid field.")
-      .def_static("fields", [] {
-        py::list out;
-        for (const auto& f : config_fields())
-          out.append(py::dict(py::arg("name") = f.name, py::arg("type") = f.type,
-                              py::arg("unit") = f.unit, py::arg("doc") = f.doc,
-                              py::arg("default") = f.default_value, py::arg("min") = f.lo,
-                              py::arg("max") = f.hi));
-        return out;
-      }, "The scalar fields: name, type, unit, doc, default, min and max (the closed bounds "
-         "validate() checks, +-inf where there is none; layer_heights aside).")
-      .def_static("preset", [](const std::string& name, const py::kwargs& overrides) {
-        py::dict fields = py::cast(preset(name)).attr("to_dict")();
-        for (const auto& item : overrides) fields[item.first] = item.second;
-        return config_from_kwargs(fields);
-      }, py::arg("name"),
-      "The config of a sensor (see preset_names()), with fields overridden by keyword; "
-      "ValueError for an unknown name, listing the names.")
+      .def(
+          "validate", [](const ExtractorConfig& c) { validate(c); },
+          "Raise ValueError naming the first invalid field.")
+      .def_static(
+          "fields",
+          [] {
+            py::list out;
+            for (const auto& f : config_fields())
+              out.append(py::dict(py::arg("name") = f.name, py::arg("type") = f.type,
+                                  py::arg("unit") = f.unit, py::arg("doc") = f.doc,
+                                  py::arg("default") = f.default_value, py::arg("min") = f.lo,
+                                  py::arg("max") = f.hi));
+            return out;
+          },
+          "The scalar fields: name, type, unit, doc, default, min and max (the closed bounds "
+          "validate() checks, +-inf where there is none; layer_heights aside).")
+      .def_static(
+          "preset",
+          [](const std::string& name, const py::kwargs& overrides) {
+            py::dict fields = py::cast(preset(name)).attr("to_dict")();
+            for (const auto& item : overrides) fields[item.first] = item.second;
+            return config_from_kwargs(fields);
+          },
+          py::arg("name"),
+          "The config of a sensor (see preset_names()), with fields overridden by keyword; "
+          "ValueError for an unknown name, listing the names.")
       .def_static("preset_names", &preset_names, "The sensors preset() knows.")
       .def(py::pickle([](const ExtractorConfig& c) { return py::cast(c).attr("to_dict")(); },
                       [](const py::dict& d) { return config_from_kwargs(d); }));
@@ -85,13 +92,16 @@ void bind_config(py::module_& m) {
   cfg.def_readwrite(#name, &ExtractorConfig::name, field_doc(unit, doc, value).c_str());
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_BIND_FIELD)
 #undef LAYERSCAN_BIND_FIELD
-  cfg.def("to_dict", [](const ExtractorConfig& c) {
-    py::object self = py::cast(c);
-    py::dict d;
-    d["layer_heights"] = c.layer_heights;
-    for (const auto& f : config_fields()) d[f.name.c_str()] = self.attr(f.name.c_str());
-    return d;
-  }, "The configuration as a plain dict (JSON-ready).");
+  cfg.def(
+      "to_dict",
+      [](const ExtractorConfig& c) {
+        py::object self = py::cast(c);
+        py::dict d;
+        d["layer_heights"] = c.layer_heights;
+        for (const auto& f : config_fields()) d[f.name.c_str()] = self.attr(f.name.c_str());
+        return d;
+      },
+      "The configuration as a plain dict (JSON-ready).");
   cfg.def("__repr__", [](const ExtractorConfig& c) {
     return "ExtractorConfig(" + py::repr(py::cast(c).attr("to_dict")()).cast<std::string>() + ")";
   });

@@ -15,7 +15,8 @@ void bind_description(py::module_& m) {
       .def_readonly("range_min", &Scan::range_min)
       .def_readonly("range_max", &Scan::range_max)
       .def_property_readonly(
-          "ranges", [](py::object self) { return readonly_view(self.cast<const Scan&>().ranges, self); },
+          "ranges",
+          [](py::object self) { return readonly_view(self.cast<const Scan&>().ranges, self); },
           "float32 (M,) read-only view [m]; readings with no return hold range_max")
       .def_property_readonly(
           "no_return",
@@ -23,12 +24,15 @@ void bind_description(py::module_& m) {
             return readonly_view(self.cast<const Scan&>().no_return, self).attr("view")("bool");
           },
           "bool (M,) read-only view: True where the reading saw nothing")
-      .def_property_readonly("angles", [](const Scan& s) {
-        py::array_t<double> a(s.size());
-        auto v = a.mutable_unchecked<1>();
-        for (int j = 0; j < s.size(); ++j) v(j) = s.angle(j);
-        return a;
-      }, "float64 (M,) bearing of each reading [rad]")
+      .def_property_readonly(
+          "angles",
+          [](const Scan& s) {
+            py::array_t<double> a(s.size());
+            auto v = a.mutable_unchecked<1>();
+            for (int j = 0; j < s.size(); ++j) v(j) = s.angle(j);
+            return a;
+          },
+          "float64 (M,) bearing of each reading [rad]")
       .def("__len__", &Scan::size);
 
   py::class_<ScanPoint>(m, "ScanPoint", "A reading singled out as a breakpoint or rupture point.")
@@ -36,7 +40,8 @@ void bind_description(py::module_& m) {
       .def_readonly("y", &ScanPoint::y)
       .def_readonly("index", &ScanPoint::index);
 
-  py::class_<LineSegment>(m, "LineSegment", "x cos(alpha) + y sin(alpha) = d, d >= 0 (metres, radians).")
+  py::class_<LineSegment>(m, "LineSegment",
+                          "x cos(alpha) + y sin(alpha) = d, d >= 0 (metres, radians).")
       .def(py::init([](double alpha, double d, const Eigen::Vector2d& start,
                        const Eigen::Vector2d& end, int first, int last) {
              LineSegment s;
@@ -91,13 +96,16 @@ void bind_description(py::module_& m) {
       .def_readonly("kind", &Corner::kind)
       .def_readonly("angle", &Corner::angle)
       .def_readonly("index", &Corner::index)
-      .def_readonly("line_a", &Corner::line_a, "virtual corners: index of one line in layer.lines (-1 for real)")
-      .def_readonly("line_b", &Corner::line_b, "virtual corners: index of the other line (-1 for real)");
+      .def_readonly("line_a", &Corner::line_a,
+                    "virtual corners: index of one line in layer.lines (-1 for real)")
+      .def_readonly("line_b", &Corner::line_b,
+                    "virtual corners: index of the other line (-1 for real)");
 
   py::class_<Layer>(m, "Layer", "One virtual laser and its landmarks.")
       .def_readonly("z_min", &Layer::z_min)
       .def_readonly("z_max", &Layer::z_max)
-      .def_readonly("scan", &Layer::scan, "the scan the landmarks come from (robust_scan: the robust nearest surface)")
+      .def_readonly("scan", &Layer::scan,
+                    "the scan the landmarks come from (robust_scan: the robust nearest surface)")
       .def_property_readonly(
           "nearest",
           [](py::object self) { return readonly_view(self.cast<const Layer&>().nearest, self); },
@@ -107,8 +115,9 @@ void bind_description(py::module_& m) {
           "curvature",
           [](py::object self) { return readonly_view(self.cast<const Layer&>().curvature, self); },
           "float64 (M,) signed adaptive curvature kappa per reading [rad]; NaN where undefined")
-      .def_property_readonly("noise", [](const Layer& l) { return py::make_tuple(l.noise_s0, l.noise_s2); },
-                             "(s0, s2): the range noise sigma(r) = s0 + s2 r^2 [m] the thresholds used")
+      .def_property_readonly(
+          "noise", [](const Layer& l) { return py::make_tuple(l.noise_s0, l.noise_s2); },
+          "(s0, s2): the range noise sigma(r) = s0 + s2 r^2 [m] the thresholds used")
       .def_readonly("breakpoints", &Layer::breakpoints)
       .def_readonly("rupture_points", &Layer::rupture_points)
       .def_readonly("lines", &Layer::lines)

@@ -5,9 +5,9 @@
 #include <string>
 
 #include "bindings.hpp"
-#include "layerscan/extractor.hpp"
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/camera_pose.hpp"
+#include "layerscan/extractor.hpp"
 #include "layerscan/landmarks.hpp"
 #include "layerscan/pose_sanity.hpp"
 #include "layerscan/virtual_laser.hpp"
@@ -91,16 +91,20 @@ void bind_extractor(py::module_& m) {
            py::arg("angle_increment"), py::arg("range_max") = py::none(),
            "Segment one real 2-D scan: ranges [m] at angle_min + j * angle_increment [rad]. "
            "NaN, inf, 0 and ranges outside [range_min, range_max) are no return.");
-  m.def("camera_pose", [](double height, double pitch, double roll, double x, double y) {
-          warn_pose(pose_warnings(height, pitch, roll));
-          return camera_pose(height, pitch, roll, x, y);
-        }, py::arg("height"), py::arg("pitch") = 0.0,
-        py::arg("roll") = 0.0, py::arg("x") = 0.0, py::arg("y") = 0.0,
-        "T_base_camera (4x4) of a camera at (x, y, height) [m] looking along +x, pitched down "
-        "and rolled [rad]. A PoseWarning names a height in millimetres or angles in degrees.");
-  m.def("breakpoint_threshold", &breakpoint_threshold, py::arg("previous_range"),
-        py::arg("delta_phi"), py::arg("config"),
-        "The adaptive breakpoint detector's D_max (section IV.A) after a reading at previous_range.");
+  m.def(
+      "camera_pose",
+      [](double height, double pitch, double roll, double x, double y) {
+        warn_pose(pose_warnings(height, pitch, roll));
+        return camera_pose(height, pitch, roll, x, y);
+      },
+      py::arg("height"), py::arg("pitch") = 0.0, py::arg("roll") = 0.0, py::arg("x") = 0.0,
+      py::arg("y") = 0.0,
+      "T_base_camera (4x4) of a camera at (x, y, height) [m] looking along +x, pitched down "
+      "and rolled [rad]. A PoseWarning names a height in millimetres or angles in degrees.");
+  m.def(
+      "breakpoint_threshold", &breakpoint_threshold, py::arg("previous_range"),
+      py::arg("delta_phi"), py::arg("config"),
+      "The adaptive breakpoint detector's D_max (section IV.A) after a reading at previous_range.");
   m.def("find_virtual_corners", &find_virtual_corners, py::arg("lines"), py::arg("real_corners"),
         py::arg("angle_min"), py::arg("angle_max"), py::arg("config"),
         "The virtual-corner rule of section IV.C.3 on line segments in scan order (the ground "

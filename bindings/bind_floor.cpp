@@ -13,7 +13,8 @@ namespace layerscan::bindings {
 namespace {
 
 double as_number(const py::handle& v, const std::string& name) {
-  if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
+  if (py::isinstance<py::bool_>(v) ||
+      !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)))
     throw py::type_error(name + ": expected a number, got " +
                          py::str(py::type::of(v).attr("__name__")).cast<std::string>());
   return v.cast<double>();
@@ -38,23 +39,40 @@ FloorOptions options_from(const py::dict& kwargs) {
       if (!a || a.ndim() != 1 || a.shape(0) != 3)
         throw py::value_error("up_prior: expected 3 numbers (a direction in the optical frame)");
       o.up_prior = Eigen::Vector3d(a.at(0), a.at(1), a.at(2));
-    } else if (key == "max_tilt") { o.max_tilt = as_number(v, key);
-    } else if (key == "tilt_sigma") { o.tilt_sigma = as_number(v, key);
-    } else if (key == "distance_threshold") { o.distance_threshold = as_number(v, key);
-    } else if (key == "min_inlier_ratio") { o.min_inlier_ratio = as_number(v, key);
-    } else if (key == "min_inliers") { o.min_inliers = as_int(v, key);
-    } else if (key == "max_below_ratio") { o.max_below_ratio = as_number(v, key);
-    } else if (key == "below_margin") { o.below_margin = as_number(v, key);
-    } else if (key == "stride") { o.stride = as_int(v, key);
-    } else if (key == "max_points") { o.max_points = as_int(v, key);
-    } else if (key == "max_iterations") { o.max_iterations = as_int(v, key);
-    } else if (key == "sample_radius") { o.sample_radius = as_number(v, key);
-    } else if (key == "max_planes") { o.max_planes = as_int(v, key);
-    } else if (key == "depth_max") { o.depth_max = as_number(v, key);
-    } else if (key == "normal_baseline") { o.normal_baseline = as_number(v, key);
-    } else if (key == "normal_tolerance") { o.normal_tolerance = as_number(v, key);
-    } else if (key == "sigma_0") { o.sigma_0 = as_number(v, key);
-    } else if (key == "sigma_2") { o.sigma_2 = as_number(v, key);
+    } else if (key == "max_tilt") {
+      o.max_tilt = as_number(v, key);
+    } else if (key == "tilt_sigma") {
+      o.tilt_sigma = as_number(v, key);
+    } else if (key == "distance_threshold") {
+      o.distance_threshold = as_number(v, key);
+    } else if (key == "min_inlier_ratio") {
+      o.min_inlier_ratio = as_number(v, key);
+    } else if (key == "min_inliers") {
+      o.min_inliers = as_int(v, key);
+    } else if (key == "max_below_ratio") {
+      o.max_below_ratio = as_number(v, key);
+    } else if (key == "below_margin") {
+      o.below_margin = as_number(v, key);
+    } else if (key == "stride") {
+      o.stride = as_int(v, key);
+    } else if (key == "max_points") {
+      o.max_points = as_int(v, key);
+    } else if (key == "max_iterations") {
+      o.max_iterations = as_int(v, key);
+    } else if (key == "sample_radius") {
+      o.sample_radius = as_number(v, key);
+    } else if (key == "max_planes") {
+      o.max_planes = as_int(v, key);
+    } else if (key == "depth_max") {
+      o.depth_max = as_number(v, key);
+    } else if (key == "normal_baseline") {
+      o.normal_baseline = as_number(v, key);
+    } else if (key == "normal_tolerance") {
+      o.normal_tolerance = as_number(v, key);
+    } else if (key == "sigma_0") {
+      o.sigma_0 = as_number(v, key);
+    } else if (key == "sigma_2") {
+      o.sigma_2 = as_number(v, key);
     } else {
       throw py::type_error("estimate_floor: unknown option '" + key + "' (see FloorOptions)");
     }
@@ -75,7 +93,8 @@ std::vector<Eigen::Vector3f> cloud_points(const py::array& cloud) {
   const std::size_t n = static_cast<std::size_t>(a.size() / 3);
   std::vector<Eigen::Vector3f> pts(n);
   const float* p = a.data();
-  for (std::size_t i = 0; i < n; ++i) pts[i] = Eigen::Vector3f(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+  for (std::size_t i = 0; i < n; ++i)
+    pts[i] = Eigen::Vector3f(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
   return pts;
 }
 
@@ -84,8 +103,9 @@ FloorEstimate estimate(const py::object& data, const py::object& intrinsics,
   const FloorOptions options = options_from(kwargs);
   if (intrinsics.is_none()) {
     if (!py::isinstance<py::array>(data))
-      throw py::type_error("points: expected a numpy array (a cloud in the optical frame); pass "
-                           "intrinsics= with a depth image");
+      throw py::type_error(
+          "points: expected a numpy array (a cloud in the optical frame); pass "
+          "intrinsics= with a depth image");
     const auto cloud = data.cast<py::array>();
     const auto pts = cloud_points(cloud);
     const bool organized = cloud.ndim() == 3;
@@ -125,7 +145,8 @@ void bind_floor(py::module_& m) {
       .def_readonly("roll", &FloorEstimate::roll, "[rad], camera_pose's convention")
       .def_readonly("plane", &FloorEstimate::plane,
                     "(nx, ny, nz, d) in the optical frame: n . X + d = 0, n up, d = height")
-      .def_readonly("inlier_ratio", &FloorEstimate::inlier_ratio, "share of valid points on the floor")
+      .def_readonly("inlier_ratio", &FloorEstimate::inlier_ratio,
+                    "share of valid points on the floor")
       .def_readonly("inliers", &FloorEstimate::inliers, "sampled points on the floor")
       .def_readonly("points", &FloorEstimate::points, "valid sampled points looked at")
       .def_readonly("rms", &FloorEstimate::rms, "RMS distance of the inliers to the floor [m]")
@@ -149,9 +170,11 @@ void bind_floor(py::module_& m) {
       << "; max_below_ratio=" << d.max_below_ratio << " and below_margin=" << d.below_margin
       << " m (a plane with more below it is a table); stride=" << d.stride
       << " px; max_points=" << d.max_points << "; max_iterations=" << d.max_iterations
-      << "; sample_radius=" << d.sample_radius << " m; max_planes=" << d.max_planes << "; depth_max=" << d.depth_max
-      << " m; normal_baseline=" << d.normal_baseline << " m and normal_tolerance="
-      << d.normal_tolerance << " rad (local normals of image points must face the floor's way); sigma_0=" << d.sigma_0 << " m and sigma_2=" << d.sigma_2
+      << "; sample_radius=" << d.sample_radius << " m; max_planes=" << d.max_planes
+      << "; depth_max=" << d.depth_max << " m; normal_baseline=" << d.normal_baseline
+      << " m and normal_tolerance=" << d.normal_tolerance
+      << " rad (local normals of image points must face the floor's way); sigma_0=" << d.sigma_0
+      << " m and sigma_2=" << d.sigma_2
       << " 1/m (depth noise sigma_0 + sigma_2 (z - 0.4)^2, weights of the refinement).";
   m.def("estimate_floor", &estimate, py::arg("data"), py::arg("intrinsics") = py::none(),
         py::arg("depth_scale") = py::none(), doc.str().c_str());

@@ -21,11 +21,14 @@ void bind_frames(py::module_& m) {
     }
   });
 
-  py::class_<GrabbedFrame, FramePtr>(m, "GrabbedFrame", "One captured depth frame and its description.")
-      .def_readonly("sequence", &GrabbedFrame::sequence, "0, 1, 2 ... in capture order; gaps = drops")
+  py::class_<GrabbedFrame, FramePtr>(m, "GrabbedFrame",
+                                     "One captured depth frame and its description.")
+      .def_readonly("sequence", &GrabbedFrame::sequence,
+                    "0, 1, 2 ... in capture order; gaps = drops")
       .def_readonly("index", &GrabbedFrame::index, "the driver's frame number (recordings: 1..N)")
-      .def_property_readonly("timestamp", [](const GrabbedFrame& f) { return f.timestamp_us * 1e-6; },
-                             "the driver's timestamp [s]")
+      .def_property_readonly(
+          "timestamp", [](const GrabbedFrame& f) { return f.timestamp_us * 1e-6; },
+          "the driver's timestamp [s]")
       .def_readonly("timestamp_us", &GrabbedFrame::timestamp_us)
       .def_property_readonly(
           "depth",
@@ -44,7 +47,9 @@ void bind_frames(py::module_& m) {
       .def_readonly("uri", &DeviceInfo::uri)
       .def_readonly("name", &DeviceInfo::name)
       .def_readonly("vendor", &DeviceInfo::vendor)
-      .def("__repr__", [](const DeviceInfo& d) { return "DeviceInfo(uri='" + d.uri + "', name='" + d.name + "')"; });
+      .def("__repr__", [](const DeviceInfo& d) {
+        return "DeviceInfo(uri='" + d.uri + "', name='" + d.name + "')";
+      });
 }
 
 }  // namespace layerscan::bindings

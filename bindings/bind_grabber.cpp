@@ -27,8 +27,9 @@ std::string path_of(const py::object& path) {
   return py::str(py::module_::import("os").attr("fspath")(path));
 }
 
-std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const ExtractorConfig& config,
-                                             const py::object& T, bool realtime, bool repeat,
+std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source,
+                                             const ExtractorConfig& config, const py::object& T,
+                                             bool realtime, bool repeat,
                                              const py::object& intrinsics, long long queue_size,
                                              const std::string& policy, const py::object& record,
                                              double frame_timeout, int floor_frames) {
@@ -36,7 +37,8 @@ std::unique_ptr<OpenNI2Grabber> make_grabber(const py::object& source, const Ext
   if (!source.is_none()) o.source = path_of(source);
   o.realtime = realtime;
   o.repeat = repeat;
-  if (queue_size < 1) throw py::value_error("queue_size: must be at least 1, got " + std::to_string(queue_size));
+  if (queue_size < 1)
+    throw py::value_error("queue_size: must be at least 1, got " + std::to_string(queue_size));
   o.queue_size = static_cast<std::size_t>(queue_size);
   o.policy = policy_of(policy);
   o.frame_timeout = frame_timeout;
@@ -80,8 +82,9 @@ void bind_grabber(py::module_& m) {
                              "by the C++ extractor on the grabber's own thread.")
       .def(py::init(&make_grabber), py::arg("source") = py::none(),
            py::arg("config") = ExtractorConfig{}, py::arg("T_base_camera") = py::none(),
-           py::arg("realtime") = GrabberOptions{}.realtime, py::arg("repeat") = GrabberOptions{}.repeat,
-           py::arg("intrinsics") = py::none(), py::arg("queue_size") = static_cast<long long>(GrabberOptions{}.queue_size),
+           py::arg("realtime") = GrabberOptions{}.realtime,
+           py::arg("repeat") = GrabberOptions{}.repeat, py::arg("intrinsics") = py::none(),
+           py::arg("queue_size") = static_cast<long long>(GrabberOptions{}.queue_size),
            py::arg("policy") = policy_name(GrabberOptions{}.policy), py::arg("record") = py::none(),
            py::arg("frame_timeout") = GrabberOptions{}.frame_timeout,
            py::arg("floor_frames") = GrabberOptions{}.floor_frames,
@@ -91,28 +94,40 @@ void bind_grabber(py::module_& m) {
            "first floor_frames frames (see floor; T_base_camera is then not used).")
       .def("start", &OpenNI2Grabber::start, py::call_guard<py::gil_scoped_release>())
       .def("stop", &OpenNI2Grabber::stop, py::call_guard<py::gil_scoped_release>())
-      .def("next", [](OpenNI2Grabber& g, double timeout) {
-             py::gil_scoped_release release;
-             return g.next(timeout);
-           }, py::arg("timeout") = 1.0,
-           "The next frame, or None after timeout [s] or at the end of the stream.")
-      .def("__enter__", [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
-             py::gil_scoped_release release;
-             g.start();
-             return g;
-           }, py::return_value_policy::reference)
-      .def("__exit__", [](OpenNI2Grabber& g, const py::args&) {
-             py::gil_scoped_release release;
-             g.close();
-           }, "Leaving the block closes the grabber: the device or recording is released.")
+      .def(
+          "next",
+          [](OpenNI2Grabber& g, double timeout) {
+            py::gil_scoped_release release;
+            return g.next(timeout);
+          },
+          py::arg("timeout") = 1.0,
+          "The next frame, or None after timeout [s] or at the end of the stream.")
+      .def(
+          "__enter__",
+          [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
+            py::gil_scoped_release release;
+            g.start();
+            return g;
+          },
+          py::return_value_policy::reference)
+      .def(
+          "__exit__",
+          [](OpenNI2Grabber& g, const py::args&) {
+            py::gil_scoped_release release;
+            g.close();
+          },
+          "Leaving the block closes the grabber: the device or recording is released.")
       .def("close", &OpenNI2Grabber::close, py::call_guard<py::gil_scoped_release>(),
            "Stop and release the device or recording; queued frames can still be taken.")
       .def_property_readonly("closed", &OpenNI2Grabber::closed)
-      .def("__iter__", [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
-             py::gil_scoped_release release;
-             g.start();
-             return g;
-           }, py::return_value_policy::reference)
+      .def(
+          "__iter__",
+          [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
+            py::gil_scoped_release release;
+            g.start();
+            return g;
+          },
+          py::return_value_policy::reference)
       .def("__next__", &next_frame)
       .def_property_readonly("finished", &OpenNI2Grabber::finished)
       .def_property_readonly("dropped", &OpenNI2Grabber::dropped)

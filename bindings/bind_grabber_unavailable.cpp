@@ -23,7 +23,8 @@ void bind_grabber(py::module_& m) {
       .def(py::init([](const py::args&, const py::kwargs&) -> UnavailableGrabber* {
         throw GrabberError(kWithout);
       }));
-  m.def("list_devices", []() -> py::list { throw GrabberError(kWithout); }, kWithout);
+  m.def(
+      "list_devices", []() -> py::list { throw GrabberError(kWithout); }, kWithout);
 }
 
 }  // namespace layerscan::bindings

@@ -27,25 +27,31 @@ void bind_oni(py::module_& m) {
            }),
            py::arg("path"), py::arg("width"), py::arg("height"), py::arg("fps") = 30,
            py::arg("hfov") = py::none(), py::arg("vfov") = py::none())
-      .def("add", [](OniWriter& w, const py::array& depth, const py::object& timestamp_us) {
-             if (!depth.dtype().is(py::dtype::of<std::uint16_t>()))
-               throw py::value_error("depth: expected dtype uint16 (millimetres), got " + dtype_of(depth));
-             if (depth.ndim() != 2 || depth.shape(0) != w.height() || depth.shape(1) != w.width())
-               throw py::value_error("depth: expected shape (" + std::to_string(w.height()) + ", " +
-                                     std::to_string(w.width()) + "), got " + shape_of(depth));
-             const auto a = py::array_t<std::uint16_t, py::array::c_style>::ensure(depth);
-             try {
-               w.add(a.data(), timestamp_us.is_none() ? -1 : timestamp_us.cast<std::int64_t>());
-             } catch (const std::runtime_error& e) {
-               PyErr_SetString(PyExc_OSError, e.what());
-               throw py::error_already_set();
-             }
-           }, py::arg("depth"), py::arg("timestamp_us") = py::none(),
-           "Appends a (height, width) uint16 frame; timestamps (us) must increase (default: the "
-           "frame's place at fps).")
+      .def(
+          "add",
+          [](OniWriter& w, const py::array& depth, const py::object& timestamp_us) {
+            if (!depth.dtype().is(py::dtype::of<std::uint16_t>()))
+              throw py::value_error("depth: expected dtype uint16 (millimetres), got " +
+                                    dtype_of(depth));
+            if (depth.ndim() != 2 || depth.shape(0) != w.height() || depth.shape(1) != w.width())
+              throw py::value_error("depth: expected shape (" + std::to_string(w.height()) + ", " +
+                                    std::to_string(w.width()) + "), got " + shape_of(depth));
+            const auto a = py::array_t<std::uint16_t, py::array::c_style>::ensure(depth);
+            try {
+              w.add(a.data(), timestamp_us.is_none() ? -1 : timestamp_us.cast<std::int64_t>());
+            } catch (const std::runtime_error& e) {
+              PyErr_SetString(PyExc_OSError, e.what());
+              throw py::error_already_set();
+            }
+          },
+          py::arg("depth"), py::arg("timestamp_us") = py::none(),
+          "Appends a (height, width) uint16 frame; timestamps (us) must increase (default: the "
+          "frame's place at fps).")
       .def("close", &OniWriter::close, "Writes the trailer; the file is playable afterwards.")
       .def_property_readonly("frame_count", &OniWriter::frame_count)
-      .def("__enter__", [](OniWriter& w) -> OniWriter& { return w; }, py::return_value_policy::reference)
+      .def(
+          "__enter__", [](OniWriter& w) -> OniWriter& { return w; },
+          py::return_value_policy::reference)
       .def("__exit__", [](OniWriter& w, const py::args&) { w.close(); });
 }
 

@@ -20,18 +20,23 @@ void bind_sim(py::module_& m) {
       .def_readwrite("start", &Wall::start)
       .def_readwrite("end", &Wall::end)
       .def_readwrite("height", &Wall::height);
-  py::class_<Box>(s, "Box", "A box on the floor: centre, footprint size (length, width), yaw [m, rad].")
-      .def(py::init([](const Eigen::Vector2d& c, const Eigen::Vector2d& size, double yaw, double h) {
-             return Box{c, size, yaw, h};
-           }),
-           py::arg("center"), py::arg("size"), py::arg("yaw") = 0.0, py::arg("height") = Box{}.height)
+  py::class_<Box>(s, "Box",
+                  "A box on the floor: centre, footprint size (length, width), yaw [m, rad].")
+      .def(
+          py::init([](const Eigen::Vector2d& c, const Eigen::Vector2d& size, double yaw, double h) {
+            return Box{c, size, yaw, h};
+          }),
+          py::arg("center"), py::arg("size"), py::arg("yaw") = 0.0,
+          py::arg("height") = Box{}.height)
       .def_readwrite("center", &Box::center)
       .def_readwrite("size", &Box::size)
       .def_readwrite("yaw", &Box::yaw)
       .def_readwrite("height", &Box::height)
       .def("corners", &Box::corners, "Footprint corners, counter-clockwise.");
   py::class_<Cylinder>(s, "Cylinder", "A vertical cylinder on the floor [m].")
-      .def(py::init([](const Eigen::Vector2d& c, double r, double h) { return Cylinder{c, r, h}; }),
+      .def(py::init([](const Eigen::Vector2d& c, double r, double h) {
+             return Cylinder{c, r, h};
+           }),
            py::arg("center"), py::arg("radius"), py::arg("height") = Cylinder{}.height)
       .def_readwrite("center", &Cylinder::center)
       .def_readwrite("radius", &Cylinder::radius)
@@ -69,9 +74,10 @@ void bind_sim(py::module_& m) {
       .def_readwrite("sigma", &Noise::sigma)
       .def_readwrite("seed", &Noise::seed);
 
-  s.def("structured_light_sigma", [](double z) { return structured_light_sigma(z); }, py::arg("z"),
-        "Depth noise (m) of a structured-light camera at depth z (m), Nguyen et al. 2012: "
-        "0.0012 + 0.0019 (z - 0.4)^2, constant below 0.4 m.");
+  s.def(
+      "structured_light_sigma", [](double z) { return structured_light_sigma(z); }, py::arg("z"),
+      "Depth noise (m) of a structured-light camera at depth z (m), Nguyen et al. 2012: "
+      "0.0012 + 0.0019 (z - 0.4)^2, constant below 0.4 m.");
   s.def(
       "render",
       [](const Scene& scene, const Camera& camera, const Noise& noise) {

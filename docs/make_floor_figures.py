@@ -15,7 +15,7 @@ DATA = HERE.parent / "tests" / "data" / "real"
 
 
 def optical(mm, k):
-    v, u = np.mgrid[0:mm.shape[0], 0:mm.shape[1]]
+    v, u = np.mgrid[0 : mm.shape[0], 0 : mm.shape[1]]
     z = np.where(mm > 0, mm / 1000.0, np.nan)
     return np.stack([(u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z], -1)
 
@@ -24,4 +24,6 @@ office = read_pcd(DATA / "pcl_office1.pcd").points
 plot_floor(office, layerscan.estimate_floor(office), HERE / "images" / "floor_office1.png")
 k = layerscan.Intrinsics(525, 525, 320, 240)
 boxes = read_depth_image(DATA / "pcl_boxes_depth.tiff")
-plot_floor(optical(boxes, k), layerscan.estimate_floor(boxes, k), HERE / "images" / "floor_boxes.png")
+plot_floor(
+    optical(boxes, k), layerscan.estimate_floor(boxes, k), HERE / "images" / "floor_boxes.png"
+)

@@ -26,8 +26,7 @@ std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::
     } else if (j - previous > 1) {  // no-return readings in between
       clusters.back().last_end = ClusterEnd::Rupture;
       clusters.push_back({j, j, ClusterEnd::Rupture});
-    } else if ((points[j] - points[previous]).norm() >
-               threshold(scan.ranges[previous])) {
+    } else if ((points[j] - points[previous]).norm() > threshold(scan.ranges[previous])) {
       clusters.back().last_end = ClusterEnd::Breakpoint;
       clusters.push_back({j, j, ClusterEnd::Breakpoint});
     } else {

@@ -62,7 +62,8 @@ void validate(const ExtractorConfig& c) {
   require(c.sigma_r >= 0, "sigma_r", "must be >= 0");
   require(c.sigma_r2 >= 0, "sigma_r2", "must be >= 0");
   require(c.estimate_noise == 0 || c.estimate_noise == 1, "estimate_noise", "must be 0 or 1");
-  require(c.min_arc_angle >= 0 && c.min_arc_angle < 2 * M_PI, "min_arc_angle", "must lie in [0, 2 pi)");
+  require(c.min_arc_angle >= 0 && c.min_arc_angle < 2 * M_PI, "min_arc_angle",
+          "must lie in [0, 2 pi)");
   require(c.curve_min_sagitta >= 0, "curve_min_sagitta", "must be >= 0");
   require(c.line_min_length >= 0, "line_min_length", "must be >= 0");
   require(c.line_merge_gap >= 0, "line_merge_gap", "must be >= 0");
@@ -86,7 +87,7 @@ void validate(const ExtractorConfig& c) {
           "virtual_corner_max_angle", "must lie in [pi/2, pi)");
   require(c.virtual_corner_max_distance > 0, "virtual_corner_max_distance", "must be positive");
   // The table's bounds (config_fields.hpp), after the checks above with their own messages.
-#define LAYERSCAN_CHECK_BOUNDS(type, name, value, lo, hi, unit, doc)                        \
+#define LAYERSCAN_CHECK_BOUNDS(type, name, value, lo, hi, unit, doc)                         \
   require(static_cast<double>(c.name) >= (lo) && static_cast<double>(c.name) <= (hi), #name, \
           "must lie in [" + bound(lo) + ", " + bound(hi) + "]");
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_CHECK_BOUNDS)
@@ -96,7 +97,13 @@ void validate(const ExtractorConfig& c) {
 const std::vector<ConfigFieldInfo>& config_fields() {
   static const std::vector<ConfigFieldInfo> fields = {
 #define LAYERSCAN_FIELD_INFO(type, name, value, lo, hi, unit, doc) \
-  {#name, #type, unit, doc, static_cast<double>(value), static_cast<double>(lo), static_cast<double>(hi)},
+  {#name,                                                          \
+   #type,                                                          \
+   unit,                                                           \
+   doc,                                                            \
+   static_cast<double>(value),                                     \
+   static_cast<double>(lo),                                        \
+   static_cast<double>(hi)},
       LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_FIELD_INFO)
 #undef LAYERSCAN_FIELD_INFO
   };

@@ -3,10 +3,10 @@
 
 #include <Eigen/LU>
 #include <algorithm>
-#include <vector>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace layerscan {
 
@@ -61,11 +61,13 @@ void check_units(const DepthImage& d) {
   const double top = *std::max_element(values.begin(), values.end());
   if (metres && median > 50)
     throw std::invalid_argument("depth: float32 depth is metres, but its median is " +
-                                std::to_string(median) + ": millimetres? (divide by 1000, or "
+                                std::to_string(median) +
+                                ": millimetres? (divide by 1000, or "
                                 "pass depth_scale=0.001)");
   if (mm && top <= 20)
     throw std::invalid_argument("depth: uint16 depth is millimetres, but no value exceeds " +
-                                std::to_string(static_cast<int>(top)) + ": metres? (multiply by "
+                                std::to_string(static_cast<int>(top)) +
+                                ": metres? (multiply by "
                                 "1000, or pass depth_scale=1)");
 }
 

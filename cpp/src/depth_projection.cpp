@@ -65,8 +65,8 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
   std::int32_t cell[kBlock];
   float range[kBlock], height[kBlock];
   // Locals, not k's members: the stores into work could otherwise alias them.
-  const float scale = k.scale, d_min = k.d_min, d_max = k.d_max, r_min = k.r_min,
-              r_max = k.r_max, tz = k.tz, z_du = k.z_du;
+  const float scale = k.scale, d_min = k.d_min, d_max = k.d_max, r_min = k.r_min, r_max = k.r_max,
+              tz = k.tz, z_du = k.z_du;
   const int bands = k.bands, readings = k.readings, none = k.none;
   const float h_lo = k.heights[0], h_hi = k.heights[bands];
   for (int u0 = 0; u0 < width; u0 += kBlock) {
@@ -80,8 +80,8 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
       const float r = d * r_per_depth[u];
       const int j = reading[u];
       // NaN depth fails every comparison, so it makes no point either.
-      const bool ok = (d > d_min) & (d <= d_max) & (z >= h_lo) & (z < h_hi) &
-                      (r >= r_min) & (r < r_max) & (j >= 0);
+      const bool ok = (d > d_min) & (d <= d_max) & (z >= h_lo) & (z < h_hi) & (r >= r_min) &
+                      (r < r_max) & (j >= 0);
       height[i] = z;
       range[i] = r;
       cell[i] = ok ? j : none;
@@ -89,8 +89,7 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
     // band_of(), as a loop over the planes outside the loop over the pixels.
     for (int b = 1; b < bands; ++b) {
       const float plane = k.heights[b];
-      for (int i = 0; i < n; ++i)
-        cell[i] += (cell[i] != none && height[i] >= plane) ? readings : 0;
+      for (int i = 0; i < n; ++i) cell[i] += (cell[i] != none && height[i] >= plane) ? readings : 0;
     }
     // The pixels that make a point, packed in place (m <= i): the sink sees only those.
     int m = 0;
@@ -118,7 +117,8 @@ LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* readi
 /// LAYERSCAN_DISABLE_AVX512=1 in the environment keeps the baseline kernel (tests use it).
 bool has_avx512() {
   static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+                          __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512dq") &&
                           !std::getenv("LAYERSCAN_DISABLE_AVX512");
   return yes;
 }
@@ -152,7 +152,8 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
       ty_(static_cast<float>(T(1, 3))),
       tz_(static_cast<float>(T(2, 3))),
       under_camera_(std::abs(T(0, 3)) < 1e-9 && std::abs(T(1, 3)) < 1e-9) {
-  if (readings_ > 32767) throw std::invalid_argument("angle_increment: too many readings for a depth image");
+  if (readings_ > 32767)
+    throw std::invalid_argument("angle_increment: too many readings for a depth image");
   cells_ = static_cast<std::size_t>(readings_) * (heights_.size() - 1);
   cells_per_lane_ = cells_ + 1;
   const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
@@ -177,7 +178,8 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
       if (under_camera_) {
         const double h = std::hypot(ray.x(), ray.y());
         r_per_depth_[p] = static_cast<float>(h);
-        reading_[p] = static_cast<std::int16_t>(h > 0 ? binner_.bin(std::atan2(ray.y(), ray.x())) : -1);
+        reading_[p] =
+            static_cast<std::int16_t>(h > 0 ? binner_.bin(std::atan2(ray.y(), ray.x())) : -1);
       } else {
         x_per_depth_[p] = static_cast<float>(ray.x());
         y_per_depth_[p] = static_cast<float>(ray.y());
@@ -188,8 +190,8 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
 
 bool DepthProjector::matches(const Intrinsics& k, const Eigen::Matrix4d& T, int width,
                              int height) const {
-  return width == width_ && height == height_ && k.fx == intrinsics_.fx &&
-         k.fy == intrinsics_.fy && k.cx == intrinsics_.cx && k.cy == intrinsics_.cy && T == T_;
+  return width == width_ && height == height_ && k.fx == intrinsics_.fx && k.fy == intrinsics_.fy &&
+         k.cx == intrinsics_.cx && k.cy == intrinsics_.cy && T == T_;
 }
 
 void DepthProjector::reset(float* work) const {
@@ -224,9 +226,8 @@ void DepthProjector::window_limits(const float* ranges, const ExtractorConfig& c
                                    float* limits) const {
   // Cell layout of the work space: band-major, with one extra cell for pixels out of every band.
   for (std::size_t i = 0; i < cells_; ++i)
-    limits[i] = std::isfinite(ranges[i])
-                    ? static_cast<float>(c.robust_limit(ranges[i]))
-                    : -std::numeric_limits<float>::infinity();
+    limits[i] = std::isfinite(ranges[i]) ? static_cast<float>(c.robust_limit(ranges[i]))
+                                         : -std::numeric_limits<float>::infinity();
   limits[cells_] = -std::numeric_limits<float>::infinity();
 }
 
@@ -250,8 +251,18 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
   const auto* bytes = static_cast<const unsigned char*>(depth.data);
   const float* h = heights_.data();
   const int bands = static_cast<int>(heights_.size()) - 1;
-  const RowConstants k{scale, depth_min_, depth_max_, range_min_, range_max_, tz_, z_du_, h,
-                       bands, readings_, static_cast<int>(cells_), cells_per_lane_};
+  const RowConstants k{scale,
+                       depth_min_,
+                       depth_max_,
+                       range_min_,
+                       range_max_,
+                       tz_,
+                       z_du_,
+                       h,
+                       bands,
+                       readings_,
+                       static_cast<int>(cells_),
+                       cells_per_lane_};
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
     const std::size_t p0 = static_cast<std::size_t>(v) * width_;
@@ -270,7 +281,8 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
       const int band = band_of(tz_ + d * (z0 + static_cast<float>(u) * z_du_), h, bands);
       if (band < 0) continue;
       double r;
-      const int j = binner_.reading_of(tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u], r);
+      const int j =
+          binner_.reading_of(tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u], r);
       if (j < 0) continue;
       cell[m] = band * readings_ + j;
       range[m] = static_cast<float>(r);

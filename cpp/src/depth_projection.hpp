@@ -94,8 +94,8 @@ class DepthProjector {
   // The scan origin lies under the camera: a pixel's bearing, and so its reading, and its
   // horizontal distance per metre of depth are constants of the pixel.
   bool under_camera_;
-  std::vector<std::int16_t> reading_;  ///< per pixel, -1 outside the field of view
-  std::vector<float> r_per_depth_;     ///< horizontal distance per metre of depth
+  std::vector<std::int16_t> reading_;             ///< per pixel, -1 outside the field of view
+  std::vector<float> r_per_depth_;                ///< horizontal distance per metre of depth
   std::vector<float> x_per_depth_, y_per_depth_;  ///< general case: base x, y per metre of depth
 };
 

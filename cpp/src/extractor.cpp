@@ -7,10 +7,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <sstream>
-#include <string>
 #include <mutex>
 #include <optional>
+#include <sstream>
+#include <string>
 
 #include "depth_projection.hpp"
 #include "layerscan/pose_sanity.hpp"
@@ -86,8 +86,8 @@ Extractor::~Extractor() = default;
 Extractor::Extractor(Extractor&&) noexcept = default;
 Extractor& Extractor::operator=(Extractor&&) noexcept = default;
 
-Description Extractor::describe(const std::vector<float>& nearest,
-                                const std::vector<float>& robust, double slicing_ms) const {
+Description Extractor::describe(const std::vector<float>& nearest, const std::vector<float>& robust,
+                                double slicing_ms) const {
   const auto t0 = Clock::now();
   const int layers = config_.num_layers();
   const int readings = impl_->binner.num_readings();

@@ -31,7 +31,7 @@ void require(bool ok, const std::string& field, const std::string& why) {
 constexpr double kGridFocalLength = 525.0;  // px: organized clouds are taken as Kinect-like
 const Eigen::Vector3f kUnknown = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
 const std::array<Eigen::Vector3f, 4> kNoNormals{kUnknown, kUnknown, kUnknown, kUnknown};
-constexpr double kParallel = 0.06;  // rad (3.4 deg): planes closer in direction are parallel
+constexpr double kParallel = 0.06;        // rad (3.4 deg): planes closer in direction are parallel
 constexpr double kDistinctPlanes = 0.10;  // m: parallel planes nearer than this are one surface
 
 [[noreturn]] void no_floor(const std::string& why) {
@@ -228,35 +228,45 @@ void sample_depth(const DepthImage& depth, const Intrinsics& k, const FloorOptio
                   Samples& out) {
   const auto* bytes = static_cast<const std::uint8_t*>(depth.data);
   const float depth_max = static_cast<float>(o.depth_max);
-  sample_grid(depth.width, depth.height, k.fx, o, [&](int u, int v) {
-    const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
-    const float z = static_cast<float>(static_cast<double>(row[u]) * depth.scale);
-    if (!(z > 0 && z <= depth_max)) return kUnknown;  // 0, NaN, inf: no measurement
-    return Eigen::Vector3f(static_cast<float>((u - k.cx) / k.fx) * z,
-                           static_cast<float>((v - k.cy) / k.fy) * z, z);
-  }, out);
+  sample_grid(
+      depth.width, depth.height, k.fx, o,
+      [&](int u, int v) {
+        const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
+        const float z = static_cast<float>(static_cast<double>(row[u]) * depth.scale);
+        if (!(z > 0 && z <= depth_max)) return kUnknown;  // 0, NaN, inf: no measurement
+        return Eigen::Vector3f(static_cast<float>((u - k.cx) / k.fx) * z,
+                               static_cast<float>((v - k.cy) / k.fy) * z, z);
+      },
+      out);
 }
 
 }  // namespace
 
 void validate(const FloorOptions& o) {
-  require(o.up_prior.allFinite() && o.up_prior.norm() > 0, "up_prior", "must be a finite non-zero vector");
+  require(o.up_prior.allFinite() && o.up_prior.norm() > 0, "up_prior",
+          "must be a finite non-zero vector");
   require(o.max_tilt > 0 && o.max_tilt < M_PI / 2, "max_tilt", "must lie in (0, pi/2)");
   require(o.tilt_sigma > 0 && std::isfinite(o.tilt_sigma), "tilt_sigma", "must be positive");
   require(o.distance_threshold > 0 && std::isfinite(o.distance_threshold), "distance_threshold",
           "must be positive");
-  require(o.min_inlier_ratio >= 0 && o.min_inlier_ratio <= 1, "min_inlier_ratio", "must lie in [0, 1]");
+  require(o.min_inlier_ratio >= 0 && o.min_inlier_ratio <= 1, "min_inlier_ratio",
+          "must lie in [0, 1]");
   require(o.min_inliers >= 3, "min_inliers", "must be >= 3");
-  require(o.max_below_ratio >= 0 && o.max_below_ratio <= 1, "max_below_ratio", "must lie in [0, 1]");
+  require(o.max_below_ratio >= 0 && o.max_below_ratio <= 1, "max_below_ratio",
+          "must lie in [0, 1]");
   require(o.below_margin >= 0 && std::isfinite(o.below_margin), "below_margin", "must be >= 0");
   require(o.stride >= 1 && o.stride <= 64, "stride", "must lie in [1, 64]");
   require(o.max_points >= 100, "max_points", "must be >= 100");
-  require(o.max_iterations >= 1 && o.max_iterations <= 100000, "max_iterations", "must lie in [1, 100000]");
-  require(o.sample_radius > 0 && std::isfinite(o.sample_radius), "sample_radius", "must be positive");
+  require(o.max_iterations >= 1 && o.max_iterations <= 100000, "max_iterations",
+          "must lie in [1, 100000]");
+  require(o.sample_radius > 0 && std::isfinite(o.sample_radius), "sample_radius",
+          "must be positive");
   require(o.max_planes >= 1 && o.max_planes <= 32, "max_planes", "must lie in [1, 32]");
   require(o.depth_max > 0 && std::isfinite(o.depth_max), "depth_max", "must be positive");
-  require(o.normal_baseline > 0 && std::isfinite(o.normal_baseline), "normal_baseline", "must be positive");
-  require(o.normal_tolerance > 0 && o.normal_tolerance <= M_PI / 2, "normal_tolerance", "must lie in (0, pi/2]");
+  require(o.normal_baseline > 0 && std::isfinite(o.normal_baseline), "normal_baseline",
+          "must be positive");
+  require(o.normal_tolerance > 0 && o.normal_tolerance <= M_PI / 2, "normal_tolerance",
+          "must lie in (0, pi/2]");
   require(o.sigma_0 >= 0 && std::isfinite(o.sigma_0), "sigma_0", "must be >= 0");
   require(o.sigma_2 >= 0 && std::isfinite(o.sigma_2), "sigma_2", "must be >= 0");
   require(o.sigma_0 > 0 || o.sigma_2 > 0, "sigma_0", "sigma_0 and sigma_2 cannot both be 0");
@@ -292,8 +302,9 @@ FloorEstimate estimate_floor(const std::vector<Eigen::Vector3f>& grid, int width
   if (width <= 0 || height <= 0 || grid.size() != static_cast<std::size_t>(width) * height)
     throw std::invalid_argument("points: an organized cloud needs width x height points");
   Samples samples;
-  sample_grid(width, height, kGridFocalLength, o,
-              [&](int u, int v) { return grid[static_cast<std::size_t>(v) * width + u]; }, samples);
+  sample_grid(
+      width, height, kGridFocalLength, o,
+      [&](int u, int v) { return grid[static_cast<std::size_t>(v) * width + u]; }, samples);
   return estimate(samples, o);
 }
 
@@ -368,8 +379,9 @@ FloorEstimate estimate(const Samples& samples, const FloorOptions& o) {
     const double tilt = std::acos(std::clamp(q.plane.n.dot(up), -1.0, 1.0)) / o.tilt_sigma;
     return q.support.inliers * std::exp(-0.5 * tilt * tilt);
   };
-  const auto anchor = std::max_element(qualified.begin(), qualified.end(),
-      [&](const Qualified& a, const Qualified& b) { return score(a) < score(b); });
+  const auto anchor =
+      std::max_element(qualified.begin(), qualified.end(),
+                       [&](const Qualified& a, const Qualified& b) { return score(a) < score(b); });
   // A lower parallel plane is the floor under a table top only when most of its points lie
   // below the top (the refinement can also settle on a slightly tilted copy of the floor).
   const Qualified* floor = &*anchor;

@@ -116,8 +116,9 @@ class Moments {
     const double mx = s(0) / n, my = s(1) / n;
     Eigen::Matrix2d scatter;
     scatter << s(2) - n * mx * mx, s(3) - n * mx * my, s(3) - n * mx * my, s(4) - n * my * my;
-    return std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly)
-                             .eigenvalues()(0));
+    return std::max(0.0,
+                    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly)
+                        .eigenvalues()(0));
   }
 
  private:
@@ -176,7 +177,8 @@ std::optional<CurveSegment> arc_not_corner(const std::vector<Eigen::Vector2d>& p
                                            const ExtractorConfig& c) {
   if (i - run.first < 2 || run.last - i < 2 || run.size() < c.l_min) return std::nullopt;
   const Moments m(p, run.first, run.last);
-  const double lines_rms = std::sqrt((m.residual(run.first, i) + m.residual(i, run.last)) / (run.size() + 1));
+  const double lines_rms =
+      std::sqrt((m.residual(run.first, i) + m.residual(i, run.last)) / (run.size() + 1));
   // Two lines within the noise: a corner, and no circle to fit.
   if (lines_rms <= 2.0 * sigma_of(p, run.first, run.last, c)) return std::nullopt;
   auto circle = fit_circle(p, run.first, run.last);
@@ -192,7 +194,7 @@ struct Piece {
 /// The gaps between line runs hold curves and corners.
 struct Gap {
   Run run;
-  std::vector<Run> curved;          ///< curved runs: no corner peak inside
+  std::vector<Run> curved;           ///< curved runs: no corner peak inside
   std::vector<CurveSegment> curves;  ///< their circles that the readings support
   std::vector<int> peaks;            ///< real corners
   std::vector<int> two_line_peaks;   ///< peaks of curved runs that two lines explain better
@@ -216,7 +218,8 @@ std::vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Clust
     for (const Run& r : bridged(runs(defined.first, defined.last,
                                      [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
                                 c.k_min))
-      if (r.size() >= c.l_min && cornerity_index(k.kappa, r.first, r.last) > c.u_c) arcs.push_back(r);
+      if (r.size() >= c.l_min && cornerity_index(k.kappa, r.first, r.last) > c.u_c)
+        arcs.push_back(r);
   auto in_arc = [&](int j) {
     return std::any_of(arcs.begin(), arcs.end(), [&](Run r) { return r.contains(j); });
   };
@@ -278,8 +281,8 @@ std::optional<std::pair<LineSegment, LineSegment>> side_lines(const std::vector<
 /// True when the scan really turns at reading i: its side lines meet at an angle above
 /// theta_min and above three times the angle their noise alone would give (a spike of
 /// quantised depth on a far wall does not).
-bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i,
-                      Run within, const ExtractorConfig& c) {
+bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i, Run within,
+                      const ExtractorConfig& c) {
   const auto sides = side_lines(p, k, i, within, c);
   if (!sides) return false;
   const auto& [a, b] = *sides;
@@ -289,8 +292,8 @@ bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
 
 /// Real corners of one gap between line runs: peaks of |kappa| above corner_threshold that are
 /// the largest within their own support [i - K_b, i + K_f] and lie outside every curve.
-void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
-                       const Curvature& k, Gap& gap, const ExtractorConfig& c) {
+void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, const Curvature& k,
+                       Gap& gap, const ExtractorConfig& c) {
   std::vector<int> candidates;
   for (int i = gap.run.first; i <= gap.run.last; ++i) {
     const double v = std::abs(k.kappa[i]);
@@ -313,7 +316,8 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
   // corners already taken, so that the window of a noise spike (or of a face the adaptive window
   // still bends) does not reach across the face's real corner.
   for (int i : gap.two_line_peaks)
-    if (std::find(candidates.begin(), candidates.end(), i) == candidates.end()) candidates.push_back(i);
+    if (std::find(candidates.begin(), candidates.end(), i) == candidates.end())
+      candidates.push_back(i);
   std::sort(candidates.begin(), candidates.end(),
             [&](int a, int b) { return std::abs(k.kappa[a]) > std::abs(k.kappa[b]); });
   for (int i : candidates) {
@@ -474,7 +478,8 @@ void merge_across_clusters(const std::vector<Eigen::Vector2d>& p, const Extracto
   for (std::size_t i = 0; i + 1 < lines.size();) {
     const LineSegment& a = lines[i];
     const LineSegment& b = lines[i + 1];
-    if ((b.start - a.end).norm() > c.line_merge_gap || angle_between(a, b) > 4 * c.line_merge_angle) {
+    if ((b.start - a.end).norm() > c.line_merge_gap ||
+        angle_between(a, b) > 4 * c.line_merge_angle) {
       ++i;
       continue;
     }
@@ -524,15 +529,15 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     for (const auto& piece : lines) layer.lines.push_back(piece.line);
   }
   if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines);
-  layer.lines.erase(std::remove_if(layer.lines.begin(), layer.lines.end(),
-                                   [&](const LineSegment& s) { return s.length() < c.line_min_length; }),
-                    layer.lines.end());
+  layer.lines.erase(
+      std::remove_if(layer.lines.begin(), layer.lines.end(),
+                     [&](const LineSegment& s) { return s.length() < c.line_min_length; }),
+      layer.lines.end());
 }
 
 std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
-                                         const std::vector<Corner>& real_corners,
-                                         double angle_min, double angle_max,
-                                         const ExtractorConfig& c) {
+                                         const std::vector<Corner>& real_corners, double angle_min,
+                                         double angle_max, const ExtractorConfig& c) {
   std::vector<Corner> out;
   auto meet_in_real_corner = [&](const LineSegment& a, const LineSegment& b) {
     for (const auto& rc : real_corners)

@@ -183,7 +183,8 @@ void OniWriter::close() {
   const std::string head = file_header(max_ts);
   std::fseek(file_, 0, SEEK_SET);
   write(head.data(), head.size());
-  const std::string node = node_added(n, min_ts, max_ts, n ? static_cast<std::uint64_t>(seek_at) : 0);
+  const std::string node =
+      node_added(n, min_ts, max_ts, n ? static_cast<std::uint64_t>(seek_at) : 0);
   std::fseek(file_, node_added_at_ + static_cast<long>(kHeader), SEEK_SET);
   write(node.data(), node.size());
   const std::string begin = data_begin(n, max_ts);
@@ -191,7 +192,8 @@ void OniWriter::close() {
   write(begin.data(), begin.size());
   const int closed = std::fclose(file_);
   file_ = nullptr;
-  if (closed != 0) throw std::runtime_error("closing '" + path_ + "' failed: " + std::strerror(errno));
+  if (closed != 0)
+    throw std::runtime_error("closing '" + path_ + "' failed: " + std::strerror(errno));
 }
 
 }  // namespace layerscan

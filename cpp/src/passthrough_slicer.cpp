@@ -24,8 +24,8 @@ SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
   if (cloud.empty()) return out;
 
   // PassThrough takes shared pointers; an aliasing pointer avoids copying the caller's cloud.
-  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr input(
-      pcl::PointCloud<pcl::PointXYZ>::ConstPtr(), &cloud);
+  const pcl::PointCloud<pcl::PointXYZ>::ConstPtr input(pcl::PointCloud<pcl::PointXYZ>::ConstPtr(),
+                                                       &cloud);
   pcl::PassThrough<pcl::PointXYZ> pass;
   pass.setInputCloud(input);
   pass.setFilterFieldName("z");
@@ -57,7 +57,8 @@ SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       float* robust = out.robust.data() + static_cast<std::ptrdiff_t>(i) * readings;
       for (int j = 0; j < readings; ++j)
         if (count[static_cast<std::size_t>(j)] > 0)
-          robust[j] = static_cast<float>(sum[static_cast<std::size_t>(j)] / count[static_cast<std::size_t>(j)]);
+          robust[j] = static_cast<float>(sum[static_cast<std::size_t>(j)] /
+                                         count[static_cast<std::size_t>(j)]);
     }
   }
   return out;

@@ -10,8 +10,8 @@ namespace layerscan {
 namespace {
 
 constexpr int kBins = ExtractorConfig::kNoiseBins;  // metres of range, one bin each
-constexpr int kMinPerBin = 20;       // readings a bin needs to count
-constexpr double kMinIncidence = 0.3;  // sine between ray and surface, at least
+constexpr int kMinPerBin = 20;                      // readings a bin needs to count
+constexpr double kMinIncidence = 0.3;               // sine between ray and surface, at least
 constexpr double kChordFactor = 0.6745 * 1.224744871391589;  // median |N(0,1)| sqrt(3/2)
 
 }  // namespace

@@ -28,7 +28,8 @@ std::vector<Eigen::Vector2d> median_filtered(const Scan& scan, const std::vector
       const int lo = std::max(cl.first, j - half_width), hi = std::min(cl.last, j + half_width);
       window.assign(scan.ranges.begin() + lo, scan.ranges.begin() + hi + 1);
       std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
-      points[j] = static_cast<double>(window[window.size() / 2]) * dirs[static_cast<std::size_t>(j)];
+      points[j] =
+          static_cast<double>(window[window.size() / 2]) * dirs[static_cast<std::size_t>(j)];
     }
   return points;
 }

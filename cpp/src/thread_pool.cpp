@@ -17,12 +17,14 @@ ThreadPool::ThreadPool(int threads) {
     for (int i = 1; i < n; ++i) workers_.emplace_back([this] { work(); });
   } catch (const std::system_error& e) {  // the system refused a thread: none is left behind
     shut_down();
-    throw std::runtime_error("num_threads: could not start " + std::to_string(n) +
-                             " threads (" + e.what() + ")");
+    throw std::runtime_error("num_threads: could not start " + std::to_string(n) + " threads (" +
+                             e.what() + ")");
   }
 }
 
-ThreadPool::~ThreadPool() { shut_down(); }
+ThreadPool::~ThreadPool() {
+  shut_down();
+}
 
 void ThreadPool::shut_down() {
   {

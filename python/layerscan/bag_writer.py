@@ -59,8 +59,9 @@ class BagWriter:
 
     def write(self, description, stamp_ns: int) -> None:
         """Writes one frame's scans and landmarks, stamped (and timed in the bag) stamp_ns."""
-        for topic, msg in ros_messages.frame_messages(description, stamp_ns, self.frame_id,
-                                                      self.scan_time):
+        for topic, msg in ros_messages.frame_messages(
+            description, stamp_ns, self.frame_id, self.scan_time
+        ):
             m = ros_messages.to_rosbags(msg, self._ts)
             data = self._ts.serialize_cdr(m, msg.type)
             self._writer.write(self._connection(topic, msg.type), int(stamp_ns), data)

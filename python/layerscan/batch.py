@@ -46,8 +46,9 @@ def _is_source_folder(path: Path) -> bool:
         return True
     files = [p for p in path.iterdir() if p.is_file()]
     frames = any(p.suffix.lower() in (".pcd", *IMAGE_SUFFIXES) for p in files)
-    others = any(p.name.lower().endswith(RECORDING_SUFFIXES) and p.suffix.lower() != ".pcd"
-                 for p in files)
+    others = any(
+        p.name.lower().endswith(RECORDING_SUFFIXES) and p.suffix.lower() != ".pcd" for p in files
+    )
     return frames and not others
 
 
@@ -57,15 +58,23 @@ def expand_inputs(inputs) -> list[str]:
     FileNotFoundError for an input that matches nothing."""
     out: list[str] = []
     for pattern in inputs:
-        matches = sorted(glob.glob(str(pattern))) if glob.has_magic(str(pattern)) else [str(pattern)]
+        matches = (
+            sorted(glob.glob(str(pattern))) if glob.has_magic(str(pattern)) else [str(pattern)]
+        )
         if not matches or not all(Path(m).exists() for m in matches):
             raise FileNotFoundError(f"no such input: '{pattern}'")
         for m in matches:
             p = Path(m)
             if p.is_dir() and not _is_source_folder(p):
-                inner = sorted(q for q in p.iterdir() if not q.name.startswith(".") and (
-                    (q.is_file() and q.name.lower().endswith(RECORDING_SUFFIXES))
-                    or (q.is_dir() and _is_source_folder(q))))
+                inner = sorted(
+                    q
+                    for q in p.iterdir()
+                    if not q.name.startswith(".")
+                    and (
+                        (q.is_file() and q.name.lower().endswith(RECORDING_SUFFIXES))
+                        or (q.is_dir() and _is_source_folder(q))
+                    )
+                )
                 if not inner:
                     raise FileNotFoundError(f"'{p}': no recordings in it")
                 out += [str(q) for q in inner]
@@ -127,8 +136,14 @@ def _landmarks(path: Path) -> tuple[int, list[dict]]:
             frames += 1
             for k, layer in enumerate(json.loads(line)["layers"]):
                 if k == len(layers):
-                    layers.append({"layer": k + 1, "z_min": layer["z_min"], "z_max": layer["z_max"],
-                                   **{kind: 0 for kind in KINDS}})
+                    layers.append(
+                        {
+                            "layer": k + 1,
+                            "z_min": layer["z_min"],
+                            "z_max": layer["z_max"],
+                            **{kind: 0 for kind in KINDS},
+                        }
+                    )
                 counts = layers[k]
                 for kind in ("rupture_points", "breakpoints", "lines", "curves"):
                     counts[kind] += len(layer[kind])
@@ -155,9 +170,16 @@ def describe_one(job: Job, argv: list[str]) -> dict:
         except Exception as e:  # noqa: BLE001 - a bug must not stop the other inputs
             code = 3
             stderr.write(f"layerscan: error: {type(e).__name__}: {e}\n")
-    entry = {"input": job.input, "output": str(out), "seconds": round(time.perf_counter() - t0, 3),
-             "warnings": [line.removeprefix("layerscan: warning: ")
-                          for line in stderr.getvalue().splitlines() if "warning:" in line]}
+    entry = {
+        "input": job.input,
+        "output": str(out),
+        "seconds": round(time.perf_counter() - t0, 3),
+        "warnings": [
+            line.removeprefix("layerscan: warning: ")
+            for line in stderr.getvalue().splitlines()
+            if "warning:" in line
+        ],
+    }
     if code == 0 and tmp.exists():
         entry["frames"], entry["layers"] = _landmarks(tmp)
         os.replace(tmp, out)
@@ -166,7 +188,9 @@ def describe_one(job: Job, argv: list[str]) -> dict:
         with contextlib.suppress(OSError):
             tmp.unlink()
         errors = [line for line in stderr.getvalue().splitlines() if "error" in line]
-        entry["error"] = (errors[-1] if errors else f"exit code {code}").removeprefix("layerscan: error: ")
+        entry["error"] = (errors[-1] if errors else f"exit code {code}").removeprefix(
+            "layerscan: error: "
+        )
         if code == 130:
             entry["error"] = "interrupted"
     return entry
@@ -182,7 +206,9 @@ def _processes(jobs, argv, workers):
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     # spawn: the workers start clean (no copy of this process's threads, e.g. a grabber's)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=multiprocessing.get_context("spawn")
+    ) as pool:
         futures = [pool.submit(describe_one, job, argv) for job in jobs]
         reported = set()
         try:
@@ -204,8 +230,12 @@ def _ray(jobs, argv, address):
         raise ValueError("--ray needs Ray: pip install 'layerscan[ray]'") from e
     started = not ray.is_initialized()
     if started:
-        ray.init(address=None if address == "local" else address, include_dashboard=False,
-                 log_to_driver=False, configure_logging=False)
+        ray.init(
+            address=None if address == "local" else address,
+            include_dashboard=False,
+            log_to_driver=False,
+            configure_logging=False,
+        )
     try:
         task = ray.remote(describe_one)
         pending = [task.remote(job, argv) for job in jobs]
@@ -222,8 +252,16 @@ def _ray(jobs, argv, address):
             ray.shutdown()
 
 
-def run(inputs, out, argv=(), *, workers: int | None = None, ray: str | None = None,
-        force: bool = False, progress: bool = True) -> dict:
+def run(
+    inputs,
+    out,
+    argv=(),
+    *,
+    workers: int | None = None,
+    ray: str | None = None,
+    force: bool = False,
+    progress: bool = True,
+) -> dict:
     """Describes every input (files, folders, globs) into out/<stem>.jsonl, as `layerscan run
     INPUT --json` with the run options argv would; returns (and writes to out/summary.json) the
     summary: {"inputs": [per input: input, output, frames, layers, seconds, error or None,
@@ -247,8 +285,15 @@ def run(inputs, out, argv=(), *, workers: int | None = None, ray: str | None = N
                 entries[job.input] = {**old, "skipped": True}
             else:
                 frames, layers = _landmarks(Path(job.output))
-                entries[job.input] = {"input": job.input, "output": job.output, "frames": frames,
-                                      "layers": layers, "seconds": None, "error": None, "skipped": True}
+                entries[job.input] = {
+                    "input": job.input,
+                    "output": job.output,
+                    "frames": frames,
+                    "layers": layers,
+                    "seconds": None,
+                    "error": None,
+                    "skipped": True,
+                }
         else:
             todo.append(job)
     n_workers = workers or os.cpu_count() or 1
@@ -273,11 +318,13 @@ def run(inputs, out, argv=(), *, workers: int | None = None, ray: str | None = N
     finally:
         if bar is not None:
             bar.close()
-        summary = {"inputs": [entries[j.input] for j in jobs if j.input in entries],
-                   "failed": sum(e["error"] is not None for e in entries.values()),
-                   "frames": sum(e.get("frames") or 0 for e in entries.values()),
-                   "seconds": round(time.perf_counter() - t0, 3),
-                   "workers": "ray" if ray is not None else n_workers}
+        summary = {
+            "inputs": [entries[j.input] for j in jobs if j.input in entries],
+            "failed": sum(e["error"] is not None for e in entries.values()),
+            "frames": sum(e.get("frames") or 0 for e in entries.values()),
+            "seconds": round(time.perf_counter() - t0, 3),
+            "workers": "ray" if ray is not None else n_workers,
+        }
         _write_summary(out / SUMMARY, summary)
     return summary
 

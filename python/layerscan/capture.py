@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+
 def run(grabber, callback, max_frames: int | None = None) -> int:
     """Calls callback(frame) for every frame (the callback form of the grabber), until the
     stream ends, max_frames were handled, or callback returns False. Ctrl-C stops it cleanly.

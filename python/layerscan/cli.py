@@ -35,7 +35,9 @@ def _config(path, preset=None):
 def _pose_args(args, camera) -> dict:
     """Keyword arguments of the grabber for the pose: explicit --height/--pitch/--roll first,
     then --floor auto, then the config file's camera section, then the defaults."""
-    given = {k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None}
+    given = {
+        k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None
+    }
     if getattr(args, "floor", None) == "auto":
         if given:
             raise ValueError("--floor auto finds height, pitch and roll: give it or them, not both")
@@ -47,9 +49,11 @@ def _pose_args(args, camera) -> dict:
 
 
 def _print_floor(floor) -> None:
-    print(f"floor: height {floor.height:.3f} m, pitch {floor.pitch:.4f} rad "
-          f"({math.degrees(floor.pitch):.2f} deg), roll {floor.roll:.4f} rad "
-          f"({math.degrees(floor.roll):.2f} deg), {100 * floor.inlier_ratio:.0f}% of the points on it")
+    print(
+        f"floor: height {floor.height:.3f} m, pitch {floor.pitch:.4f} rad "
+        f"({math.degrees(floor.pitch):.2f} deg), roll {floor.roll:.4f} rad "
+        f"({math.degrees(floor.roll):.2f} deg), {100 * floor.inlier_ratio:.0f}% of the points on it"
+    )
 
 
 class _GrabberStream:
@@ -61,10 +65,14 @@ class _GrabberStream:
 
     def __enter__(self):
         a = self.args
-        self.grabber = _core.OpenNI2Grabber(self.source, config=self.config, **self.pose,
-                                            realtime=getattr(a, "realtime", False),
-                                            repeat=getattr(a, "repeat", False),
-                                            record=getattr(a, "record", None)).__enter__()
+        self.grabber = _core.OpenNI2Grabber(
+            self.source,
+            config=self.config,
+            **self.pose,
+            realtime=getattr(a, "realtime", False),
+            repeat=getattr(a, "repeat", False),
+            record=getattr(a, "record", None),
+        ).__enter__()
         return self
 
     def __exit__(self, *exc):
@@ -72,9 +80,11 @@ class _GrabberStream:
 
     def header(self) -> str:
         g, k = self.grabber, self.grabber.intrinsics
-        return (f"source: {self.source or 'first OpenNI2 device'} ({g.width}x{g.height} @ "
-                f"{g.fps:g} Hz, fx {k.fx:.1f} fy {k.fy:.1f}"
-                + (f", {g.frame_count} frames)" if g.is_file else ")"))
+        return (
+            f"source: {self.source or 'first OpenNI2 device'} ({g.width}x{g.height} @ "
+            f"{g.fps:g} Hz, fx {k.fx:.1f} fy {k.fy:.1f}"
+            + (f", {g.frame_count} frames)" if g.is_file else ")")
+        )
 
     @property
     def count(self):
@@ -113,12 +123,18 @@ class _FileStream:
             if self.source.kind == "scan" and self.config is None:
                 import warnings
 
-                warnings.warn("laser scans with the kinect config: pass --preset (sick_lms, "
-                              "hokuyo_urg, hokuyo_utm) for the laser's noise and limits",
-                              UserWarning, stacklevel=1)
-            self.describer = SourceDescriber(self.source, self.config or _core.ExtractorConfig(),
-                                             self.pose.get("T_base_camera"),
-                                             self.pose.get("floor_frames", 0))
+                warnings.warn(
+                    "laser scans with the kinect config: pass --preset (sick_lms, "
+                    "hokuyo_urg, hokuyo_utm) for the laser's noise and limits",
+                    UserWarning,
+                    stacklevel=1,
+                )
+            self.describer = SourceDescriber(
+                self.source,
+                self.config or _core.ExtractorConfig(),
+                self.pose.get("T_base_camera"),
+                self.pose.get("floor_frames", 0),
+            )
         except BaseException:
             self.source.close()
             raise
@@ -164,8 +180,9 @@ def _progress(count):
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
-    return tqdm(total=count, unit="frame", file=sys.stderr, disable=None, leave=False,
-                dynamic_ncols=True)
+    return tqdm(
+        total=count, unit="frame", file=sys.stderr, disable=None, leave=False, dynamic_ncols=True
+    )
 
 
 def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
@@ -198,7 +215,9 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
                 from .bag_writer import BagWriter
 
                 bag = BagWriter(bag_path, frame_id=args.frame_id, scan_time=stream.scan_time)
-            total = stream.count if not args.frames else min(args.frames, stream.count or args.frames)
+            total = (
+                stream.count if not args.frames else min(args.frames, stream.count or args.frames)
+            )
             bar = _progress(total)
             say = bar.write if bar is not None else print
             for frame in stream.frames():
@@ -207,9 +226,14 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
                 n += 1
                 last = frame
                 d = frame.description
-                counts = [sum(len(getattr(l, a)) for l in d.layers) for a in ("lines", "curves", "corners")]
-                say(f"frame {frame.index:5d}  t={frame.timestamp:8.3f} s  lines {counts[0]:3d}  "
-                    f"curves {counts[1]:3d}  corners {counts[2]:3d}  {d.timing_ms['total']:6.2f} ms")
+                counts = [
+                    sum(len(getattr(l, a)) for l in d.layers)
+                    for a in ("lines", "curves", "corners")
+                ]
+                say(
+                    f"frame {frame.index:5d}  t={frame.timestamp:8.3f} s  lines {counts[0]:3d}  "
+                    f"curves {counts[1]:3d}  corners {counts[2]:3d}  {d.timing_ms['total']:6.2f} ms"
+                )
                 if out:
                     out.write(json_line(frame, getattr(args, "timing", False)))
                 if bag:
@@ -249,7 +273,9 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
         from .plotting import plot_layers_3d
 
         with atomic_path(picture_3d, inputs, "--picture-3d") as tmp:
-            plot_layers_3d(last.description, tmp, title=f"frame {last.index}: the layers at their heights")
+            plot_layers_3d(
+                last.description, tmp, title=f"frame {last.index}: the layers at their heights"
+            )
         print(f"3-D picture written to {picture_3d}")
     return 0
 
@@ -268,15 +294,26 @@ def _cmd_demo(args) -> int:
     print("playing the bundled Kinect-like recording through the OpenNI2 grabber\n")
     T = _core.camera_pose(spec.camera_height, spec.camera_pitch, spec.camera_roll)
     args.frame_id, args.bag_out = "base_link", None
-    stream = _GrabberStream(_bundled_recording(), _core.ExtractorConfig(), {"T_base_camera": T}, args)
-    return _play(stream, args, picture=args.output, inputs=[_bundled_recording()],
-                 scene=spec.scene, title="layerscan demo: the bundled paper-like scene")
+    stream = _GrabberStream(
+        _bundled_recording(), _core.ExtractorConfig(), {"T_base_camera": T}, args
+    )
+    return _play(
+        stream,
+        args,
+        picture=args.output,
+        inputs=[_bundled_recording()],
+        scene=spec.scene,
+        title="layerscan demo: the bundled paper-like scene",
+    )
 
 
 def _is_grabber_source(source: str) -> bool:
     """'kinect', a device URI or an .oni recording: the OpenNI2 grabber's sources."""
-    return source == "kinect" or source.lower().endswith(".oni") or \
-        ("://" in source and not Path(source).exists())
+    return (
+        source == "kinect"
+        or source.lower().endswith(".oni")
+        or ("://" in source and not Path(source).exists())
+    )
 
 
 def _intrinsics_args(args):
@@ -299,8 +336,9 @@ def _run_config(args):
         try:
             heights = [float(h) for h in args.layers.split(",")]
         except ValueError:
-            raise ValueError(f"--layers: expected heights in metres like 0.1,0.3,0.5, got "
-                             f"'{args.layers}'") from None
+            raise ValueError(
+                f"--layers: expected heights in metres like 0.1,0.3,0.5, got '{args.layers}'"
+            ) from None
         config.layer_heights = heights
         try:
             config.validate()
@@ -314,20 +352,34 @@ def _cmd_run(args) -> int:
     pose = _pose_args(args, camera)
     if _is_grabber_source(args.source):
         source = None if args.source == "kinect" else args.source
-        return _play(_GrabberStream(source, config, pose, args), args, picture=args.picture,
-                     inputs=[args.source])
+        return _play(
+            _GrabberStream(source, config, pose, args),
+            args,
+            picture=args.picture,
+            inputs=[args.source],
+        )
     from .sources import open_source
 
     k = _intrinsics_args(args)
 
     def opened():
-        return open_source(args.source, topic=args.topic, intrinsics=k, scale=args.scale,
-                           depth_format=args.depth_format, fps=args.fps)
+        return open_source(
+            args.source,
+            topic=args.topic,
+            intrinsics=k,
+            scale=args.scale,
+            depth_format=args.depth_format,
+            fps=args.fps,
+        )
 
     # No --preset and no --config: None tells the stream to warn if the source is a laser.
     default = args.preset is None and args.config is None and not args.layers
-    return _play(_FileStream(opened, None if default else config, pose), args,
-                 picture=args.picture, inputs=[args.source])
+    return _play(
+        _FileStream(opened, None if default else config, pose),
+        args,
+        picture=args.picture,
+        inputs=[args.source],
+    )
 
 
 def _floor_of_source(args):
@@ -370,7 +422,6 @@ def _cmd_calibrate(args) -> int:
     return 0
 
 
-
 def _cmd_simulate(args) -> int:
     from . import sim
     from .oni import OniWriter, fov_of
@@ -382,16 +433,23 @@ def _cmd_simulate(args) -> int:
     check_output(args.output, [args.scene], "--output")
     spec = sim.load_scene(args.scene)
     cam = spec.camera()
-    model = {"none": sim.NoiseModel.none, "gaussian": sim.NoiseModel.gaussian,
-             "kinect": sim.NoiseModel.kinect}[args.noise]
+    model = {
+        "none": sim.NoiseModel.none,
+        "gaussian": sim.NoiseModel.gaussian,
+        "kinect": sim.NoiseModel.kinect,
+    }[args.noise]
     hfov, vfov = fov_of(cam.intrinsics.fx, cam.intrinsics.fy, cam.width, cam.height)
-    with atomic_path(args.output, [args.scene], "--output") as tmp, \
-            OniWriter(tmp, cam.width, cam.height, fps=args.fps, hfov=hfov, vfov=vfov) as w:
+    with (
+        atomic_path(args.output, [args.scene], "--output") as tmp,
+        OniWriter(tmp, cam.width, cam.height, fps=args.fps, hfov=hfov, vfov=vfov) as w,
+    ):
         for i in range(args.frames):
             depth, _ = sim.render(spec.scene, cam, sim.Noise(model, args.sigma, args.seed + i))
             w.add(sim.to_millimetres(depth))
-    print(f"{args.frames} frames of '{spec.name}' written to {args.output} (camera height "
-          f"{spec.camera_height} m, pitch {spec.camera_pitch} rad: pass them to 'layerscan run')")
+    print(
+        f"{args.frames} frames of '{spec.name}' written to {args.output} (camera height "
+        f"{spec.camera_height} m, pitch {spec.camera_pitch} rad: pass them to 'layerscan run')"
+    )
     return 0
 
 
@@ -415,8 +473,10 @@ def _cmd_convert(args) -> int:
                     hfov, vfov = fov_of(args.fx, args.fy, w, h)
                     writer = OniWriter(tmp, w, h, fps=args.fps, hfov=hfov, vfov=vfov)
                 elif depth.shape != (h, w):
-                    raise ValueError(f"{path}: {depth.shape[1]}x{depth.shape[0]} pixels, but the "
-                                     f"first image has {w}x{h}: one recording holds one size")
+                    raise ValueError(
+                        f"{path}: {depth.shape[1]}x{depth.shape[0]} pixels, but the "
+                        f"first image has {w}x{h}: one recording holds one size"
+                    )
                 writer.add(depth)
         finally:
             if writer is not None:
@@ -438,8 +498,14 @@ def _cmd_eval(args) -> int:
         if path:
             check_output(path, (), flag)
     config, _ = _config(args.config, args.preset)
-    result = run_eval(count=args.scenes, seed=args.seed, progress=progress, noise=args.noise,
-                      config=config, scene_set=args.scene_set)
+    result = run_eval(
+        count=args.scenes,
+        seed=args.seed,
+        progress=progress,
+        noise=args.noise,
+        config=config,
+        scene_set=args.scene_set,
+    )
     print(file=sys.stderr)
     print(format_table1(result))
     print()
@@ -456,14 +522,20 @@ def _cmd_eval(args) -> int:
         spec = sim.load_scene("paper_room")
         desc = describe(_core.Extractor(default_config()), spec, 0.0, 0)
         with atomic_path(args.figure, (), "--figure") as tmp:
-            plot_description(desc, tmp, scene=spec.scene, layers=[0, 2],
-                             title="Fig. 6: the paper-like scene, its 5 layers, landmarks of L1 and L3")
+            plot_description(
+                desc,
+                tmp,
+                scene=spec.scene,
+                layers=[0, 2],
+                title="Fig. 6: the paper-like scene, its 5 layers, landmarks of L1 and L3",
+            )
         print(f"figure written to {args.figure}")
     return 0
 
 
 def _bounds(field) -> str:
     """The closed bounds of a field as text: [0, inf), [0, 1], ..."""
+
     def text(v):
         return "inf" if v == math.inf else "-inf" if v == -math.inf else f"{v:.4g}"
 
@@ -476,9 +548,15 @@ def parameter_table(preset=None) -> str:
     or a preset's values."""
     values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
     head = "default" if preset is None else f"{preset}"
-    rows = [f"| field | {head} | range | unit | meaning |", "|---|---|---|---|---|",
-            "| `layer_heights` | `" + str(values["layer_heights"]) + "` | rising | m | "
-            + _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0] + " |"]
+    rows = [
+        f"| field | {head} | range | unit | meaning |",
+        "|---|---|---|---|---|",
+        "| `layer_heights` | `"
+        + str(values["layer_heights"])
+        + "` | rising | m | "
+        + _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0]
+        + " |",
+    ]
     for f in _core.ExtractorConfig.fields():
         v = values[f["name"]]
         shown = f"{v:g}" if f["type"] == "double" else str(int(v))
@@ -500,8 +578,11 @@ def config_yaml(preset=None) -> str:
     with its unit and meaning as a comment."""
     values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
     doc = _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0]
-    out = [f"# layerscan ExtractorConfig ({preset or 'defaults'}); pass it to --config",
-           f"# {doc} [m]", "layer_heights: [" + ", ".join(_yaml_float(h) for h in values["layer_heights"]) + "]"]
+    out = [
+        f"# layerscan ExtractorConfig ({preset or 'defaults'}); pass it to --config",
+        f"# {doc} [m]",
+        "layer_heights: [" + ", ".join(_yaml_float(h) for h in values["layer_heights"]) + "]",
+    ]
     for f in _core.ExtractorConfig.fields():
         v = values[f["name"]]
         shown = _yaml_float(v) if f["type"] == "double" else str(int(v))
@@ -522,13 +603,21 @@ def _cmd_ros(args) -> int:
     except ImportError as e:
         raise ValueError(str(e)) from None
     config, camera = _run_config(args)
-    given = {k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None}
+    given = {
+        k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None
+    }
     if args.floor == "auto" and given:
         raise ValueError("--floor auto finds height, pitch and roll: give it or them, not both")
     _require(args.floor_frames >= 1, f"--floor-frames: must be at least 1, got {args.floor_frames}")
     pose = {**DEFAULT_POSE, **(camera or {}), **given}
-    return ros.main(["layerscan", *args.ros_args], config, pose["height"], pose["pitch"],
-                    pose["roll"], args.floor_frames if args.floor == "auto" else 0)
+    return ros.main(
+        ["layerscan", *args.ros_args],
+        config,
+        pose["height"],
+        pose["pitch"],
+        pose["roll"],
+        args.floor_frames if args.floor == "auto" else 0,
+    )
 
 
 def _cmd_batch(args) -> int:
@@ -536,16 +625,29 @@ def _cmd_batch(args) -> int:
 
     _require(args.frames >= 0, f"--frames: must be >= 0 (0 = all), got {args.frames}")
     _run_config(args)  # a bad --config, --preset or --layers fails here, before any work
-    summary = batch.run(args.inputs, args.out, batch.run_argv(args), workers=args.workers,
-                        ray=args.ray, force=args.force)
+    summary = batch.run(
+        args.inputs,
+        args.out,
+        batch.run_argv(args),
+        workers=args.workers,
+        ray=args.ray,
+        force=args.force,
+    )
     for e in summary["inputs"]:
-        state = "skipped (done)" if e.get("skipped") else f"error: {e['error']}" if e["error"] \
+        state = (
+            "skipped (done)"
+            if e.get("skipped")
+            else f"error: {e['error']}"
+            if e["error"]
             else f"{e['frames']} frames in {e['seconds']:.2f} s"
+        )
         print(f"{e['input']}: {state}")
     done = len(summary["inputs"]) - summary["failed"]
-    print(f"\n{done} of {len(summary['inputs'])} inputs described ({summary['frames']} frames, "
-          f"{summary['seconds']:.2f} s, workers: {summary['workers']}); summary in "
-          f"{Path(args.out) / batch.SUMMARY}")
+    print(
+        f"\n{done} of {len(summary['inputs'])} inputs described ({summary['frames']} frames, "
+        f"{summary['seconds']:.2f} s, workers: {summary['workers']}); summary in "
+        f"{Path(args.out) / batch.SUMMARY}"
+    )
     return 1 if summary["failed"] else 0
 
 
@@ -560,42 +662,78 @@ def add_run_outputs(p) -> None:
     p.add_argument("--repeat", action="store_true", help="recordings: loop")
     p.add_argument("--record", help="record the stream to this .oni file")
     p.add_argument("--json", help="write each frame's description (JSON lines)")
-    p.add_argument("--bag-out", help="write a ROS 2 bag (MCAP) of every layer's LaserScan and the "
-                                     "landmarks' MarkerArray to this new folder")
+    p.add_argument(
+        "--bag-out",
+        help="write a ROS 2 bag (MCAP) of every layer's LaserScan and the "
+        "landmarks' MarkerArray to this new folder",
+    )
     p.add_argument("--frame-id", default="base_link", help="frame_id of the bag's messages")
     p.add_argument("--picture", help="draw the last frame's layers, each with its landmarks (PNG)")
-    p.add_argument("--picture-3d", help="draw the last frame's layers stacked at their heights (PNG)")
+    p.add_argument(
+        "--picture-3d", help="draw the last frame's layers stacked at their heights (PNG)"
+    )
 
 
 def add_run_options(p) -> None:
     """How 'layerscan run' reads and describes a source: the options 'layerscan batch' passes
     on to it."""
     lens = _core.Intrinsics()
-    p.add_argument("--height", type=float,
-                   help=f"camera height above the ground (m; default {DEFAULT_POSE['height']:g})")
-    p.add_argument("--pitch", type=float,
-                   help=f"camera pitch, positive down (rad; default {DEFAULT_POSE['pitch']:g})")
-    p.add_argument("--roll", type=float, help=f"camera roll (rad; default {DEFAULT_POSE['roll']:g})")
-    p.add_argument("--floor", choices=["auto"],
-                   help="'auto': the pose from the floor seen in the first --floor-frames frames")
+    p.add_argument(
+        "--height",
+        type=float,
+        help=f"camera height above the ground (m; default {DEFAULT_POSE['height']:g})",
+    )
+    p.add_argument(
+        "--pitch",
+        type=float,
+        help=f"camera pitch, positive down (rad; default {DEFAULT_POSE['pitch']:g})",
+    )
+    p.add_argument(
+        "--roll", type=float, help=f"camera roll (rad; default {DEFAULT_POSE['roll']:g})"
+    )
+    p.add_argument(
+        "--floor",
+        choices=["auto"],
+        help="'auto': the pose from the floor seen in the first --floor-frames frames",
+    )
     p.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
-    p.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
-                   help="the sensor's config (default: kinect); --config fields go on top")
+    p.add_argument(
+        "--preset",
+        choices=_core.ExtractorConfig.preset_names(),
+        help="the sensor's config (default: kinect); --config fields go on top",
+    )
     p.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
-    p.add_argument("--layers", help="layer_heights: the bands' boundaries (m), comma-separated, rising: 0.1,0.3,0.5 gives two layers")
+    p.add_argument(
+        "--layers",
+        help="layer_heights: the bands' boundaries (m), comma-separated, rising: 0.1,0.3,0.5 gives two layers",
+    )
     p.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
-    p.add_argument("--topic", help="ROS bags: the topic to read (default: the one depth image, "
-                                   "point cloud or laser scan topic)")
+    p.add_argument(
+        "--topic",
+        help="ROS bags: the topic to read (default: the one depth image, "
+        "point cloud or laser scan topic)",
+    )
     for name in ("fx", "fy", "cx", "cy"):
-        p.add_argument(f"--{name}", type=float,
-                       help=f"depth images, bags without camera_info: {name} (px; default "
-                            f"{getattr(lens, name):g})")
-    p.add_argument("--scale", type=float,
-                   help="depth images: metres per unit (default 0.001; TUM's depth.txt 0.0002)")
-    p.add_argument("--depth-format", choices=["raw", "tum", "sun", "nyu"], default="raw",
-                   help="depth images: the dataset's encoding")
-    p.add_argument("--fps", type=float, default=30.0,
-                   help="files without stamps: frame i is stamped i / fps")
+        p.add_argument(
+            f"--{name}",
+            type=float,
+            help=f"depth images, bags without camera_info: {name} (px; default "
+            f"{getattr(lens, name):g})",
+        )
+    p.add_argument(
+        "--scale",
+        type=float,
+        help="depth images: metres per unit (default 0.001; TUM's depth.txt 0.0002)",
+    )
+    p.add_argument(
+        "--depth-format",
+        choices=["raw", "tum", "sun", "nyu"],
+        default="raw",
+        help="depth images: the dataset's encoding",
+    )
+    p.add_argument(
+        "--fps", type=float, default=30.0, help="files without stamps: frame i is stamped i / fps"
+    )
     p.add_argument("--timing", action="store_true", help="JSON lines: also each frame's timing_ms")
 
 
@@ -611,22 +749,34 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
     d.set_defaults(func=_cmd_demo)
 
-    r = sub.add_parser("run", help="describe a Kinect, an .oni recording, a ROS bag, .pcd files, "
-                                   "depth images or a CARMEN log")
-    r.add_argument("source", help="'kinect' (the first OpenNI2 device), a device URI, an .oni file, "
-                                  "a ROS bag (ROS 2 folder, .mcap, ROS 1 .bag), a .pcd file or folder, "
-                                  "depth images (a file, a folder, TUM's depth.txt) or a CARMEN log")
+    r = sub.add_parser(
+        "run",
+        help="describe a Kinect, an .oni recording, a ROS bag, .pcd files, "
+        "depth images or a CARMEN log",
+    )
+    r.add_argument(
+        "source",
+        help="'kinect' (the first OpenNI2 device), a device URI, an .oni file, "
+        "a ROS bag (ROS 2 folder, .mcap, ROS 1 .bag), a .pcd file or folder, "
+        "depth images (a file, a folder, TUM's depth.txt) or a CARMEN log",
+    )
     add_run_options(r)
     add_run_outputs(r)
     r.set_defaults(func=_cmd_run)
 
-    b = sub.add_parser("batch", help="describe many recordings into OUT/<stem>.jsonl (as 'run --json') "
-                                     "and OUT/summary.json, in parallel processes or on Ray")
+    b = sub.add_parser(
+        "batch",
+        help="describe many recordings into OUT/<stem>.jsonl (as 'run --json') "
+        "and OUT/summary.json, in parallel processes or on Ray",
+    )
     b.add_argument("inputs", nargs="+", help="files, folders and globs of any source 'run' reads")
     b.add_argument("--out", required=True, help="output folder")
     b.add_argument("--workers", type=int, help="parallel processes (default: one per core)")
-    b.add_argument("--ray", metavar="ADDRESS",
-                   help="run the inputs as Ray tasks: a cluster address, or 'local' (the ray extra)")
+    b.add_argument(
+        "--ray",
+        metavar="ADDRESS",
+        help="run the inputs as Ray tasks: a cluster address, or 'local' (the ray extra)",
+    )
     b.add_argument("--force", action="store_true", help="redo inputs whose output exists")
     add_run_options(b)
     b.set_defaults(func=_cmd_batch)
@@ -637,7 +787,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--frames", type=int, default=5)
     m.add_argument("--fps", type=int, default=30)
     m.add_argument("--noise", choices=["none", "gaussian", "kinect"], default="kinect")
-    m.add_argument("--sigma", type=float, default=0.0, help="Gaussian sigma or Kinect base noise (m)")
+    m.add_argument(
+        "--sigma", type=float, default=0.0, help="Gaussian sigma or Kinect base noise (m)"
+    )
     m.add_argument("--seed", type=int, default=0)
     m.set_defaults(func=_cmd_simulate)
 
@@ -662,38 +814,64 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("eval", help="reproduce the paper's Tables I and II on the simulator")
     e.add_argument("--scenes", type=int, default=50, help="the paper-like scene + N-1 random ones")
     e.add_argument("--seed", type=int, default=0, help="seed of the random scenes and noise")
-    e.add_argument("--noise", choices=["gaussian", "kinect"], default="gaussian",
-                   help="gaussian: the paper's sigma 0 / 0.01 / 0.02 m; kinect: structured-light "
-                        "noise on rooms up to 8 m deep")
-    e.add_argument("--scene-set", choices=["paper", "rooms"],
-                   help="paper: the paper-like room and random rooms (gaussian's default); rooms: "
-                        "deep rooms with near boxes (kinect's default)")
-    e.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
-                   help="the sensor's config (default: kinect); --config fields go on top")
+    e.add_argument(
+        "--noise",
+        choices=["gaussian", "kinect"],
+        default="gaussian",
+        help="gaussian: the paper's sigma 0 / 0.01 / 0.02 m; kinect: structured-light "
+        "noise on rooms up to 8 m deep",
+    )
+    e.add_argument(
+        "--scene-set",
+        choices=["paper", "rooms"],
+        help="paper: the paper-like room and random rooms (gaussian's default); rooms: "
+        "deep rooms with near boxes (kinect's default)",
+    )
+    e.add_argument(
+        "--preset",
+        choices=_core.ExtractorConfig.preset_names(),
+        help="the sensor's config (default: kinect); --config fields go on top",
+    )
     e.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields")
     e.add_argument("--json", help="write the tables as JSON")
     e.add_argument("--figure", help="write a figure like the paper's Fig. 6 (PNG)")
     e.set_defaults(func=_cmd_eval)
     t = sub.add_parser("params", help="print the table of ExtractorConfig's fields (Markdown)")
-    t.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
-                   help="print a sensor preset's values instead of the defaults")
+    t.add_argument(
+        "--preset",
+        choices=_core.ExtractorConfig.preset_names(),
+        help="print a sensor preset's values instead of the defaults",
+    )
     t.set_defaults(func=_cmd_params)
-    o = sub.add_parser("ros", help="run the ROS 2 node: depth images in, layer scans and landmark "
-                                   "markers out (needs the ros extra); ROS arguments after --ros-args")
-    o.add_argument("--height", type=float, help=f"camera height (m; default {DEFAULT_POSE['height']:g})")
+    o = sub.add_parser(
+        "ros",
+        help="run the ROS 2 node: depth images in, layer scans and landmark "
+        "markers out (needs the ros extra); ROS arguments after --ros-args",
+    )
+    o.add_argument(
+        "--height", type=float, help=f"camera height (m; default {DEFAULT_POSE['height']:g})"
+    )
     o.add_argument("--pitch", type=float, help="camera pitch, positive down (rad; default 0)")
     o.add_argument("--roll", type=float, help="camera roll (rad; default 0)")
-    o.add_argument("--floor", choices=["auto"], help="'auto': the pose from the floor of the first frames")
+    o.add_argument(
+        "--floor", choices=["auto"], help="'auto': the pose from the floor of the first frames"
+    )
     o.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
-    o.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
-                   help="the sensor's config (default: kinect); --config fields go on top")
+    o.add_argument(
+        "--preset",
+        choices=_core.ExtractorConfig.preset_names(),
+        help="the sensor's config (default: kinect); --config fields go on top",
+    )
     o.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
     o.add_argument("--layers", help="layer_heights: the bands' boundaries (m), comma-separated")
     o.set_defaults(func=_cmd_ros, ros_args=[])
     g = sub.add_parser("config", help="print the config as a YAML file for --config")
     g.add_argument("--dump", action="store_true", help="print every field with its value")
-    g.add_argument("--preset", choices=_core.ExtractorConfig.preset_names(),
-                   help="a sensor preset's values instead of the defaults")
+    g.add_argument(
+        "--preset",
+        choices=_core.ExtractorConfig.preset_names(),
+        help="a sensor preset's values instead of the defaults",
+    )
     g.set_defaults(func=_cmd_config)
     return p
 

@@ -29,8 +29,14 @@ def _camera(path: Path, section) -> dict:
     out = {}
     for key, value in section.items():
         if key not in CAMERA_KEYS:
-            raise ValueError(f"{path}: camera.{key}: unknown key (expected {', '.join(CAMERA_KEYS)})")
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ValueError(
+                f"{path}: camera.{key}: unknown key (expected {', '.join(CAMERA_KEYS)})"
+            )
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+        ):
             raise ValueError(f"{path}: camera.{key}: expected a finite number, got {value!r}")
         out[key] = float(value)
     return out
@@ -52,7 +58,9 @@ def load_config(path, base: _core.ExtractorConfig | None = None):
             camera = _camera(path, value)
             continue
         if key != "layer_heights" and key not in known:
-            raise ValueError(f"{path}: {key}: not an ExtractorConfig field (see 'layerscan params')")
+            raise ValueError(
+                f"{path}: {key}: not an ExtractorConfig field (see 'layerscan params')"
+            )
         try:
             setattr(config, key, value)
         except TypeError:
@@ -70,4 +78,4 @@ def camera_snippet(height: float, pitch: float, roll: float, yaml: bool = False)
     camera = {"height": f"{height:.4f}", "pitch": f"{pitch:.6f}", "roll": f"{roll:.6f}"}
     if yaml:  # fixed-point numbers: YAML 1.1 reads 1e-05 as a string
         return "camera:\n" + "".join(f"  {k}: {v}\n" for k, v in camera.items())
-    return "{\n  \"camera\": {" + ", ".join(f'"{k}": {v}' for k, v in camera.items()) + "}\n}\n"
+    return '{\n  "camera": {' + ", ".join(f'"{k}": {v}' for k, v in camera.items()) + "}\n}\n"

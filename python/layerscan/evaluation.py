@@ -12,7 +12,10 @@ from . import _core
 from . import sim as _sim
 
 NOISE_LEVELS = (0.0, 0.01, 0.02)  # m, the paper's sigma values
-NOISES = ("gaussian", "kinect")  # constant Gaussian noise (the paper's), or a structured-light camera
+NOISES = (
+    "gaussian",
+    "kinect",
+)  # constant Gaussian noise (the paper's), or a structured-light camera
 REPORTED = ("lines", "corners", "circles")  # Table II's landmark types (virtual corners aside)
 
 
@@ -24,7 +27,9 @@ def default_config() -> _core.ExtractorConfig:
 SCENE_SETS = ("paper", "rooms")
 
 
-def eval_scenes(count: int, seed: int, noise: str = "gaussian", scene_set: str | None = None) -> list:
+def eval_scenes(
+    count: int, seed: int, noise: str = "gaussian", scene_set: str | None = None
+) -> list:
     """The "paper" set: the paper-like scene followed by count - 1 random scenes (the Gaussian
     default); the "rooms" set: count random rooms up to 8 m deep with near boxes
     (sim.random_room; the structured-light default)."""
@@ -57,15 +62,23 @@ class EvalResult:
     scenes: int
 
     def to_json(self) -> dict:
-        out = {f"{s}": {k: t.summary() for k, t in tallies.items()}
-               for s, tallies in self.table2.items()}
+        out = {
+            f"{s}": {k: t.summary() for k, t in tallies.items()}
+            for s, tallies in self.table2.items()
+        }
         out["table1"] = self.table1
         out["scenes"] = self.scenes
         return out
 
 
-def run_eval(count: int = 50, seed: int = 0, config=None, progress=None,
-             noise: str = "gaussian", scene_set: str | None = None) -> EvalResult:
+def run_eval(
+    count: int = 50,
+    seed: int = 0,
+    config=None,
+    progress=None,
+    noise: str = "gaussian",
+    scene_set: str | None = None,
+) -> EvalResult:
     """Runs the experiments on count scenes (seeded); progress(i, n) is called per scene. noise
     "gaussian" scores the paper's three sigma levels; "kinect" one structured-light level on
     deeper rooms, with position tolerances that grow with the noise at range."""
@@ -102,30 +115,47 @@ def run_eval(count: int = 50, seed: int = 0, config=None, progress=None,
     table1 = []
     for j in range(n_layers):
         c, ls, cs = features[j] / n
-        table1.append({"layer": f"L{j + 1}", "z_min": config.layer_heights[j],
-                       "z_max": config.layer_heights[j + 1], "corners": c, "lines": ls,
-                       "curves": cs, "total": c + ls + cs, "time_ms": times[j] / n})
+        table1.append(
+            {
+                "layer": f"L{j + 1}",
+                "z_min": config.layer_heights[j],
+                "z_max": config.layer_heights[j + 1],
+                "corners": c,
+                "lines": ls,
+                "curves": cs,
+                "total": c + ls + cs,
+                "time_ms": times[j] / n,
+            }
+        )
     return EvalResult(table1=table1, table2=table2, scenes=n)
 
 
 def format_table1(result: EvalResult) -> str:
-    rows = ["Table I: features and time per layer (mean per frame, the first noise level)",
-            f"{'layer':>6} {'band (m)':>12} {'n_c':>6} {'n_ls':>6} {'n_cs':>6} {'n_t':>6} {'ms':>7}"]
+    rows = [
+        "Table I: features and time per layer (mean per frame, the first noise level)",
+        f"{'layer':>6} {'band (m)':>12} {'n_c':>6} {'n_ls':>6} {'n_cs':>6} {'n_t':>6} {'ms':>7}",
+    ]
     tot = dict(corners=0.0, lines=0.0, curves=0.0, total=0.0, time_ms=0.0)
     for r in result.table1:
-        rows.append(f"{r['layer']:>6} {r['z_min']:5.2f}-{r['z_max']:<5.2f} {r['corners']:6.2f} "
-                    f"{r['lines']:6.2f} {r['curves']:6.2f} {r['total']:6.2f} {r['time_ms']:7.3f}")
+        rows.append(
+            f"{r['layer']:>6} {r['z_min']:5.2f}-{r['z_max']:<5.2f} {r['corners']:6.2f} "
+            f"{r['lines']:6.2f} {r['curves']:6.2f} {r['total']:6.2f} {r['time_ms']:7.3f}"
+        )
         for k in tot:
             tot[k] += r[k]
-    rows.append(f"{'all':>6} {'':12} {tot['corners']:6.2f} {tot['lines']:6.2f} "
-                f"{tot['curves']:6.2f} {tot['total']:6.2f} {tot['time_ms']:7.3f}")
+    rows.append(
+        f"{'all':>6} {'':12} {tot['corners']:6.2f} {tot['lines']:6.2f} "
+        f"{tot['curves']:6.2f} {tot['total']:6.2f} {tot['time_ms']:7.3f}"
+    )
     return "\n".join(rows)
 
 
 def format_table2(result: EvalResult) -> str:
     types = list(_sim.scoring.TYPES)
-    rows = [f"Table II: TruePos / FalsePos over {result.scenes} scenes, {len(result.table1)} layers",
-            f"{'sigma (m)':>9} " + " ".join(f"{t:>22}" for t in types)]
+    rows = [
+        f"Table II: TruePos / FalsePos over {result.scenes} scenes, {len(result.table1)} layers",
+        f"{'sigma (m)':>9} " + " ".join(f"{t:>22}" for t in types),
+    ]
     for s, tallies in result.table2.items():
         cells = []
         for t in types:

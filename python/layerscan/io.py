@@ -44,15 +44,18 @@ def read_depth_image(path, scale: float | None = None, depth_format: str = "raw"
     if scale is not None and not (scale > 0 and np.isfinite(scale)):
         raise ValueError(f"scale: must be a positive number, got {scale}")
     if depth_format not in DEPTH_FORMATS:
-        raise ValueError(f"depth format '{depth_format}': expected one of {', '.join(DEPTH_FORMATS)}")
+        raise ValueError(
+            f"depth format '{depth_format}': expected one of {', '.join(DEPTH_FORMATS)}"
+        )
     try:
         with Image.open(path) as im:
             a = np.asarray(im)
     except Exception as e:  # Pillow raises many types for broken files
         raise ValueError(f"{path}: not a readable image: {e}") from e
     if a.ndim != 2 or a.dtype.kind not in "ui" or a.dtype.itemsize < 2:
-        raise ValueError(f"{path}: expected a 16-bit single-channel depth image, got "
-                         f"{a.dtype} {a.shape}")
+        raise ValueError(
+            f"{path}: expected a 16-bit single-channel depth image, got {a.dtype} {a.shape}"
+        )
     mm = np.round(_decode_depth(a, scale, depth_format) * 1000.0)
     if mm.max(initial=0) > 65535:
         raise ValueError(f"{path}: depth beyond 65.535 m after scaling; is scale right?")
@@ -138,7 +141,7 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
             n = int(_number(t, 1, path, lineno))
             if n <= 1 or len(t) < 2 + n + 7:
                 raise ValueError(f"{path}:{lineno}: FLASER with {n} readings is cut short")
-            r = np.array(t[2:2 + n], dtype=np.float64)
+            r = np.array(t[2 : 2 + n], dtype=np.float64)
             pose = tuple(_number(t, 2 + n + k, path, lineno) for k in range(3))
             raw.append(("F", r, None, None, None, pose, _number(t, 2 + n + 6, path, lineno)))
         elif t[0] == "ROBOTLASER1":
@@ -146,7 +149,7 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
             n = int(_number(t, 8, path, lineno))
             if n <= 1 or len(t) < 9 + n + 1:
                 raise ValueError(f"{path}:{lineno}: ROBOTLASER1 with {n} readings is cut short")
-            r = np.array(t[9:9 + n], dtype=np.float64)
+            r = np.array(t[9 : 9 + n], dtype=np.float64)
             k = 9 + n
             nrem = int(_number(t, k, path, lineno))
             k += 1 + nrem
@@ -160,7 +163,9 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
         else:  # a saturation value: many readings at (or within 3 % of) the largest one
             values = np.concatenate([x[1] for x in raw])
             saturated = values[values >= 0.97 * values.max()]
-            max_range = saturated.min() if len(saturated) >= max(20, 0.001 * len(values)) else np.inf
+            max_range = (
+                saturated.min() if len(saturated) >= max(20, 0.001 * len(values)) else np.inf
+            )
     resolution = params.get("laser_front_laser_resolution")
     out = []
     for kind, r, start, res, rmax, pose, stamp in raw:
@@ -171,6 +176,14 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
             limit = max_range
         else:
             limit = min(max_range, rmax) if np.isfinite(max_range) else rmax
-        out.append(LaserRecord(r.astype(np.float32), float(start), float(step if kind == "F" else res),
-                               float(limit), pose, stamp))
+        out.append(
+            LaserRecord(
+                r.astype(np.float32),
+                float(start),
+                float(step if kind == "F" else res),
+                float(limit),
+                pose,
+                stamp,
+            )
+        )
     return out

@@ -31,14 +31,22 @@ class OniWriter(_core.OniWriter):
         w.add(depth)            # (480, 640) uint16, 0 = no measurement
     """
 
-    def __init__(self, path, width: int, height: int, fps: int = 30,
-                 hfov: float | None = KINECT_HFOV, vfov: float | None = KINECT_VFOV):
+    def __init__(
+        self,
+        path,
+        width: int,
+        height: int,
+        fps: int = 30,
+        hfov: float | None = KINECT_HFOV,
+        vfov: float | None = KINECT_VFOV,
+    ):
         super().__init__(path, int(width), int(height), int(fps), hfov, vfov)  # checks them
         self.path = Path(path)
 
 
-def write_oni(path, frames, fps: int = 30, hfov: float = KINECT_HFOV,
-              vfov: float = KINECT_VFOV) -> int:
+def write_oni(
+    path, frames, fps: int = 30, hfov: float = KINECT_HFOV, vfov: float = KINECT_VFOV
+) -> int:
     """Writes an iterable of (H, W) uint16 depth frames to path; returns the frame count."""
     writer = None
     try:

@@ -34,8 +34,9 @@ def atomic_path(path, inputs=(), what: str = "output"):
     """A temporary path (same folder, same suffix) that becomes path when the block succeeds:
     for writers that open the file themselves (pictures, .oni writers)."""
     out = check_output(path, inputs, what)
-    fd, tmp = tempfile.mkstemp(dir=out.parent if str(out.parent) else ".", prefix=f".{out.stem}.",
-                               suffix=out.suffix)
+    fd, tmp = tempfile.mkstemp(
+        dir=out.parent if str(out.parent) else ".", prefix=f".{out.stem}.", suffix=out.suffix
+    )
     os.close(fd)
     try:
         yield tmp

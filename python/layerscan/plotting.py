@@ -74,8 +74,13 @@ def plot_description(description, path, scene=None, title=None, layers=None):
         ax.set_title("(a) lowest layer")
     ax = axes[1]
     for i, layer in enumerate(description.layers):
-        draw_layer(ax, layer, color=f"C{i}", label=f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m",
-                   landmarks=False)
+        draw_layer(
+            ax,
+            layer,
+            color=f"C{i}",
+            label=f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m",
+            landmarks=False,
+        )
     ax.legend(fontsize=7, markerscale=5, loc="upper left")
     ax.set_title(f"(b) {n} virtual lasers")
     for ax, i in zip(axes[2:], pick):
@@ -125,8 +130,11 @@ def plot_floor(points, estimate, path, title=None, band=0.03):
     ax.imshow(overlay)
     fig.colorbar(shown, ax=ax, label="height above the found floor (m)", shrink=0.8)
     ax.set_axis_off()
-    ax.set_title(title or f"floor: height {estimate.height:.3f} m, pitch "
-                 f"{np.degrees(estimate.pitch):.2f} deg, roll {np.degrees(estimate.roll):.2f} deg")
+    ax.set_title(
+        title
+        or f"floor: height {estimate.height:.3f} m, pitch "
+        f"{np.degrees(estimate.pitch):.2f} deg, roll {np.degrees(estimate.roll):.2f} deg"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -148,8 +156,11 @@ def plot_layers(description, path, title=None, columns: int = 3):
         ax.plot(0, 0, "k>", ms=8)
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
-        ax.set_title(f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m: {len(layer.lines)} lines, "
-                     f"{len(layer.curves)} curves, {len(layer.corners)} corners", fontsize=9)
+        ax.set_title(
+            f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m: {len(layer.lines)} lines, "
+            f"{len(layer.curves)} curves, {len(layer.corners)} corners",
+            fontsize=9,
+        )
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
     if title:
@@ -171,15 +182,34 @@ def plot_layers_3d(description, path, title=None):
         scan, color = layer.scan, f"C{i % 10}"
         seen = ~scan.no_return
         a, r = scan.angles[seen], scan.ranges[seen]
-        ax.scatter(r * np.cos(a), r * np.sin(a), np.full(len(r), z), s=1, color=color,
-                   label=f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m")
+        ax.scatter(
+            r * np.cos(a),
+            r * np.sin(a),
+            np.full(len(r), z),
+            s=1,
+            color=color,
+            label=f"L{i + 1} {layer.z_min:.2f}-{layer.z_max:.2f} m",
+        )
         for s in layer.lines:
             ax.plot([s.start[0], s.end[0]], [s.start[1], s.end[1]], [z, z], "-", color="k", lw=1.5)
         for c in layer.curves:
-            ax.plot(c.center[0] + c.radius * np.cos(t), c.center[1] + c.radius * np.sin(t),
-                    np.full(len(t), z), "-", color="g", lw=1.2)
+            ax.plot(
+                c.center[0] + c.radius * np.cos(t),
+                c.center[1] + c.radius * np.sin(t),
+                np.full(len(t), z),
+                "-",
+                color="g",
+                lw=1.2,
+            )
         for c in layer.corners:
-            ax.scatter([c.x], [c.y], [z], marker="^", s=30, color="r" if c.kind.name == "real" else "orange")
+            ax.scatter(
+                [c.x],
+                [c.y],
+                [z],
+                marker="^",
+                s=30,
+                color="r" if c.kind.name == "real" else "orange",
+            )
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")

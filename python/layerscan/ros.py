@@ -24,15 +24,20 @@ try:
     import rclpy
     import rclpy.executors
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-    from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                    ParameterType, SetParametersResult)
+    from rcl_interfaces.msg import (
+        FloatingPointRange,
+        IntegerRange,
+        ParameterDescriptor,
+        SetParametersResult,
+    )
     from rclpy.node import Node
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import CameraInfo, Image, LaserScan, PointCloud2
     from visualization_msgs.msg import MarkerArray
 except ImportError as e:  # pragma: no cover - depends on the environment
-    raise ImportError("the ROS 2 node needs rclpy and the message packages: "
-                      "pip install 'layerscan[ros]'") from e
+    raise ImportError(
+        "the ROS 2 node needs rclpy and the message packages: pip install 'layerscan[ros]'"
+    ) from e
 
 from . import _core, ros_messages
 from .runner import ScanDescription, to_base
@@ -47,11 +52,15 @@ def _descriptor(field) -> ParameterDescriptor:
     d.additional_constraints = f"within [{lo:g}, {hi:g}]; checked by ExtractorConfig.validate()"
     if field["type"] == "int":
         big = 2**62
-        d.integer_range = [IntegerRange(from_value=int(max(lo, -big)), to_value=int(min(hi, big)),
-                                        step=1)]
+        d.integer_range = [
+            IntegerRange(from_value=int(max(lo, -big)), to_value=int(min(hi, big)), step=1)
+        ]
     else:
-        d.floating_point_range = [FloatingPointRange(from_value=float(max(lo, -1e300)),
-                                                     to_value=float(min(hi, 1e300)), step=0.0)]
+        d.floating_point_range = [
+            FloatingPointRange(
+                from_value=float(max(lo, -1e300)), to_value=float(min(hi, 1e300)), step=0.0
+            )
+        ]
     return d
 
 
@@ -89,37 +98,68 @@ class LayerscanNode(Node):
     height, pitch, roll: the camera pose (camera_pose's conventions, also parameters);
     floor_frames > 0: the pose from the floor of the first floor_frames frames instead."""
 
-    def __init__(self, config: _core.ExtractorConfig | None = None, height: float = 0.6,
-                 pitch: float = 0.0, roll: float = 0.0, floor_frames: int = 0,
-                 node_name: str = "layerscan", **kwargs):
+    def __init__(
+        self,
+        config: _core.ExtractorConfig | None = None,
+        height: float = 0.6,
+        pitch: float = 0.0,
+        roll: float = 0.0,
+        floor_frames: int = 0,
+        node_name: str = "layerscan",
+        **kwargs,
+    ):
         super().__init__(node_name, **kwargs)
         base = (config or _core.ExtractorConfig()).to_dict()
         self._fields = {f["name"]: f for f in _core.ExtractorConfig.fields()}
-        self.declare_parameter("layer_heights", [float(h) for h in base["layer_heights"]],
-                               ParameterDescriptor(description="N+1 rising heights of the cutting "
-                                                               "planes [m]: N layers"))
+        self.declare_parameter(
+            "layer_heights",
+            [float(h) for h in base["layer_heights"]],
+            ParameterDescriptor(
+                description="N+1 rising heights of the cutting planes [m]: N layers"
+            ),
+        )
         for name, f in self._fields.items():
             value = float(base[name]) if f["type"] == "double" else int(base[name])
             self.declare_parameter(name, value, _descriptor(f))
         pose = {"height": height, "pitch": pitch, "roll": roll}
-        for key, doc in (("height", "camera height above the ground [m]"),
-                         ("pitch", "camera pitch, positive down [rad]"), ("roll", "camera roll [rad]")):
+        for key, doc in (
+            ("height", "camera height above the ground [m]"),
+            ("pitch", "camera pitch, positive down [rad]"),
+            ("roll", "camera roll [rad]"),
+        ):
             self.declare_parameter(key, float(pose[key]), ParameterDescriptor(description=doc))
-        self.declare_parameter("floor_frames", int(floor_frames), ParameterDescriptor(
-            description="> 0: the pose from the floor of the first N frames, not height/pitch/roll",
-            read_only=True))
-        self.declare_parameter("frame_id", ros_messages.DEFAULT_FRAME_ID,
-                               ParameterDescriptor(description="frame_id of the published messages"))
-        for key, doc in (("points_topic", "a sensor_msgs/msg/PointCloud2 input in the camera frame; "
-                                          "empty: none"),
-                         ("scan_topic", "a sensor_msgs/msg/LaserScan input; empty: none")):
+        self.declare_parameter(
+            "floor_frames",
+            int(floor_frames),
+            ParameterDescriptor(
+                description="> 0: the pose from the floor of the first N frames, not height/pitch/roll",
+                read_only=True,
+            ),
+        )
+        self.declare_parameter(
+            "frame_id",
+            ros_messages.DEFAULT_FRAME_ID,
+            ParameterDescriptor(description="frame_id of the published messages"),
+        )
+        for key, doc in (
+            (
+                "points_topic",
+                "a sensor_msgs/msg/PointCloud2 input in the camera frame; empty: none",
+            ),
+            ("scan_topic", "a sensor_msgs/msg/LaserScan input; empty: none"),
+        ):
             self.declare_parameter(key, "", ParameterDescriptor(description=doc, read_only=True))
 
-        self.declare_parameter("input_qos", "reliable", ParameterDescriptor(
-            description="reliability of the input subscriptions: 'reliable' (matches reliable "
-                        "publishers, the ROS default, and delivers large images whole between "
-                        "processes) or 'best_effort' (also matches sensor-data publishers)",
-            read_only=True))
+        self.declare_parameter(
+            "input_qos",
+            "reliable",
+            ParameterDescriptor(
+                description="reliability of the input subscriptions: 'reliable' (matches reliable "
+                "publishers, the ROS default, and delivers large images whole between "
+                "processes) or 'best_effort' (also matches sensor-data publishers)",
+                read_only=True,
+            ),
+        )
 
         self._lock = threading.Lock()
         self._config = self._config_of({})  # validates the starting values
@@ -141,11 +181,14 @@ class LayerscanNode(Node):
         self._queue = _Latest()
         qos = self._input_qos()
         self.create_subscription(CameraInfo, "/camera/depth/camera_info", self._on_info, qos)
-        self.create_subscription(Image, "/camera/depth/image_raw",
-                                 lambda m: self._queue.put(("depth", m)), qos)
+        self.create_subscription(
+            Image, "/camera/depth/image_raw", lambda m: self._queue.put(("depth", m)), qos
+        )
         points = self.get_parameter("points_topic").value
         if points:
-            self.create_subscription(PointCloud2, points, lambda m: self._queue.put(("points", m)), qos)
+            self.create_subscription(
+                PointCloud2, points, lambda m: self._queue.put(("points", m)), qos
+            )
         scan = self.get_parameter("scan_topic").value
         if scan:
             self.create_subscription(LaserScan, scan, lambda m: self._queue.put(("scan", m)), qos)
@@ -156,7 +199,10 @@ class LayerscanNode(Node):
 
     def _input_qos(self) -> QoSProfile:
         name = self.get_parameter("input_qos").value
-        policies = {"reliable": ReliabilityPolicy.RELIABLE, "best_effort": ReliabilityPolicy.BEST_EFFORT}
+        policies = {
+            "reliable": ReliabilityPolicy.RELIABLE,
+            "best_effort": ReliabilityPolicy.BEST_EFFORT,
+        }
         if name not in policies:
             raise ValueError(f"input_qos: expected 'reliable' or 'best_effort', got '{name}'")
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2, reliability=policies[name])
@@ -188,8 +234,9 @@ class LayerscanNode(Node):
     def _on_set_parameters(self, params) -> SetParametersResult:
         changes = {p.name: p.value for p in params}
         try:
-            config_changes = {k: v for k, v in changes.items()
-                              if k in self._fields or k == "layer_heights"}
+            config_changes = {
+                k: v for k, v in changes.items() if k in self._fields or k == "layer_heights"
+            }
             pose_changes = {k: v for k, v in changes.items() if k in POSE_KEYS}
             config = self._config_of(config_changes) if config_changes else None
             T = self._pose_of(pose_changes) if pose_changes else None
@@ -235,9 +282,12 @@ class LayerscanNode(Node):
         if kind == "points":
             return extractor.process_points(to_base(payload, T))
         r = payload
-        layer = extractor.process_scan(r.ranges, r.angle_min, r.angle_increment,
-                                       r.max_range if math.isfinite(r.max_range) and r.max_range > 0
-                                       else None)
+        layer = extractor.process_scan(
+            r.ranges,
+            r.angle_min,
+            r.angle_increment,
+            r.max_range if math.isfinite(r.max_range) and r.max_range > 0 else None,
+        )
         return ScanDescription([layer], {"total": layer.time_ms})
 
     def _floor_pose(self, frame):
@@ -247,13 +297,17 @@ class LayerscanNode(Node):
             return None
         depth = [f for f in self._held if f[0] == "depth"]
         if depth:
-            self.floor = _core.estimate_floor([f[2][0] for f in depth], depth[0][2][2], depth[0][2][1])
+            self.floor = _core.estimate_floor(
+                [f[2][0] for f in depth], depth[0][2][2], depth[0][2][1]
+            )
         else:
-            self.floor = _core.estimate_floor(np.concatenate([f[2].reshape(-1, 3) for f in self._held
-                                                              if f[0] == "points"]))
+            self.floor = _core.estimate_floor(
+                np.concatenate([f[2].reshape(-1, 3) for f in self._held if f[0] == "points"])
+            )
         f = self.floor
-        self.get_logger().info(f"floor: height {f.height:.3f} m, pitch {f.pitch:.4f} rad, "
-                               f"roll {f.roll:.4f} rad")
+        self.get_logger().info(
+            f"floor: height {f.height:.3f} m, pitch {f.pitch:.4f} rad, roll {f.roll:.4f} rad"
+        )
         return np.asarray(f.T_base_camera)
 
     def _work(self) -> None:
@@ -296,8 +350,9 @@ class LayerscanNode(Node):
         frame_id = self.get_parameter("frame_id").value
         self._ensure_scan_publishers(len(d.layers))
         for k, layer in enumerate(d.layers, 1):
-            self._scan_pubs[k - 1].publish(ros_messages.to_rclpy(
-                ros_messages.laser_scan(layer, stamp, frame_id)))
+            self._scan_pubs[k - 1].publish(
+                ros_messages.to_rclpy(ros_messages.laser_scan(layer, stamp, frame_id))
+            )
         self._markers.publish(ros_messages.to_rclpy(ros_messages.marker_array(d, stamp, frame_id)))
         self.frames += 1
         self.last_ms = 1000 * (time.perf_counter() - t0)
@@ -313,12 +368,21 @@ class LayerscanNode(Node):
         return self._queue.dropped
 
     def _publish_diagnostics(self) -> None:
-        s = DiagnosticStatus(level=DiagnosticStatus.OK if not self.skipped else DiagnosticStatus.WARN,
-                             name="layerscan: frames", hardware_id=self.get_name(),
-                             message=self.last_error or "ok")
-        s.values = [KeyValue(key=k, value=str(v)) for k, v in (
-            ("frames", self.frames), ("dropped", self.dropped), ("skipped", self.skipped),
-            ("last_ms", f"{self.last_ms:.2f}"))]
+        s = DiagnosticStatus(
+            level=DiagnosticStatus.OK if not self.skipped else DiagnosticStatus.WARN,
+            name="layerscan: frames",
+            hardware_id=self.get_name(),
+            message=self.last_error or "ok",
+        )
+        s.values = [
+            KeyValue(key=k, value=str(v))
+            for k, v in (
+                ("frames", self.frames),
+                ("dropped", self.dropped),
+                ("skipped", self.skipped),
+                ("last_ms", f"{self.last_ms:.2f}"),
+            )
+        ]
         msg = DiagnosticArray(status=[s])
         msg.header.stamp = self.get_clock().now().to_msg()
         self._diagnostics.publish(msg)

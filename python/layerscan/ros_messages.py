@@ -22,8 +22,12 @@ LINE_STRIP, SPHERE, CYLINDER, DELETEALL = 4, 2, 3, 3
 ADD = 0
 #: Marker sizes (m): line width, corner sphere diameter, circle cylinder height.
 LINE_WIDTH, CORNER_SIZE, CYLINDER_HEIGHT = 0.02, 0.06, 0.02
-COLORS = {"line": (0.1, 0.5, 1.0), "curve": (0.1, 0.8, 0.2), "real": (1.0, 0.2, 0.1),
-          "virtual": (1.0, 0.7, 0.0)}
+COLORS = {
+    "line": (0.1, 0.5, 1.0),
+    "curve": (0.1, 0.8, 0.2),
+    "real": (1.0, 0.2, 0.1),
+    "virtual": (1.0, 0.7, 0.0),
+}
 
 
 def scan_topic(k: int) -> str:
@@ -58,34 +62,49 @@ def _color(rgb, a: float = 1.0) -> Msg:
     return Msg("std_msgs/msg/ColorRGBA", {"r": r, "g": g, "b": b, "a": a})
 
 
-def laser_scan(layer, stamp_ns: int, frame_id: str = DEFAULT_FRAME_ID,
-               scan_time: float = 0.0) -> Msg:
+def laser_scan(
+    layer, stamp_ns: int, frame_id: str = DEFAULT_FRAME_ID, scan_time: float = 0.0
+) -> Msg:
     """The layer's obstacle scan (`Layer.nearest`, the nearest point per reading) as a
     LaserScan: the config's angles and range limits, readings with no return +inf (REP 117)."""
     scan = layer.scan
     ranges = np.array(layer.nearest, dtype=np.float32)
     ranges[np.asarray(scan.no_return)] = np.inf
     n = len(ranges)
-    return Msg("sensor_msgs/msg/LaserScan", {
-        "header": _header(stamp_ns, frame_id),
-        "angle_min": float(scan.angle_min),
-        "angle_max": float(scan.angle_min + (n - 1) * scan.angle_increment),
-        "angle_increment": float(scan.angle_increment),
-        "time_increment": 0.0,
-        "scan_time": float(scan_time),
-        "range_min": float(scan.range_min),
-        "range_max": float(scan.range_max),
-        "ranges": ranges,
-        "intensities": np.zeros(0, dtype=np.float32),
-    })
+    return Msg(
+        "sensor_msgs/msg/LaserScan",
+        {
+            "header": _header(stamp_ns, frame_id),
+            "angle_min": float(scan.angle_min),
+            "angle_max": float(scan.angle_min + (n - 1) * scan.angle_increment),
+            "angle_increment": float(scan.angle_increment),
+            "time_increment": 0.0,
+            "scan_time": float(scan_time),
+            "range_min": float(scan.range_min),
+            "range_max": float(scan.range_max),
+            "ranges": ranges,
+            "intensities": np.zeros(0, dtype=np.float32),
+        },
+    )
 
 
 def _marker(header: Msg, ns: str, mid: int, kind: int, **fields) -> Msg:
-    base = {"header": header, "ns": ns, "id": mid, "type": kind, "action": ADD,
-            "pose": Msg("geometry_msgs/msg/Pose", {
+    base = {
+        "header": header,
+        "ns": ns,
+        "id": mid,
+        "type": kind,
+        "action": ADD,
+        "pose": Msg(
+            "geometry_msgs/msg/Pose",
+            {
                 "position": fields.pop("position", _point(0, 0, 0)),
-                "orientation": Msg("geometry_msgs/msg/Quaternion", {"x": 0.0, "y": 0.0, "z": 0.0,
-                                                                     "w": 1.0})})}
+                "orientation": Msg(
+                    "geometry_msgs/msg/Quaternion", {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+                ),
+            },
+        ),
+    }
     return Msg("visualization_msgs/msg/Marker", {**base, **fields})
 
 
@@ -99,17 +118,42 @@ def layer_markers(layer, k: int, header: Msg) -> list[Msg]:
     ns, z = f"layer{k}", 0.5 * (layer.z_min + layer.z_max)
     out: list[Msg] = []
     for s in layer.lines:
-        out.append(_marker(header, ns, len(out), LINE_STRIP, scale=_scale(LINE_WIDTH, 0, 0),
-                           color=_color(COLORS["line"]),
-                           points=[_point(s.start[0], s.start[1], z), _point(s.end[0], s.end[1], z)]))
+        out.append(
+            _marker(
+                header,
+                ns,
+                len(out),
+                LINE_STRIP,
+                scale=_scale(LINE_WIDTH, 0, 0),
+                color=_color(COLORS["line"]),
+                points=[_point(s.start[0], s.start[1], z), _point(s.end[0], s.end[1], z)],
+            )
+        )
     for c in layer.curves:
         d = 2.0 * c.radius
-        out.append(_marker(header, ns, len(out), CYLINDER, position=_point(c.center[0], c.center[1], z),
-                           scale=_scale(d, d, CYLINDER_HEIGHT), color=_color(COLORS["curve"], 0.6)))
+        out.append(
+            _marker(
+                header,
+                ns,
+                len(out),
+                CYLINDER,
+                position=_point(c.center[0], c.center[1], z),
+                scale=_scale(d, d, CYLINDER_HEIGHT),
+                color=_color(COLORS["curve"], 0.6),
+            )
+        )
     for c in layer.corners:
-        out.append(_marker(header, ns, len(out), SPHERE, position=_point(c.x, c.y, z),
-                           scale=_scale(CORNER_SIZE, CORNER_SIZE, CORNER_SIZE),
-                           color=_color(COLORS[c.kind.name])))
+        out.append(
+            _marker(
+                header,
+                ns,
+                len(out),
+                SPHERE,
+                position=_point(c.x, c.y, z),
+                scale=_scale(CORNER_SIZE, CORNER_SIZE, CORNER_SIZE),
+                color=_color(COLORS[c.kind.name]),
+            )
+        )
     return out
 
 
@@ -122,11 +166,14 @@ def marker_array(description, stamp_ns: int, frame_id: str = DEFAULT_FRAME_ID) -
     return Msg("visualization_msgs/msg/MarkerArray", {"markers": markers})
 
 
-def frame_messages(description, stamp_ns: int, frame_id: str = DEFAULT_FRAME_ID,
-                   scan_time: float = 0.0) -> list[tuple[str, Msg]]:
+def frame_messages(
+    description, stamp_ns: int, frame_id: str = DEFAULT_FRAME_ID, scan_time: float = 0.0
+) -> list[tuple[str, Msg]]:
     """(topic, message) of one frame: every layer's scan, then the landmarks."""
-    out = [(scan_topic(k), laser_scan(layer, stamp_ns, frame_id, scan_time))
-           for k, layer in enumerate(description.layers, 1)]
+    out = [
+        (scan_topic(k), laser_scan(layer, stamp_ns, frame_id, scan_time))
+        for k, layer in enumerate(description.layers, 1)
+    ]
     out.append((LANDMARKS_TOPIC, marker_array(description, stamp_ns, frame_id)))
     return out
 
@@ -137,6 +184,7 @@ def stamp_ns_of(seconds: float) -> int:
 
 
 # --- rosbags -------------------------------------------------------------------------------
+
 
 def _rosbags_default(ts, node):
     from rosbags.typesys.store import Nodetype  # noqa: PLC0415 - rosbags is optional
@@ -161,14 +209,20 @@ def to_rosbags(msg: Msg, ts):
     for name, node in defs:
         if name in msg.fields:
             v = msg.fields[name]
-            values[name] = (to_rosbags(v, ts) if isinstance(v, Msg)
-                            else [to_rosbags(m, ts) for m in v] if isinstance(v, list) else v)
+            values[name] = (
+                to_rosbags(v, ts)
+                if isinstance(v, Msg)
+                else [to_rosbags(m, ts) for m in v]
+                if isinstance(v, list)
+                else v
+            )
         else:
             values[name] = _rosbags_default(ts, node)
     return ts.types[msg.type](**values)
 
 
 # --- rclpy ---------------------------------------------------------------------------------
+
 
 def to_rclpy(msg: Msg):
     """The rclpy message of a Msg tree (needs the message packages: the `ros` extra)."""
@@ -177,6 +231,13 @@ def to_rclpy(msg: Msg):
     package, _, name = msg.type.split("/")
     out = getattr(importlib.import_module(f"{package}.msg"), name)()
     for key, v in msg.fields.items():
-        setattr(out, key, to_rclpy(v) if isinstance(v, Msg)
-                else [to_rclpy(m) for m in v] if isinstance(v, list) else v)
+        setattr(
+            out,
+            key,
+            to_rclpy(v)
+            if isinstance(v, Msg)
+            else [to_rclpy(m) for m in v]
+            if isinstance(v, list)
+            else v,
+        )
     return out

@@ -52,8 +52,9 @@ def floor_of_frames(frames: list) -> _core.FloorEstimate:
     one width stacked as one organized cloud (the floor's image normals need the grid), other
     clouds joined as plain points."""
     if frames[0].kind == "depth":
-        return _core.estimate_floor([f.depth for f in frames], frames[0].intrinsics,
-                                    frames[0].depth_scale)
+        return _core.estimate_floor(
+            [f.depth for f in frames], frames[0].intrinsics, frames[0].depth_scale
+        )
     clouds = [f.points for f in frames]
     if all(c.ndim == 3 and c.shape[1] == clouds[0].shape[1] for c in clouds):
         return _core.estimate_floor(np.concatenate(clouds, axis=0))
@@ -77,12 +78,17 @@ class SourceDescriber:
     def describe(self, frame):
         if frame.kind == "scan":
             s = frame.scan
-            layer = self.extractor.process_scan(s.ranges, s.angle_min, s.angle_increment,
-                                                s.max_range if np.isfinite(s.max_range) else None)
+            layer = self.extractor.process_scan(
+                s.ranges,
+                s.angle_min,
+                s.angle_increment,
+                s.max_range if np.isfinite(s.max_range) else None,
+            )
             return ScanDescription([layer], {"segmentation": layer.time_ms, "total": layer.time_ms})
         if frame.kind == "depth":
-            return self.extractor.process_depth(frame.depth, frame.intrinsics, self.T,
-                                                frame.depth_scale)
+            return self.extractor.process_depth(
+                frame.depth, frame.intrinsics, self.T, frame.depth_scale
+            )
         return self.extractor.process_points(to_base(frame.points, self.T))
 
     def __iter__(self) -> Iterator[Described]:

@@ -23,8 +23,11 @@ IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".pgm")
 BAG_SUFFIXES = (".bag", ".mcap", ".db3")
 CARMEN_SUFFIXES = (".log", ".clf", ".gz")
 DEPTH_TYPE, CLOUD_TYPE, SCAN_TYPE, INFO_TYPE = (
-    "sensor_msgs/msg/Image", "sensor_msgs/msg/PointCloud2", "sensor_msgs/msg/LaserScan",
-    "sensor_msgs/msg/CameraInfo")
+    "sensor_msgs/msg/Image",
+    "sensor_msgs/msg/PointCloud2",
+    "sensor_msgs/msg/LaserScan",
+    "sensor_msgs/msg/CameraInfo",
+)
 
 
 @dataclass
@@ -43,7 +46,9 @@ class Frame:
 
     @property
     def kind(self) -> str:
-        return "depth" if self.depth is not None else "points" if self.points is not None else "scan"
+        return (
+            "depth" if self.depth is not None else "points" if self.points is not None else "scan"
+        )
 
     @property
     def timestamp(self) -> float:
@@ -83,6 +88,7 @@ class Source:
 
 # --- message decoding (shared with the ROS 2 node) ----------------------------------------
 
+
 def depth_of_image(msg) -> tuple[np.ndarray, float | None]:
     """(depth, depth_scale) of a sensor_msgs/msg/Image: 16UC1 (or mono16) millimetres as uint16
     with scale 0.001, 32FC1 metres as float32 with scale None. ValueError for another encoding or
@@ -90,12 +96,17 @@ def depth_of_image(msg) -> tuple[np.ndarray, float | None]:
     enc = str(msg.encoding).lower()
     types = {"16uc1": (np.uint16, 0.001), "mono16": (np.uint16, 0.001), "32fc1": (np.float32, None)}
     if enc not in types:
-        raise ValueError(f"image encoding '{msg.encoding}': expected a depth image (16UC1 or 32FC1)")
+        raise ValueError(
+            f"image encoding '{msg.encoding}': expected a depth image (16UC1 or 32FC1)"
+        )
     dtype, scale = types[enc]
     dt = np.dtype(dtype).newbyteorder(">" if msg.is_bigendian else "<")
     h, w, step = int(msg.height), int(msg.width), int(msg.step)
-    data = np.asarray(msg.data, dtype=np.uint8) if not isinstance(msg.data, (bytes, bytearray)) \
+    data = (
+        np.asarray(msg.data, dtype=np.uint8)
+        if not isinstance(msg.data, (bytes, bytearray))
         else np.frombuffer(msg.data, dtype=np.uint8)
+    )
     if h <= 0 or w <= 0 or step < w * dt.itemsize or data.size < step * (h - 1) + w * dt.itemsize:
         raise ValueError(f"image of {w}x{h} pixels, step {step}: {data.size} bytes do not fit it")
     a = np.ndarray((h, w), dtype=dt, buffer=data, strides=(step, dt.itemsize))
@@ -114,16 +125,27 @@ def points_of_cloud(msg) -> np.ndarray:
     if missing:
         raise ValueError(f"point cloud without float field(s) {', '.join(missing)}")
     order = ">" if msg.is_bigendian else "<"
-    dt = np.dtype({"names": list("xyz"), "formats": [order + _PC2_TYPES[fields[n].datatype] for n in "xyz"],
-                   "offsets": [int(fields[n].offset) for n in "xyz"], "itemsize": int(msg.point_step)})
+    dt = np.dtype(
+        {
+            "names": list("xyz"),
+            "formats": [order + _PC2_TYPES[fields[n].datatype] for n in "xyz"],
+            "offsets": [int(fields[n].offset) for n in "xyz"],
+            "itemsize": int(msg.point_step),
+        }
+    )
     h, w, row = int(msg.height), int(msg.width), int(msg.row_step)
-    data = np.frombuffer(bytes(msg.data), dtype=np.uint8) if isinstance(msg.data, (bytes, bytearray)) \
+    data = (
+        np.frombuffer(bytes(msg.data), dtype=np.uint8)
+        if isinstance(msg.data, (bytes, bytearray))
         else np.asarray(msg.data, dtype=np.uint8)
+    )
     if h * w == 0:
         return np.zeros((0, 3), np.float32)
     if row < w * dt.itemsize or data.size < row * (h - 1) + w * dt.itemsize:
-        raise ValueError(f"point cloud of {w}x{h} points, point_step {dt.itemsize}, row_step {row}: "
-                         f"{data.size} bytes do not fit it")
+        raise ValueError(
+            f"point cloud of {w}x{h} points, point_step {dt.itemsize}, row_step {row}: "
+            f"{data.size} bytes do not fit it"
+        )
     a = np.ndarray((h, w), dtype=dt, buffer=data, strides=(row, dt.itemsize))
     xyz = np.stack([a["x"], a["y"], a["z"]], axis=-1).astype(np.float32)
     return xyz if h > 1 else xyz.reshape(-1, 3)
@@ -134,8 +156,14 @@ def record_of_scan(msg) -> LaserRecord:
     r = np.asarray(msg.ranges, dtype=np.float32)
     if r.size < 2:
         raise ValueError(f"laser scan with {r.size} readings")
-    return LaserRecord(r, float(msg.angle_min), float(msg.angle_increment), float(msg.range_max),
-                       (0.0, 0.0, 0.0), 0.0)
+    return LaserRecord(
+        r,
+        float(msg.angle_min),
+        float(msg.angle_increment),
+        float(msg.range_max),
+        (0.0, 0.0, 0.0),
+        0.0,
+    )
 
 
 def intrinsics_of_info(msg):
@@ -157,9 +185,11 @@ def _stamp_of(msg, fallback_ns: int) -> int:
 
 # --- ROS bags -------------------------------------------------------------------------------
 
+
 def _is_bag(path: Path) -> bool:
-    return (path.is_dir() and (path / "metadata.yaml").is_file()) or \
-        (path.is_file() and path.suffix.lower() in BAG_SUFFIXES)
+    return (path.is_dir() and (path / "metadata.yaml").is_file()) or (
+        path.is_file() and path.suffix.lower() in BAG_SUFFIXES
+    )
 
 
 def _bag_reader(path: Path):
@@ -170,7 +200,9 @@ def _bag_reader(path: Path):
     if path.is_file() and path.suffix.lower() in (".mcap", ".db3"):
         path = path.parent  # a ROS 2 bag's storage file: the bag is its folder
         if not (path / "metadata.yaml").is_file():
-            raise ValueError(f"{path}: a ROS 2 storage file needs the bag's metadata.yaml beside it")
+            raise ValueError(
+                f"{path}: a ROS 2 storage file needs the bag's metadata.yaml beside it"
+            )
     return AnyReader([path])
 
 
@@ -180,8 +212,10 @@ def _pick_topic(path: Path, topics: dict, wanted: str | None) -> str:
         if wanted not in topics:
             raise ValueError(f"{path}: no topic '{wanted}' (topics: {listing})")
         if topics[wanted] not in (DEPTH_TYPE, CLOUD_TYPE, SCAN_TYPE):
-            raise ValueError(f"{path}: {wanted} is a {topics[wanted]}; layerscan reads "
-                             f"{DEPTH_TYPE} (depth), {CLOUD_TYPE} and {SCAN_TYPE}")
+            raise ValueError(
+                f"{path}: {wanted} is a {topics[wanted]}; layerscan reads "
+                f"{DEPTH_TYPE} (depth), {CLOUD_TYPE} and {SCAN_TYPE}"
+            )
         return wanted
     for msgtype in (DEPTH_TYPE, CLOUD_TYPE, SCAN_TYPE):
         found = sorted(t for t, m in topics.items() if m == msgtype)
@@ -190,8 +224,9 @@ def _pick_topic(path: Path, topics: dict, wanted: str | None) -> str:
         if len(found) == 1:
             return found[0]
         if len(found) > 1:
-            raise ValueError(f"{path}: {len(found)} {msgtype} topics ({', '.join(found)}); "
-                             f"pick one with --topic")
+            raise ValueError(
+                f"{path}: {len(found)} {msgtype} topics ({', '.join(found)}); pick one with --topic"
+            )
     raise ValueError(f"{path}: no depth image, point cloud or laser scan topic (topics: {listing})")
 
 
@@ -206,15 +241,20 @@ def _bag_intrinsics(path: Path, reader, topic: str, given):
         return given
     infos = [c for c in reader.connections if c.msgtype == INFO_TYPE]
     ns = topic.rsplit("/", 1)[0]
-    near = [c for c in infos if c.topic == f"{ns}/camera_info"] or \
-        (infos if len({c.topic for c in infos}) == 1 else [])
+    near = [c for c in infos if c.topic == f"{ns}/camera_info"] or (
+        infos if len({c.topic for c in infos}) == 1 else []
+    )
     for conn, _, raw in reader.messages(connections=near) if near else ():
         return intrinsics_of_info(reader.deserialize(raw, conn.msgtype))
     if near:
-        raise ValueError(f"{path}: {near[0].topic} lists {sum(c.msgcount for c in near)} messages "
-                         f"but none can be read: the bag is damaged")
-    raise ValueError(f"{path}: no {ns}/camera_info in the bag for {topic}: give the intrinsics "
-                     f"(--fx --fy --cx --cy)")
+        raise ValueError(
+            f"{path}: {near[0].topic} lists {sum(c.msgcount for c in near)} messages "
+            f"but none can be read: the bag is damaged"
+        )
+    raise ValueError(
+        f"{path}: no {ns}/camera_info in the bag for {topic}: give the intrinsics "
+        f"(--fx --fy --cx --cy)"
+    )
 
 
 def bag_source(path, topic: str | None = None, intrinsics=None) -> Source:
@@ -263,8 +303,10 @@ def bag_source(path, topic: str | None = None, intrinsics=None) -> Source:
                 except ValueError as e:
                     raise ValueError(f"{path}: {chosen} message {i}: {e}") from None
             if got < count:  # rosbags skips some damaged chunks without a word
-                raise ValueError(f"{path}: {chosen} lists {count} messages but only {got} can be "
-                                 f"read: the bag is damaged")
+                raise ValueError(
+                    f"{path}: {chosen} lists {count} messages but only {got} can be "
+                    f"read: the bag is damaged"
+                )
         except ValueError:
             raise
         except Exception as e:
@@ -278,6 +320,7 @@ def bag_source(path, topic: str | None = None, intrinsics=None) -> Source:
 
 # --- files ------------------------------------------------------------------------------------
 
+
 def _files_stamp(i: int, fps: float) -> int:
     return int(round(i * 1e9 / fps))
 
@@ -287,8 +330,12 @@ def pcd_source(paths: list[Path], fps: float = 30.0) -> Source:
         for i, p in enumerate(paths):
             yield Frame(i, _files_stamp(i, fps), points=read_pcd(p).points)
 
-    return Source(str(paths[0]) if len(paths) == 1 else f"{paths[0].parent} ({len(paths)} .pcd files)",
-                  "points", len(paths), frames)
+    return Source(
+        str(paths[0]) if len(paths) == 1 else f"{paths[0].parent} ({len(paths)} .pcd files)",
+        "points",
+        len(paths),
+        frames,
+    )
 
 
 def _tum_list(path: Path) -> list[tuple[float, Path]]:
@@ -307,9 +354,14 @@ def _tum_list(path: Path) -> list[tuple[float, Path]]:
     return out
 
 
-def image_source(paths: list[Path], intrinsics, scale: float | None = None,
-                 depth_format: str = "raw", fps: float = 30.0,
-                 stamps: list[float] | None = None) -> Source:
+def image_source(
+    paths: list[Path],
+    intrinsics,
+    scale: float | None = None,
+    depth_format: str = "raw",
+    fps: float = 30.0,
+    stamps: list[float] | None = None,
+) -> Source:
     """Depth image files in order; stamps (s) from TUM's depth.txt, else frame i at i / fps."""
     if intrinsics is None:
         intrinsics = _core.Intrinsics()
@@ -321,8 +373,10 @@ def image_source(paths: list[Path], intrinsics, scale: float | None = None,
             if size is None:
                 size = depth.shape
             elif depth.shape != size:
-                raise ValueError(f"{p}: {depth.shape[1]}x{depth.shape[0]} pixels, but the first "
-                                 f"image has {size[1]}x{size[0]}")
+                raise ValueError(
+                    f"{p}: {depth.shape[1]}x{depth.shape[0]} pixels, but the first "
+                    f"image has {size[1]}x{size[0]}"
+                )
             stamp = int(round(stamps[i] * 1e9)) if stamps else _files_stamp(i, fps)
             yield Frame(i, stamp, depth=depth, depth_scale=0.001, intrinsics=intrinsics)
 
@@ -335,18 +389,31 @@ def carmen_source(path: Path) -> Source:
 
     def frames():
         for i, r in enumerate(records):
-            yield Frame(i, int(round(r.timestamp * 1e9)) if math.isfinite(r.timestamp) else 0, scan=r)
+            yield Frame(
+                i, int(round(r.timestamp * 1e9)) if math.isfinite(r.timestamp) else 0, scan=r
+            )
 
     return Source(str(path), "scan", len(records), frames)
 
 
 def _folder_source(path: Path, intrinsics, scale, depth_format, fps) -> Source:
     if (path / "depth.txt").is_file():
-        return open_source(path / "depth.txt", intrinsics=intrinsics, scale=scale,
-                           depth_format=depth_format, fps=fps)
+        return open_source(
+            path / "depth.txt",
+            intrinsics=intrinsics,
+            scale=scale,
+            depth_format=depth_format,
+            fps=fps,
+        )
     files = sorted(p for p in path.iterdir() if p.is_file() and not p.name.startswith("."))
-    kinds = {".pcd" if p.suffix.lower() == ".pcd" else "image" if p.suffix.lower() in IMAGE_SUFFIXES
-             else "other" for p in files}
+    kinds = {
+        ".pcd"
+        if p.suffix.lower() == ".pcd"
+        else "image"
+        if p.suffix.lower() in IMAGE_SUFFIXES
+        else "other"
+        for p in files
+    }
     kinds.discard("other")
     if not kinds:
         raise ValueError(f"{path}: a folder without .pcd files, depth images or a ROS bag")
@@ -358,8 +425,15 @@ def _folder_source(path: Path, intrinsics, scale, depth_format, fps) -> Source:
     return image_source(images, intrinsics, scale, depth_format, fps)
 
 
-def open_source(path, *, topic: str | None = None, intrinsics=None, scale: float | None = None,
-                depth_format: str = "raw", fps: float = 30.0) -> Source:
+def open_source(
+    path,
+    *,
+    topic: str | None = None,
+    intrinsics=None,
+    scale: float | None = None,
+    depth_format: str = "raw",
+    fps: float = 30.0,
+) -> Source:
     """The Source of a path: a ROS bag (folder, .mcap, .db3 or ROS 1 .bag), a .pcd file, a
     folder of .pcd files or depth images, a depth image, TUM's depth.txt (or its folder) or a
     CARMEN log (.log, .clf, .gz). intrinsics (bags: instead of camera_info), scale (metres per
@@ -367,7 +441,9 @@ def open_source(path, *, topic: str | None = None, intrinsics=None, scale: float
     they make sense."""
     path = Path(path)
     if depth_format not in DEPTH_FORMATS:
-        raise ValueError(f"depth format '{depth_format}': expected one of {', '.join(DEPTH_FORMATS)}")
+        raise ValueError(
+            f"depth format '{depth_format}': expected one of {', '.join(DEPTH_FORMATS)}"
+        )
     if not (fps > 0 and math.isfinite(fps)):
         raise ValueError(f"fps: must be a positive number, got {fps}")
     if not path.exists():
@@ -379,13 +455,21 @@ def open_source(path, *, topic: str | None = None, intrinsics=None, scale: float
     suffix = path.suffix.lower()
     if path.name == "depth.txt":
         listed = _tum_list(path)
-        return image_source([p for _, p in listed], intrinsics, 1 / 5000 if scale is None else scale,
-                            depth_format, fps, [t for t, _ in listed])
+        return image_source(
+            [p for _, p in listed],
+            intrinsics,
+            1 / 5000 if scale is None else scale,
+            depth_format,
+            fps,
+            [t for t, _ in listed],
+        )
     if suffix == ".pcd":
         return pcd_source([path], fps)
     if suffix in IMAGE_SUFFIXES:
         return image_source([path], intrinsics, scale, depth_format, fps)
     if suffix in CARMEN_SUFFIXES:
         return carmen_source(path)
-    raise ValueError(f"{path}: unknown kind of source (expected an .oni recording, a ROS bag, "
-                     f".pcd, a depth image, depth.txt or a CARMEN log)")
+    raise ValueError(
+        f"{path}: unknown kind of source (expected an .oni recording, a ROS bag, "
+        f".pcd, a depth image, depth.txt or a CARMEN log)"
+    )

@@ -28,8 +28,15 @@ def main() -> None:
         cam = spec.camera()
         first = tmp / "in" / "r00.oni"
         first.parent.mkdir()
-        write_oni(first, [sim.to_millimetres(sim.render(spec.scene, cam, sim.Noise(
-            sim.NoiseModel.kinect, 0.0, i))[0]) for i in range(a.frames)])
+        write_oni(
+            first,
+            [
+                sim.to_millimetres(
+                    sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, i))[0]
+                )
+                for i in range(a.frames)
+            ],
+        )
         for i in range(1, a.inputs):
             shutil.copy(first, tmp / "in" / f"r{i:02d}.oni")
         argv = ["--height", str(spec.camera_height), "--pitch", str(spec.camera_pitch)]
@@ -42,8 +49,14 @@ def main() -> None:
         for kind, n in runs:
             out = tmp / f"out_{kind}_{n}"
             t0 = time.perf_counter()
-            s = batch.run([tmp / "in"], out, argv, workers=n, ray="local" if n is None else None,
-                          progress=False)
+            s = batch.run(
+                [tmp / "in"],
+                out,
+                argv,
+                workers=n,
+                ray="local" if n is None else None,
+                progress=False,
+            )
             dt = time.perf_counter() - t0
             assert s["failed"] == 0, s
             fps = s["frames"] / dt

@@ -38,8 +38,10 @@ def main() -> None:
     depth_m, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
     depth_mm = np.round(depth_m * 1000).astype(np.uint16)
     K, T = cam.intrinsics, cam.T_base_camera
-    print(f"VGA frame of '{spec.name}', {int((depth_mm > 0).sum())} valid pixels, 5 layers, "
-          f"{layerscan.ExtractorConfig().num_readings} readings per scan")
+    print(
+        f"VGA frame of '{spec.name}', {int((depth_mm > 0).sum())} valid pixels, 5 layers, "
+        f"{layerscan.ExtractorConfig().num_readings} readings per scan"
+    )
     print(f"{'threads':>7} {'virtual lasers':>15} {'segmentation':>13} {'process_depth':>14}")
     for threads in (1, 2):
         ex = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=threads))
@@ -56,7 +58,9 @@ def main() -> None:
     first = (time.perf_counter() - t0) * 1e3
     print(f"first frame of a new pose (per-pixel constants computed): {first:.2f} ms")
 
-    pts = (np.stack(np.meshgrid(np.arange(640), np.arange(480)), -1).reshape(-1, 2) - [319.5, 239.5]) / 525.0
+    pts = (
+        np.stack(np.meshgrid(np.arange(640), np.arange(480)), -1).reshape(-1, 2) - [319.5, 239.5]
+    ) / 525.0
     d = depth_m.reshape(-1)
     ok = d > 0
     cloud = np.stack([pts[ok, 0] * d[ok], pts[ok, 1] * d[ok], d[ok]], 1) @ T[:3, :3].T + T[:3, 3]
@@ -76,11 +80,15 @@ def main() -> None:
     floors = []
     for i in range(10):
         c = sim.Camera.kinect(rng.uniform(0.3, 1.6), rng.uniform(0, 0.5), rng.uniform(-0.14, 0.14))
-        d, _ = sim.render(sim.random_scene(900 + i).scene, c, sim.Noise(sim.NoiseModel.kinect, 0.0, i))
+        d, _ = sim.render(
+            sim.random_scene(900 + i).scene, c, sim.Noise(sim.NoiseModel.kinect, 0.0, i)
+        )
         mm = sim.to_millimetres(d)
         floors.append(median_ms(lambda: layerscan.estimate_floor(mm, c.intrinsics), 5))
-    print(f"estimate_floor, VGA frame: median {statistics.median(floors):.1f} ms, "
-          f"max {max(floors):.1f} ms over 10 simulated rooms")
+    print(
+        f"estimate_floor, VGA frame: median {statistics.median(floors):.1f} ms, "
+        f"max {max(floors):.1f} ms over 10 simulated rooms"
+    )
     from pathlib import Path
 
     from layerscan.io import read_depth_image, read_pcd
@@ -89,9 +97,11 @@ def main() -> None:
     boxes = read_depth_image(real / "pcl_boxes_depth.tiff")
     office = read_pcd(real / "pcl_office1.pcd").points
     k = layerscan.Intrinsics(525, 525, 320, 240)
-    print(f"estimate_floor, real frames: boxes (depth) "
-          f"{median_ms(lambda: layerscan.estimate_floor(boxes, k), 10):.1f} ms, office1 (organized "
-          f"cloud) {median_ms(lambda: layerscan.estimate_floor(office), 10):.1f} ms")
+    print(
+        f"estimate_floor, real frames: boxes (depth) "
+        f"{median_ms(lambda: layerscan.estimate_floor(boxes, k), 10):.1f} ms, office1 (organized "
+        f"cloud) {median_ms(lambda: layerscan.estimate_floor(office), 10):.1f} ms"
+    )
 
     depth_sim = lambda: sim.render(spec.scene, cam)  # noqa: E731
     print(f"simulator: a VGA frame of '{spec.name}' in {median_ms(depth_sim, 10):.1f} ms")

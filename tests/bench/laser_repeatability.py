@@ -27,9 +27,13 @@ from layerscan.sim.scoring import CORNER_DISTANCE, line_match_cost
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from split_and_merge import SplitAndMerge  # noqa: E402
 
-LOGS = ("ple_radish_carmen_logs/intel-corrected.log.gz", "ple_radish_carmen_logs/aces-corrected.log.gz",
-        "ple_radish_carmen_logs/csail-corrected.log.gz", "ple_radish_carmen_logs/freiburg-101-corrected.log.gz",
-        "ple_radish_carmen_logs/infinite-corridor-corrected.log.gz")
+LOGS = (
+    "ple_radish_carmen_logs/intel-corrected.log.gz",
+    "ple_radish_carmen_logs/aces-corrected.log.gz",
+    "ple_radish_carmen_logs/csail-corrected.log.gz",
+    "ple_radish_carmen_logs/freiburg-101-corrected.log.gz",
+    "ple_radish_carmen_logs/infinite-corridor-corrected.log.gz",
+)
 
 
 class _Segment:
@@ -48,7 +52,9 @@ def _world(pose):
 
 def _lines_and_corners(method, extractor, rec):
     if method == "layerscan":
-        layer = extractor.process_scan(rec.ranges, rec.angle_min, rec.angle_increment, range_max=rec.max_range)
+        layer = extractor.process_scan(
+            rec.ranges, rec.angle_min, rec.angle_increment, range_max=rec.max_range
+        )
         lines = [(s.start, s.end) for s in layer.lines]
         corners = [(c.x, c.y) for c in layer.corners if c.kind.name == "real"]
         return lines, corners
@@ -62,8 +68,11 @@ def repeatability(records, method, extractor) -> dict:
     for rec in records:
         to_world = _world(rec.pose)
         lines, corners = _lines_and_corners(method, extractor, rec)
-        cur = ([_Segment(to_world(s), to_world(e)) for s, e in lines], [to_world(c) for c in corners],
-               rec.timestamp)
+        cur = (
+            [_Segment(to_world(s), to_world(e)) for s, e in lines],
+            [to_world(c) for c in corners],
+            rec.timestamp,
+        )
         n_lines += len(lines)
         if prev is not None:
             for a in prev[0]:
@@ -73,23 +82,33 @@ def repeatability(records, method, extractor) -> dict:
                 c_total += 1
                 c_found += any(np.hypot(*(a - b)) <= CORNER_DISTANCE for b in cur[1])
         prev = cur
-    return {"lines_per_scan": n_lines / max(len(records), 1),
-            "line_repeatability": found / total if total else float("nan"),
-            "corner_repeatability": c_found / c_total if c_total else float("nan"),
-            "corners_per_scan": c_total / max(len(records) - 1, 1)}
+    return {
+        "lines_per_scan": n_lines / max(len(records), 1),
+        "line_repeatability": found / total if total else float("nan"),
+        "corner_repeatability": c_found / c_total if c_total else float("nan"),
+        "corners_per_scan": c_total / max(len(records) - 1, 1),
+    }
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("overrides", nargs="?", default="{}")
     p.add_argument("--preset", default="sick_lms")
     p.add_argument("--scans", type=int, default=0, help="scans per log (0 = all)")
-    p.add_argument("--data", default=str(Path(__file__).resolve().parents[3] / "shared" / "data" / "real"))
+    p.add_argument(
+        "--data", default=str(Path(__file__).resolve().parents[3] / "shared" / "data" / "real")
+    )
     args = p.parse_args()
     config = layerscan.ExtractorConfig.preset(args.preset, **json.loads(args.overrides))
     ours, baseline = layerscan.Extractor(config), SplitAndMerge()
-    print(f"{'log':28} {'scans':>5} | {'split-and-merge':^17} | {'layerscan ' + args.preset:^33} | diff")
-    print(f"{'':28} {'':>5} | {'lines/scan':>10} {'rep':>6} | {'lines/scan':>10} {'rep':>6} {'corners':>7} {'rep':>6} |")
+    print(
+        f"{'log':28} {'scans':>5} | {'split-and-merge':^17} | {'layerscan ' + args.preset:^33} | diff"
+    )
+    print(
+        f"{'':28} {'':>5} | {'lines/scan':>10} {'rep':>6} | {'lines/scan':>10} {'rep':>6} {'corners':>7} {'rep':>6} |"
+    )
     for log in LOGS:
         path = Path(args.data) / log
         if not path.is_file():
@@ -100,10 +119,13 @@ def main() -> None:
             records = records[: args.scans]
         b = repeatability(records, "split_and_merge", baseline)
         o = repeatability(records, "layerscan", ours)
-        print(f"{Path(log).name.replace('-corrected.log.gz', ''):28} {len(records):5d} | "
-              f"{b['lines_per_scan']:10.2f} {b['line_repeatability']:6.3f} | {o['lines_per_scan']:10.2f} "
-              f"{o['line_repeatability']:6.3f} {o['corners_per_scan']:7.2f} {o['corner_repeatability']:6.3f} | "
-              f"{o['line_repeatability'] - b['line_repeatability']:+.3f}", flush=True)
+        print(
+            f"{Path(log).name.replace('-corrected.log.gz', ''):28} {len(records):5d} | "
+            f"{b['lines_per_scan']:10.2f} {b['line_repeatability']:6.3f} | {o['lines_per_scan']:10.2f} "
+            f"{o['line_repeatability']:6.3f} {o['corners_per_scan']:7.2f} {o['corner_repeatability']:6.3f} | "
+            f"{o['line_repeatability'] - b['line_repeatability']:+.3f}",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

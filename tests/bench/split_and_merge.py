@@ -100,9 +100,15 @@ class SplitAndMerge:
         keep = []
         xy = np.stack([r * np.cos(a), r * np.sin(a)], 1)
         for k, i in enumerate(idx):
-            j, l = (idx[1], idx[2]) if k == 0 else (idx[-2], idx[-3]) if k == len(idx) - 1 else (idx[k - 1], idx[k + 1])
+            j, l = (
+                (idx[1], idx[2])
+                if k == 0
+                else (idx[-2], idx[-3])
+                if k == len(idx) - 1
+                else (idx[k - 1], idx[k + 1])
+            )
             if abs(r[i] - r[j]) > p.outlier_dist and abs(r[i] - r[l]) > p.outlier_dist:
-                if _chord_distance(xy[i:i + 1], xy[j], xy[l])[0] > p.min_split_dist:
+                if _chord_distance(xy[i : i + 1], xy[j], xy[l])[0] > p.min_split_dist:
                     continue
             keep.append(i)
         return np.array(keep, dtype=int)

@@ -26,7 +26,9 @@ def changed(a, b) -> tuple[float, float]:
             lost_lines += not any(line_match_cost(t, s) is not None for t in lb.lines)
         for c in la.corners:
             corners += 1
-            lost_corners += not any(np.hypot(c.x - d.x, c.y - d.y) <= CORNER_DISTANCE for d in lb.corners)
+            lost_corners += not any(
+                np.hypot(c.x - d.x, c.y - d.y) <= CORNER_DISTANCE for d in lb.corners
+            )
     return lost_lines / max(lines, 1), lost_corners / max(corners, 1)
 
 
@@ -42,11 +44,14 @@ def main() -> None:
         depth, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed))
         k = cam.intrinsics
         base = ex.process_depth(depth, k, cam.T_base_camera)
-        pitched = layerscan.camera_pose(spec.camera_height, spec.camera_pitch + np.radians(0.2),
-                                        spec.camera_roll)
+        pitched = layerscan.camera_pose(
+            spec.camera_height, spec.camera_pitch + np.radians(0.2), spec.camera_roll
+        )
         results["pitch +0.2 deg"].append(changed(base, ex.process_depth(depth, k, pitched)))
         shifted = layerscan.Intrinsics(k.fx, k.fy, k.cx + 0.5, k.cy)
-        results["cx +0.5 px"].append(changed(base, ex.process_depth(depth, shifted, cam.T_base_camera)))
+        results["cx +0.5 px"].append(
+            changed(base, ex.process_depth(depth, shifted, cam.T_base_camera))
+        )
     print(f"{args.scenes} structured-light rooms: share of landmarks changed")
     for name, r in results.items():
         r = np.asarray(r)

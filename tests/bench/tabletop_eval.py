@@ -30,8 +30,14 @@ MIN_BEARINGS = 8  # readings an object's face (or arc) needs to count as seen
 
 def config() -> layerscan.ExtractorConfig:
     """A tabletop camera's virtual lasers: 2 cm layers, fine bearings, ranges to 2.5 m."""
-    return layerscan.ExtractorConfig(layer_heights=HEIGHTS, angle_min=-0.8, angle_max=0.8,
-                                     angle_increment=0.004, range_min=0.2, range_max=2.5)
+    return layerscan.ExtractorConfig(
+        layer_heights=HEIGHTS,
+        angle_min=-0.8,
+        angle_max=0.8,
+        angle_increment=0.004,
+        range_min=0.2,
+        range_max=2.5,
+    )
 
 
 def is_cylinder_scene(path: Path) -> bool:
@@ -41,12 +47,18 @@ def is_cylinder_scene(path: Path) -> bool:
 
 
 def _bearings(q, cfg) -> int:
-    return len(set(np.floor((np.arctan2(q[:, 1], q[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5).astype(int)))
+    return len(
+        set(
+            np.floor(
+                (np.arctan2(q[:, 1], q[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5
+            ).astype(int)
+        )
+    )
 
 
 def _circle(q):
     A = np.c_[q, np.ones(len(q))]
-    b = -(q ** 2).sum(1)
+    b = -(q**2).sum(1)
     D, E, F = np.linalg.lstsq(A, b, rcond=None)[0]
     c = np.array([-D / 2, -E / 2])
     return c, float(np.sqrt(max(c @ c - F, 0.0)))
@@ -59,6 +71,7 @@ def _cross(a, b) -> float:
 def _hull(q):
     q = np.unique(q, axis=0)
     q = q[np.lexsort((q[:, 1], q[:, 0]))]
+
     def half(points):
         out = []
         for p in points:
@@ -66,6 +79,7 @@ def _hull(q):
                 out.pop()
             out.append(p)
         return out
+
     lower, upper = half(q), half(q[::-1])
     return np.array(lower[:-1] + upper[:-1])
 
@@ -135,16 +149,26 @@ def evaluate(path: Path, show: bool = True) -> dict:
                 truths.append(_circle(q))
             else:
                 truths += [(v, 0.0) for v in _seen_vertices(q, cfg)]
+
         def counted(point):
             return not any(np.min(np.hypot(*(q - point).T)) < 0.03 for q in left_out)
 
         if cylinders:
-            det = [(np.asarray(c.center), c.radius) for c in layer.curves if counted(np.asarray(c.center))]
-            match = lambda d, t: (np.linalg.norm(d[0] - t[0]) <= max(0.02, t[1] / 2)  # noqa: E731
-                                  and abs(d[1] - t[1]) <= t[1] / 2)
+            det = [
+                (np.asarray(c.center), c.radius)
+                for c in layer.curves
+                if counted(np.asarray(c.center))
+            ]
+            match = lambda d, t: (
+                np.linalg.norm(d[0] - t[0]) <= max(0.02, t[1] / 2)  # noqa: E731
+                and abs(d[1] - t[1]) <= t[1] / 2
+            )
         else:
-            det = [(np.array([c.x, c.y]), 0.0) for c in layer.corners
-                   if c.kind.name == "real" and counted(np.array([c.x, c.y]))]
+            det = [
+                (np.array([c.x, c.y]), 0.0)
+                for c in layer.corners
+                if c.kind.name == "real" and counted(np.array([c.x, c.y]))
+            ]
             match = lambda d, t: np.linalg.norm(d[0] - t[0]) <= CORNER_TOLERANCE  # noqa: E731
         used = set()
         for t in truths:
@@ -155,18 +179,33 @@ def evaluate(path: Path, show: bool = True) -> dict:
         tally["found"] += len(used)
         tally["detected"] += len(det)
         tally["false"] += len(det) - len(used)
-        rows.append((HEIGHTS[i], len(layer.corners), len(layer.lines), len(layer.curves), len(truths), len(used)))
+        rows.append(
+            (
+                HEIGHTS[i],
+                len(layer.corners),
+                len(layer.lines),
+                len(layer.curves),
+                len(truths),
+                len(used),
+            )
+        )
     if show:
         kind = "circles" if cylinders else "box corners"
-        print(f"\n{path.name}: floor (table) {floor.height:.3f} m below the camera, pitch "
-              f"{np.degrees(floor.pitch):.1f} deg; truth: {kind}")
-        print(f"{'z (m)':>6} {'n_c':>4} {'n_ls':>5} {'n_cs':>5} {'n_t':>4} | {'true':>4} {'found':>5}")
+        print(
+            f"\n{path.name}: floor (table) {floor.height:.3f} m below the camera, pitch "
+            f"{np.degrees(floor.pitch):.1f} deg; truth: {kind}"
+        )
+        print(
+            f"{'z (m)':>6} {'n_c':>4} {'n_ls':>5} {'n_cs':>5} {'n_t':>4} | {'true':>4} {'found':>5}"
+        )
         for z, nc, nl, ncs, nt, nf in rows:
             if nc + nl + ncs + nt:
                 print(f"{z:6.2f} {nc:4d} {nl:5d} {ncs:5d} {nc + nl + ncs:4d} | {nt:4d} {nf:5d}")
         tp = tally["found"] / tally["truth"] if tally["truth"] else float("nan")
         fp = tally["false"] / tally["detected"] if tally["detected"] else float("nan")
-        print(f"{kind}: TruePos {tp:.3f} FalsePos {fp:.3f} ({tally['truth']} true, {tally['detected']} detected)")
+        print(
+            f"{kind}: TruePos {tp:.3f} FalsePos {fp:.3f} ({tally['truth']} true, {tally['detected']} detected)"
+        )
     tally["cylinders"] = cylinders
     return tally
 

@@ -66,13 +66,20 @@ def evaluate(fields: dict, n: int, sets=SETS, pool=None) -> dict:
 def format_row(total: dict) -> str:
     cells = []
     for key, tallies in total.items():
-        cells.append(key + ": " + " ".join(
-            f"{k[:2]}{t.true_pos or 0:.2f}/{t.false_pos or 0:.2f}" for k, t in tallies.items()))
+        cells.append(
+            key
+            + ": "
+            + " ".join(
+                f"{k[:2]}{t.true_pos or 0:.2f}/{t.false_pos or 0:.2f}" for k, t in tallies.items()
+            )
+        )
     return "\n    ".join(cells)
 
 
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("grid", nargs="?", default="{}")
     p.add_argument("--scenes", type=int, default=20)
     p.add_argument("--sets", default=",".join(SETS))
@@ -80,8 +87,11 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=2)
     args = p.parse_args()
     grid = json.loads(args.grid)
-    base = (layerscan.ExtractorConfig.preset(args.preset) if args.preset
-            else layerscan.ExtractorConfig()).to_dict()
+    base = (
+        layerscan.ExtractorConfig.preset(args.preset)
+        if args.preset
+        else layerscan.ExtractorConfig()
+    ).to_dict()
     sets = tuple(args.sets.split(","))
     with ProcessPoolExecutor(args.workers) as pool:
         for values in itertools.product(*grid.values()) if grid else [()]:

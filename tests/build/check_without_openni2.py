@@ -18,7 +18,8 @@ for call in (lambda: layerscan.OpenNI2Grabber("x.oni"), layerscan.list_devices):
         raise AssertionError("the grabber of a build without OpenNI2 opened something")
     except layerscan.GrabberError as e:
         assert "built without OpenNI2" in str(e), e
-p = subprocess.run([sys.executable, "-m", "layerscan.cli", "run", "x.oni"], capture_output=True,
-                   text=True)
+p = subprocess.run(
+    [sys.executable, "-m", "layerscan.cli", "run", "x.oni"], capture_output=True, text=True
+)
 assert p.returncode == 2 and "built without OpenNI2" in p.stderr, (p.returncode, p.stderr)
 print("without OpenNI2: Extractor works, the grabber says it was left out")

@@ -22,7 +22,8 @@ void py_like_set(ExtractorConfig& c, const std::string& name, double v) {
 }
 
 /// Expects validate() to reject the config with a message starting with field.
-void expect_rejected(const std::function<void(ExtractorConfig&)>& change, const std::string& field) {
+void expect_rejected(const std::function<void(ExtractorConfig&)>& change,
+                     const std::string& field) {
   ExtractorConfig c;
   change(c);
   try {

@@ -18,7 +18,8 @@ namespace {
 
 sim::Scene room() {
   sim::Scene s;
-  s.walls = {{{-0.5, -2.5}, {6.0, -2.5}, 2.5}, {{6.0, -2.5}, {6.0, 2.5}, 2.5},
+  s.walls = {{{-0.5, -2.5}, {6.0, -2.5}, 2.5},
+             {{6.0, -2.5}, {6.0, 2.5}, 2.5},
              {{6.0, 2.5}, {-0.5, 2.5}, 2.5}};
   s.boxes = {{{2.5, 0.6}, {0.8, 0.6}, 0.3, 0.5}, {{3.5, -0.9}, {0.6, 0.6}, -0.2, 1.2}};
   s.cylinders = {{{2.0, -0.3}, 0.25, 1.5}};
@@ -64,8 +65,8 @@ TEST(Floor, TheFloorUnderATableTopIsChosen) {
   s.boxes = {{{2.2, 0.0}, {1.6, 2.4}, 0.0, 0.72}};  // a large table top filling the view
   const auto cam = sim::Camera::kinect(1.2, 0.45, 0.0);
   const auto r = sim::render(s, cam, {sim::NoiseModel::Kinect, 0.0, 3});
-  const FloorEstimate e = estimate_floor(DepthImage::float32(r.depth.data(), r.width, r.height),
-                                         cam.intrinsics);
+  const FloorEstimate e =
+      estimate_floor(DepthImage::float32(r.depth.data(), r.width, r.height), cam.intrinsics);
   EXPECT_NEAR(e.height, 1.2, 0.01);
 }
 
@@ -78,9 +79,9 @@ TEST(Floor, FramesWithoutAFloorAreRefused) {
   for (const auto& [scene, cam] : {std::pair{wall, sim::Camera::kinect(0.8)},
                                    std::pair{no_floor, sim::Camera::kinect(1.0, 0.3)}}) {
     const auto r = sim::render(scene, cam, {sim::NoiseModel::Kinect, 0.0, 1});
-    EXPECT_THROW(estimate_floor(DepthImage::float32(r.depth.data(), r.width, r.height),
-                                cam.intrinsics),
-                 std::invalid_argument);
+    EXPECT_THROW(
+        estimate_floor(DepthImage::float32(r.depth.data(), r.width, r.height), cam.intrinsics),
+        std::invalid_argument);
   }
   std::vector<float> empty(640 * 480, 0.0f);
   try {
@@ -95,8 +96,10 @@ TEST(Floor, SeveralFramesPoolTheirPoints) {
   const auto cam = sim::Camera::kinect(0.9, 0.2, 0.04);
   std::vector<sim::Rendering> renders;
   std::vector<DepthImage> frames;
-  for (int i = 0; i < 3; ++i) renders.push_back(sim::render(room(), cam, {sim::NoiseModel::Kinect, 0.0, 10u + i}));
-  for (const auto& r : renders) frames.push_back(DepthImage::float32(r.depth.data(), r.width, r.height));
+  for (int i = 0; i < 3; ++i)
+    renders.push_back(sim::render(room(), cam, {sim::NoiseModel::Kinect, 0.0, 10u + i}));
+  for (const auto& r : renders)
+    frames.push_back(DepthImage::float32(r.depth.data(), r.width, r.height));
   const FloorEstimate e = estimate_floor(frames, cam.intrinsics);
   EXPECT_NEAR(e.height, 0.9, 0.01);
   EXPECT_GT(e.points, 3 * 20000);

@@ -12,9 +12,9 @@
 #include "layerscan/line_fit.hpp"
 #include "scans.hpp"
 
+using Eigen::Vector2d;
 using layerscan::CornerKind;
 using layerscan::Extractor;
-using Eigen::Vector2d;
 
 namespace {
 
@@ -37,8 +37,8 @@ TEST(Segmentation, StraightWallGivesOneLine) {
 }
 
 TEST(Segmentation, LCornerGivesARealCornerAtTheIntersection) {
-  const auto scan = scans::cast(-0.3, 1.2, 0.005,
-                                {{Vector2d(3, -2), Vector2d(3, 1)}, {Vector2d(3, 1), Vector2d(-1, 1)}});
+  const auto scan = scans::cast(
+      -0.3, 1.2, 0.005, {{Vector2d(3, -2), Vector2d(3, 1)}, {Vector2d(3, 1), Vector2d(-1, 1)}});
   const auto layer = Extractor().process_scan(scan);
   ASSERT_EQ(layer.lines.size(), 2u);
   ASSERT_EQ(count(layer, CornerKind::Real), 1);
@@ -84,7 +84,8 @@ TEST(Segmentation, BreakpointThresholdGrowsWithRange) {
   const double near = layerscan::breakpoint_threshold(1.0, 0.005, c);
   const double far = layerscan::breakpoint_threshold(4.0, 0.005, c);
   EXPECT_GT(far, near);
-  EXPECT_NEAR(near, 1.0 * std::sin(0.005) / std::sin(c.lambda - 0.005) + 3 * c.sigma_at(1.0), 1e-12);
+  EXPECT_NEAR(near, 1.0 * std::sin(0.005) / std::sin(c.lambda - 0.005) + 3 * c.sigma_at(1.0),
+              1e-12);
 }
 
 TEST(Segmentation, LineFitRecoversNormalFormAndCovariance) {
@@ -124,11 +125,16 @@ TEST(Segmentation, LineCovarianceMatchesMonteCarlo) {
   Eigen::Matrix2d predicted = Eigen::Matrix2d::Zero();
   for (int k = 0; k < draws; ++k) {
     std::vector<Vector2d> p;
-    for (int i = 0; i < points; ++i) p.push_back(2.5 * n + (-0.6 + 1.2 * i / (points - 1)) * t + noise(rng) * n);
+    for (int i = 0; i < points; ++i)
+      p.push_back(2.5 * n + (-0.6 + 1.2 * i / (points - 1)) * t + noise(rng) * n);
     const auto s = layerscan::fit_line(p, 0, points - 1, sigma);
     ASSERT_TRUE(s.has_value());
     const double a = s->alpha - 0.4, d = s->d - 2.5;
-    sa += a; sd += d; saa += a * a; sdd += d * d; sad += a * d;
+    sa += a;
+    sd += d;
+    saa += a * a;
+    sdd += d * d;
+    sad += a * d;
     predicted += s->covariance / draws;
   }
   const double va = saa / draws - (sa / draws) * (sa / draws);

@@ -105,8 +105,8 @@ TEST(VirtualLaser, EmptyReadingsReadRangeMax) {
   cloud.push_back(pcl::PointXYZ(kNaN, 0.0f, 0.5f));
   cloud.push_back(pcl::PointXYZ(1.0f, kNaN, 0.5f));
   cloud.push_back(pcl::PointXYZ(kInf, 0.0f, 0.5f));
-  cloud.push_back(pcl::PointXYZ(0.1f, 0.0f, 0.5f));   // nearer than range_min
-  cloud.push_back(pcl::PointXYZ(6.0f, 0.0f, 0.5f));   // beyond range_max
+  cloud.push_back(pcl::PointXYZ(0.1f, 0.0f, 0.5f));  // nearer than range_min
+  cloud.push_back(pcl::PointXYZ(6.0f, 0.0f, 0.5f));  // beyond range_max
   cloud.is_dense = false;
   const auto desc = Extractor(config()).process(cloud);
   for (const auto& layer : desc.layers) {
@@ -166,7 +166,8 @@ std::vector<float> cluttered_depth(int w, int h, const Intrinsics& k, const Eige
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       float& d = depth[static_cast<std::size_t>(v) * w + u];
-      const Eigen::Vector4d p = T * Eigen::Vector4d((u - k.cx) / k.fx * d, (v - k.cy) / k.fy * d, d, 1);
+      const Eigen::Vector4d p =
+          T * Eigen::Vector4d((u - k.cx) / k.fx * d, (v - k.cy) / k.fy * d, d, 1);
       bool near_edge = false;
       for (double z : c.layer_heights) near_edge |= std::abs(p.z() - z) < eps;
       const double r = std::hypot(p.x(), p.y());

@@ -16,9 +16,13 @@ STORAGE = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 
 def header(stamp_ns, frame_id="camera_depth_optical_frame"):
     sec, nsec = divmod(int(stamp_ns), 10**9)
-    return Msg("std_msgs/msg/Header", {"stamp": Msg("builtin_interfaces/msg/Time",
-                                                    {"sec": sec, "nanosec": nsec}),
-                                       "frame_id": frame_id})
+    return Msg(
+        "std_msgs/msg/Header",
+        {
+            "stamp": Msg("builtin_interfaces/msg/Time", {"sec": sec, "nanosec": nsec}),
+            "frame_id": frame_id,
+        },
+    )
 
 
 def image(depth, stamp_ns, encoding=None, row_pad=0, bigendian=False):
@@ -28,15 +32,32 @@ def image(depth, stamp_ns, encoding=None, row_pad=0, bigendian=False):
     h, w = a.shape
     rows = a.view(np.uint8).reshape(h, -1)
     data = np.concatenate([rows, np.zeros((h, row_pad), np.uint8)], axis=1).reshape(-1)
-    return Msg("sensor_msgs/msg/Image", {"header": header(stamp_ns), "height": h, "width": w,
-                                         "encoding": enc, "is_bigendian": int(bigendian),
-                                         "step": rows.shape[1] + row_pad, "data": data})
+    return Msg(
+        "sensor_msgs/msg/Image",
+        {
+            "header": header(stamp_ns),
+            "height": h,
+            "width": w,
+            "encoding": enc,
+            "is_bigendian": int(bigendian),
+            "step": rows.shape[1] + row_pad,
+            "data": data,
+        },
+    )
 
 
 def camera_info(K, w, h, stamp_ns):
     k = np.array([K["fx"], 0, K["cx"], 0, K["fy"], K["cy"], 0, 0, 1], np.float64)
-    return Msg("sensor_msgs/msg/CameraInfo", {"header": header(stamp_ns), "height": h, "width": w,
-                                              "distortion_model": "plumb_bob", "k": k})
+    return Msg(
+        "sensor_msgs/msg/CameraInfo",
+        {
+            "header": header(stamp_ns),
+            "height": h,
+            "width": w,
+            "distortion_model": "plumb_bob",
+            "k": k,
+        },
+    )
 
 
 def cloud(points, stamp_ns, pad=4):
@@ -45,12 +66,24 @@ def cloud(points, stamp_ns, pad=4):
     step = 12 + pad
     buf = np.zeros((n, step), np.uint8)
     buf[:, :12] = np.ascontiguousarray(points, dtype="<f4").view(np.uint8).reshape(n, 12)
-    fields = [Msg("sensor_msgs/msg/PointField", {"name": c, "offset": 4 * i, "datatype": 7, "count": 1})
-              for i, c in enumerate("xyz")]
-    return Msg("sensor_msgs/msg/PointCloud2", {"header": header(stamp_ns), "height": 1, "width": n,
-                                               "fields": fields, "is_bigendian": False,
-                                               "point_step": step, "row_step": step * n,
-                                               "data": buf.reshape(-1), "is_dense": False})
+    fields = [
+        Msg("sensor_msgs/msg/PointField", {"name": c, "offset": 4 * i, "datatype": 7, "count": 1})
+        for i, c in enumerate("xyz")
+    ]
+    return Msg(
+        "sensor_msgs/msg/PointCloud2",
+        {
+            "header": header(stamp_ns),
+            "height": 1,
+            "width": n,
+            "fields": fields,
+            "is_bigendian": False,
+            "point_step": step,
+            "row_step": step * n,
+            "data": buf.reshape(-1),
+            "is_dense": False,
+        },
+    )
 
 
 def write_bag(path, messages, storage="mcap"):

@@ -34,8 +34,10 @@ def run(*argv):
 
 
 def frames(n=3):
-    return [sim.render(SPEC.scene, CAM, sim.Noise(sim.NoiseModel.kinect, 0.0, 10 + i))[0]
-            for i in range(n)]
+    return [
+        sim.render(SPEC.scene, CAM, sim.Noise(sim.NoiseModel.kinect, 0.0, 10 + i))[0]
+        for i in range(n)
+    ]
 
 
 def depth_bag(path, depths, storage="mcap", metres=False, ns="/camera/depth"):
@@ -43,8 +45,13 @@ def depth_bag(path, depths, storage="mcap", metres=False, ns="/camera/depth"):
     for i, d in enumerate(depths):
         t = STAMP0 + i * DT
         msgs.append((f"{ns}/camera_info", t, camera_info(K, CAM.width, CAM.height, t)))
-        msgs.append((f"{ns}/image_raw", t, image(d if metres else sim.to_millimetres(d), t,
-                                                  row_pad=0 if metres else 6)))
+        msgs.append(
+            (
+                f"{ns}/image_raw",
+                t,
+                image(d if metres else sim.to_millimetres(d), t, row_pad=0 if metres else 6),
+            )
+        )
     write_bag(path, msgs, storage)
     return path
 
@@ -59,8 +66,9 @@ def check_output_bag(out_bag, descriptions):
     """Every layer's scan equals the description's obstacle scan; markers match the landmarks."""
     topics = read_bag(out_bag)
     n_layers = len(descriptions[0].layers)
-    assert set(topics) == {f"/layerscan/layer{k}/scan" for k in range(1, n_layers + 1)} | \
-        {"/layerscan/landmarks"}
+    assert set(topics) == {f"/layerscan/layer{k}/scan" for k in range(1, n_layers + 1)} | {
+        "/layerscan/landmarks"
+    }
     for k in range(1, n_layers + 1):
         scans = topics[f"/layerscan/layer{k}/scan"]
         assert len(scans) == len(descriptions)
@@ -99,8 +107,21 @@ def test_depth_bag_in_scans_and_markers_out(tmp_path, storage, metres):
     depths = frames(3)
     src = depth_bag(tmp_path / "in_bag", depths, storage, metres)
     out = tmp_path / "out_bag"
-    assert run("run", src, "--height", SPEC.camera_height, "--pitch", SPEC.camera_pitch,
-               "--bag-out", out, "--json", tmp_path / "o.jsonl") == 0
+    assert (
+        run(
+            "run",
+            src,
+            "--height",
+            SPEC.camera_height,
+            "--pitch",
+            SPEC.camera_pitch,
+            "--bag-out",
+            out,
+            "--json",
+            tmp_path / "o.jsonl",
+        )
+        == 0
+    )
     ex = layerscan.Extractor(layerscan.ExtractorConfig())
     k = layerscan.Intrinsics(**K)
     want = [ex.process_depth(d if metres else sim.to_millimetres(d), k, T) for d in depths]
@@ -130,11 +151,27 @@ def test_point_cloud_bag_is_described_in_the_robot_frame(tmp_path):
         z = np.where(d > 0, d, np.nan)
         pts = np.stack([(u - K["cx"]) / K["fx"] * z, (v - K["cy"]) / K["fy"] * z, z], -1)
         clouds.append(pts.reshape(-1, 3).astype(np.float32))
-    write_bag(tmp_path / "pc", [("/camera/depth/points", STAMP0 + i * DT, cloud(c, STAMP0 + i * DT))
-                                for i, c in enumerate(clouds)])
+    write_bag(
+        tmp_path / "pc",
+        [
+            ("/camera/depth/points", STAMP0 + i * DT, cloud(c, STAMP0 + i * DT))
+            for i, c in enumerate(clouds)
+        ],
+    )
     out = tmp_path / "out"
-    assert run("run", tmp_path / "pc", "--height", SPEC.camera_height, "--pitch", SPEC.camera_pitch,
-               "--bag-out", out) == 0
+    assert (
+        run(
+            "run",
+            tmp_path / "pc",
+            "--height",
+            SPEC.camera_height,
+            "--pitch",
+            SPEC.camera_pitch,
+            "--bag-out",
+            out,
+        )
+        == 0
+    )
     ex = layerscan.Extractor(layerscan.ExtractorConfig())
     want = [ex.process_points(to_base(c, T)) for c in clouds]
     check_output_bag(out, want)
@@ -146,7 +183,9 @@ def test_point_cloud_bag_is_described_in_the_robot_frame(tmp_path):
 
 def test_floor_auto_on_a_bag(tmp_path, capsys):
     src = depth_bag(tmp_path / "b", frames(3))
-    assert run("run", src, "--floor", "auto", "--floor-frames", 2, "--json", tmp_path / "o.jsonl") == 0
+    assert (
+        run("run", src, "--floor", "auto", "--floor-frames", 2, "--json", tmp_path / "o.jsonl") == 0
+    )
     out = capsys.readouterr().out
     assert "floor: height 0.6" in out
     assert len((tmp_path / "o.jsonl").read_text().splitlines()) == 3  # none held back is lost
@@ -154,19 +193,40 @@ def test_floor_auto_on_a_bag(tmp_path, capsys):
 
 def test_topic_choice_and_missing_camera_info(tmp_path, capsys):
     d = frames(1)[0]
-    write_bag(tmp_path / "two", [("/a/depth/image_raw", STAMP0, image(sim.to_millimetres(d), STAMP0)),
-                                 ("/b/depth/image_raw", STAMP0, image(sim.to_millimetres(d), STAMP0))])
+    write_bag(
+        tmp_path / "two",
+        [
+            ("/a/depth/image_raw", STAMP0, image(sim.to_millimetres(d), STAMP0)),
+            ("/b/depth/image_raw", STAMP0, image(sim.to_millimetres(d), STAMP0)),
+        ],
+    )
     with pytest.raises(ValueError, match="pick one with --topic"):
         open_source(tmp_path / "two")
     with pytest.raises(ValueError, match="camera_info"):
         open_source(tmp_path / "two", topic="/a/depth/image_raw")
     with pytest.raises(ValueError, match="no topic '/c'"):
         open_source(tmp_path / "two", topic="/c")
-    src = open_source(tmp_path / "two", topic="/b/depth/image_raw",
-                      intrinsics=layerscan.Intrinsics(**K))
+    src = open_source(
+        tmp_path / "two", topic="/b/depth/image_raw", intrinsics=layerscan.Intrinsics(**K)
+    )
     assert len(list(src)) == 1
-    assert run("run", tmp_path / "two", "--topic", "/a/depth/image_raw", "--fx", 525, "--fy", 525,
-               "--cx", 319.5, "--cy", 239.5) == 0
+    assert (
+        run(
+            "run",
+            tmp_path / "two",
+            "--topic",
+            "/a/depth/image_raw",
+            "--fx",
+            525,
+            "--fy",
+            525,
+            "--cx",
+            319.5,
+            "--cy",
+            239.5,
+        )
+        == 0
+    )
 
 
 def test_bad_messages_name_the_message(tmp_path):
@@ -175,8 +235,13 @@ def test_bad_messages_name_the_message(tmp_path):
     short = image(d, STAMP0)
     short.fields["data"] = short.fields["data"][:1000]
     for name, msg, match in (("enc", rgb, "encoding 'rgb8'"), ("short", short, "do not fit")):
-        write_bag(tmp_path / name, [("/camera/depth/camera_info", STAMP0, camera_info(K, 640, 480, STAMP0)),
-                                    ("/camera/depth/image_raw", STAMP0, msg)])
+        write_bag(
+            tmp_path / name,
+            [
+                ("/camera/depth/camera_info", STAMP0, camera_info(K, 640, 480, STAMP0)),
+                ("/camera/depth/image_raw", STAMP0, msg),
+            ],
+        )
         with pytest.raises(ValueError, match=match) as e:
             list(open_source(tmp_path / name))
         assert "message 0" in str(e.value)
@@ -186,9 +251,11 @@ def test_truncated_and_corrupted_bags_are_clear_errors(tmp_path, capsys):
     src = depth_bag(tmp_path / "good", frames(2))
     mcap = next(src.glob("*.mcap"))
     data = mcap.read_bytes()
-    for name, blob in (("truncated", data[: len(data) // 2]),
-                       ("corrupted", data[:200] + bytes(b ^ 0x5A for b in data[200:3000]) + data[3000:]),
-                       ("empty", b"")):
+    for name, blob in (
+        ("truncated", data[: len(data) // 2]),
+        ("corrupted", data[:200] + bytes(b ^ 0x5A for b in data[200:3000]) + data[3000:]),
+        ("empty", b""),
+    ):
         bad = tmp_path / name
         shutil.copytree(src, bad)
         (bad / mcap.name).write_bytes(blob)
@@ -221,14 +288,21 @@ def test_interrupted_run_leaves_a_closed_bag_and_whole_lines(tmp_path, monkeypat
         return real(self, frame)
 
     monkeypatch.setattr(layerscan.runner.SourceDescriber, "describe", describe)
-    assert run("run", src, "--height", 0.6, "--bag-out", tmp_path / "o", "--json", tmp_path / "o.jsonl") == 130
+    assert (
+        run(
+            "run", src, "--height", 0.6, "--bag-out", tmp_path / "o", "--json", tmp_path / "o.jsonl"
+        )
+        == 130
+    )
     topics = read_bag(tmp_path / "o")
     assert len(topics["/layerscan/layer1/scan"]) == 2 and len(topics["/layerscan/landmarks"]) == 2
     lines = (tmp_path / "o.jsonl").read_text().splitlines()
     assert [json.loads(x)["index"] for x in lines] == [0, 1]
 
 
-@pytest.mark.skipif(not (REAL / "obstacle_detector_bag").is_dir(), reason="../shared/data/real absent")
+@pytest.mark.skipif(
+    not (REAL / "obstacle_detector_bag").is_dir(), reason="../shared/data/real absent"
+)
 def test_real_ros1_laser_bag(tmp_path, capsys):
     bag = REAL / "obstacle_detector_bag" / "scans_demo.bag"
     with pytest.raises(ValueError, match="/front_scan, /rear_scan"):
@@ -236,10 +310,25 @@ def test_real_ros1_laser_bag(tmp_path, capsys):
     src = open_source(bag, topic="/front_scan")
     assert src.kind == "scan" and src.count == 331
     first = next(iter(src))
-    assert len(first.scan.ranges) == 726 and first.scan.angle_min == pytest.approx(-2.35619, abs=1e-4)
+    assert len(first.scan.ranges) == 726 and first.scan.angle_min == pytest.approx(
+        -2.35619, abs=1e-4
+    )
     out = tmp_path / "o"
-    assert run("run", bag, "--topic", "/front_scan", "--preset", "hokuyo_urg", "--frames", 20,
-               "--bag-out", out) == 0
+    assert (
+        run(
+            "run",
+            bag,
+            "--topic",
+            "/front_scan",
+            "--preset",
+            "hokuyo_urg",
+            "--frames",
+            20,
+            "--bag-out",
+            out,
+        )
+        == 0
+    )
     topics = read_bag(out)
     scans = topics["/layerscan/layer1/scan"]
     assert len(scans) == 20
@@ -249,15 +338,23 @@ def test_real_ros1_laser_bag(tmp_path, capsys):
     assert seen.sum() > 300
     assert scans[0][0] == first.stamp_ns
     assert np.allclose(scans[0][1].ranges[seen], r[seen], atol=1e-6)
-    lines = sum(len([m for m in msg.markers if m.type == 4]) for _, msg in topics["/layerscan/landmarks"])
+    lines = sum(
+        len([m for m in msg.markers if m.type == 4]) for _, msg in topics["/layerscan/landmarks"]
+    )
     assert lines >= 20  # walls: at least a line per scan
 
 
 def test_layers_flag_and_bad_values(tmp_path, capsys):
     src = depth_bag(tmp_path / "b", frames(1))
-    assert run("run", src, "--height", 0.6, "--layers", "0.2,0.4,0.6", "--bag-out", tmp_path / "o") == 0
-    assert set(read_bag(tmp_path / "o")) == {"/layerscan/layer1/scan", "/layerscan/layer2/scan",
-                                            "/layerscan/landmarks"}
+    assert (
+        run("run", src, "--height", 0.6, "--layers", "0.2,0.4,0.6", "--bag-out", tmp_path / "o")
+        == 0
+    )
+    assert set(read_bag(tmp_path / "o")) == {
+        "/layerscan/layer1/scan",
+        "/layerscan/layer2/scan",
+        "/layerscan/landmarks",
+    }
     assert run("run", src, "--layers", "0.4,0.2") == 2
     assert "--layers" in capsys.readouterr().err
     assert run("run", src, "--layers", "a,b") == 2
@@ -266,8 +363,13 @@ def test_layers_flag_and_bad_values(tmp_path, capsys):
 
 def test_stamp_of_no_return_readings_is_inf_per_rep117(tmp_path):
     d = np.zeros((CAM.height, CAM.width), np.uint16)  # nothing seen
-    write_bag(tmp_path / "b", [("/camera/depth/camera_info", STAMP0, camera_info(K, 640, 480, STAMP0)),
-                               ("/camera/depth/image_raw", STAMP0, image(d, STAMP0))])
+    write_bag(
+        tmp_path / "b",
+        [
+            ("/camera/depth/camera_info", STAMP0, camera_info(K, 640, 480, STAMP0)),
+            ("/camera/depth/image_raw", STAMP0, image(d, STAMP0)),
+        ],
+    )
     assert run("run", tmp_path / "b", "--height", 0.6, "--bag-out", tmp_path / "o") == 0
     for topic, msgs in read_bag(tmp_path / "o").items():
         if topic.endswith("/scan"):

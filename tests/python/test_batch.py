@@ -29,8 +29,13 @@ def run(*argv):
 
 
 def cli_process(*argv, **kw):
-    return subprocess.run([sys.executable, "-m", "layerscan.cli", *map(str, argv)],
-                          capture_output=True, text=True, timeout=300, **kw)
+    return subprocess.run(
+        [sys.executable, "-m", "layerscan.cli", *map(str, argv)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **kw,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -43,15 +48,25 @@ def recordings(tmp_path_factory):
     for name, seed in (("room_a", 1), ("room_b", 2)):
         spec = sim.load_scene("paper_room")
         cam = spec.camera()
-        write_oni(ins / f"{name}.oni", [sim.to_millimetres(sim.render(
-            spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed + i))[0]) for i in range(3)])
+        write_oni(
+            ins / f"{name}.oni",
+            [
+                sim.to_millimetres(
+                    sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed + i))[0]
+                )
+                for i in range(3)
+            ],
+        )
     shutil.copy(DATA / "pcl_office1.pcd", ins / "office1.pcd")
     shutil.copy(DATA / "mosd_learn0.pcd", ins / "mosd0.pcd")
     r = np.full(181, 3.0)
     with gzip.open(ins / "hall.log.gz", "wt") as f:
         for i in range(20):
-            f.write("FLASER 181 " + " ".join(f"{x + 0.01 * i:.2f}" for x in r)
-                    + f" 0 0 0 0 0 0 {i * 0.1:.2f} host {i * 0.1:.2f}\n")
+            f.write(
+                "FLASER 181 "
+                + " ".join(f"{x + 0.01 * i:.2f}" for x in r)
+                + f" 0 0 0 0 0 0 {i * 0.1:.2f} host {i * 0.1:.2f}\n"
+            )
     serial = root / "serial"
     serial.mkdir()
     options = ["--floor", "auto", "--floor-frames", 2]
@@ -98,8 +113,18 @@ def test_local_ray_equals_serial_runs(recordings, tmp_path):
     pytest.importorskip("ray", reason="the ray extra is not installed")
     ins, serial, options = recordings
     out = tmp_path / "out"
-    p = cli_process("batch", str(ins / "*.oni"), ins / "office1.pcd", ins / "mosd0.pcd",
-                    ins / "hall.log.gz", "--out", out, "--ray", "local", *options)
+    p = cli_process(
+        "batch",
+        str(ins / "*.oni"),
+        ins / "office1.pcd",
+        ins / "mosd0.pcd",
+        ins / "hall.log.gz",
+        "--out",
+        out,
+        "--ray",
+        "local",
+        *options,
+    )
     assert p.returncode == 0, p.stderr + p.stdout
     same_bytes(out, serial)
     assert json.loads((out / "summary.json").read_text())["workers"] == "ray"
@@ -113,8 +138,17 @@ def test_a_corrupt_input_is_reported_and_the_others_go_on(recordings, tmp_path, 
     (bad / "room_b.oni").write_bytes(data[: len(data) // 3])  # cut mid-frame
     (bad / "mosd0.pcd").write_bytes(b"# .PCD v0.7\nFIELDS x y z\nSIZE 4 4\n" + bytes(64))
     out = tmp_path / "out"
-    summary = batch.run([bad], out, batch.run_argv(cli.build_parser().parse_args(
-        ["batch", str(bad), "--out", str(out), *map(str, options)])), workers=1, progress=False)
+    summary = batch.run(
+        [bad],
+        out,
+        batch.run_argv(
+            cli.build_parser().parse_args(
+                ["batch", str(bad), "--out", str(out), *map(str, options)]
+            )
+        ),
+        workers=1,
+        progress=False,
+    )
     errors = {Path(e["input"]).name: e["error"] for e in summary["inputs"]}
     assert summary["failed"] == 2
     assert errors["mosd0.pcd"] and errors["room_b.oni"], errors
@@ -123,7 +157,9 @@ def test_a_corrupt_input_is_reported_and_the_others_go_on(recordings, tmp_path, 
         assert (out / f"{name}.jsonl").read_bytes() == (serial / f"{name}.jsonl").read_bytes()
     assert not (out / "mosd0.jsonl").exists()
     assert not list(out.glob(".*partial"))
-    assert run("batch", bad, "--out", tmp_path / "o2", "--workers", 1, *options) == 1  # the exit code
+    assert (
+        run("batch", bad, "--out", tmp_path / "o2", "--workers", 1, *options) == 1
+    )  # the exit code
 
 
 def test_rerun_skips_finished_inputs_and_force_redoes_them(recordings, tmp_path):
@@ -132,8 +168,12 @@ def test_rerun_skips_finished_inputs_and_force_redoes_them(recordings, tmp_path)
     out.mkdir()
     shutil.copy(serial / "room_a.jsonl", out / "room_a.jsonl")  # finished before an interruption
     (out / ".room_b.jsonl.partial").write_text('{"index": 0, "layers": [')  # cut by Ctrl-C
-    argv = batch.run_argv(cli.build_parser().parse_args(["batch", "x", "--out", "y", *map(str, options)]))
-    summary = batch.run([ins / "room_a.oni", ins / "room_b.oni"], out, argv, workers=1, progress=False)
+    argv = batch.run_argv(
+        cli.build_parser().parse_args(["batch", "x", "--out", "y", *map(str, options)])
+    )
+    summary = batch.run(
+        [ins / "room_a.oni", ins / "room_b.oni"], out, argv, workers=1, progress=False
+    )
     skipped = {Path(e["input"]).name: e["skipped"] for e in summary["inputs"]}
     assert skipped == {"room_a.oni": True, "room_b.oni": False}
     assert (out / "room_b.jsonl").read_bytes() == (serial / "room_b.jsonl").read_bytes()
@@ -141,7 +181,9 @@ def test_rerun_skips_finished_inputs_and_force_redoes_them(recordings, tmp_path)
     before = (out / "room_a.jsonl").stat().st_mtime_ns
     time.sleep(0.01)
     summary = batch.run([ins / "room_a.oni"], out, argv, workers=1, force=True, progress=False)
-    assert not summary["inputs"][0]["skipped"] and (out / "room_a.jsonl").stat().st_mtime_ns > before
+    assert (
+        not summary["inputs"][0]["skipped"] and (out / "room_a.jsonl").stat().st_mtime_ns > before
+    )
 
 
 def test_ctrl_c_leaves_every_finished_output_whole(recordings, tmp_path):
@@ -151,9 +193,24 @@ def test_ctrl_c_leaves_every_finished_output_whole(recordings, tmp_path):
     for i in range(12):
         shutil.copy(ins / "room_a.oni", many / f"r{i:02d}.oni")
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "layerscan.cli", "batch", str(many), "--out",
-                             str(out), "--workers", "2", *map(str, options)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "layerscan.cli",
+            "batch",
+            str(many),
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+            *map(str, options),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and len(list(out.glob("*.jsonl"))) < 2:
@@ -188,7 +245,9 @@ def test_inputs_and_names(tmp_path, capsys):
         shutil.copy(DATA / "mosd_learn0.pcd", tmp_path / d / "x.pcd")
     # A folder of .pcd files is one source; two inputs of one stem get distinct outputs.
     assert batch.expand_inputs([tmp_path / "a"]) == [str(tmp_path / "a")]
-    jobs = batch.plan([str(tmp_path / "a" / "x.pcd"), str(tmp_path / "b" / "x.pcd")], tmp_path / "o")
+    jobs = batch.plan(
+        [str(tmp_path / "a" / "x.pcd"), str(tmp_path / "b" / "x.pcd")], tmp_path / "o"
+    )
     assert [Path(j.output).name for j in jobs] == ["x.jsonl", "b_x.jsonl"]
     assert run("batch", tmp_path / "a", "--out", tmp_path / "o", "--workers", 0) == 2
     assert "--workers" in capsys.readouterr().err

@@ -29,14 +29,28 @@ def test_simulate_then_run_finds_the_scene(tmp_path, capsys):
     oni = tmp_path / "corridor.oni"
     assert run("simulate", "corridor", "--frames", 3, "--noise", "none", "--output", oni) == 0
     spec = sim.load_scene("corridor")
-    assert run("run", oni, "--height", spec.camera_height, "--pitch", spec.camera_pitch,
-               "--json", tmp_path / "out.jsonl") == 0
+    assert (
+        run(
+            "run",
+            oni,
+            "--height",
+            spec.camera_height,
+            "--pitch",
+            spec.camera_pitch,
+            "--json",
+            tmp_path / "out.jsonl",
+        )
+        == 0
+    )
     frames = [json.loads(l) for l in (tmp_path / "out.jsonl").read_text().splitlines()]
     assert [f["index"] for f in frames] == [1, 2, 3]
     # The corridor's column (r = 0.18 m at (3.8, 0.3)) is a curve in every layer.
     for layer in frames[0]["layers"]:
-        assert any(abs(c["radius"] - 0.18) < 0.05 and
-                   np.hypot(c["center"][0] - 3.8, c["center"][1] - 0.3) < 0.1 for c in layer["curves"])
+        assert any(
+            abs(c["radius"] - 0.18) < 0.05
+            and np.hypot(c["center"][0] - 3.8, c["center"][1] - 0.3) < 0.1
+            for c in layer["curves"]
+        )
 
 
 def test_run_reports_bad_input_with_exit_code_2(tmp_path, capsys):
@@ -60,7 +74,9 @@ def test_convert_png_sequence_round_trips(tmp_path):
         Image.fromarray(d).save(p)
         paths.append(p)
     oni = tmp_path / "seq.oni"
-    assert run("convert", *paths, "--scale", 0.0002, "--fx", 52.5, "--fy", 52.5, "--output", oni) == 0
+    assert (
+        run("convert", *paths, "--scale", 0.0002, "--fx", 52.5, "--fy", 52.5, "--output", oni) == 0
+    )
     with OpenNI2Grabber(oni, T_base_camera=camera_pose(0.5)) as g:
         depths = [f.depth.copy() for f in g]
     assert [int(d[0, 0]) for d in depths] == [1000, 1001, 1002]  # millimetres

@@ -22,18 +22,26 @@ K525 = layerscan.Intrinsics(525.0, 525.0, 319.5, 239.5)
 
 def _angle_deg(a, b) -> float:
     a, b = np.asarray(a, float), np.asarray(b, float)
-    return float(np.degrees(np.arccos(np.clip(abs(a @ b) / np.linalg.norm(a) / np.linalg.norm(b), -1, 1))))
+    return float(
+        np.degrees(np.arccos(np.clip(abs(a @ b) / np.linalg.norm(a) / np.linalg.norm(b), -1, 1)))
+    )
 
 
 def _pose_errors(estimate, camera):
     T, Te = np.asarray(camera.T_base_camera), np.asarray(estimate.T_base_camera)
-    return abs(estimate.height - T[2, 3]), _angle_deg(T[2, :3], Te[2, :3]), _angle_deg(T[0, :3], Te[0, :3])
+    return (
+        abs(estimate.height - T[2, 3]),
+        _angle_deg(T[2, :3], Te[2, :3]),
+        _angle_deg(T[0, :3], Te[0, :3]),
+    )
 
 
 # Random poses over the range a robot's camera takes: heights 0.3-1.6 m, pitch 0-30 deg, roll +-8.
 rng = np.random.default_rng(11)
-POSES = [(int(s), rng.uniform(0.3, 1.6), np.radians(rng.uniform(0, 30)), np.radians(rng.uniform(-8, 8)))
-         for s in range(12)]
+POSES = [
+    (int(s), rng.uniform(0.3, 1.6), np.radians(rng.uniform(0, 30)), np.radians(rng.uniform(-8, 8)))
+    for s in range(12)
+]
 
 
 @pytest.mark.parametrize("seed,height,pitch,roll", POSES)
@@ -44,13 +52,16 @@ def test_pose_of_simulated_rooms_under_structured_light_noise(seed, height, pitc
     e = layerscan.estimate_floor(sim.to_millimetres(depth), cam.intrinsics)
     dh, tilt, heading = _pose_errors(e, cam)
     assert dh <= 0.01 and tilt <= 0.3 and heading <= 0.3, (dh, tilt, heading)
-    np.testing.assert_allclose(layerscan.camera_pose(e.height, e.pitch, e.roll), e.T_base_camera,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        layerscan.camera_pose(e.height, e.pitch, e.roll), e.T_base_camera, atol=1e-12
+    )
 
 
 def test_depth_units_and_cloud_layouts_agree():
     cam = sim.Camera.kinect(0.9, 0.3, -0.05)
-    depth, _ = sim.render(sim.load_scene("paper_room").scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 2))
+    depth, _ = sim.render(
+        sim.load_scene("paper_room").scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 2)
+    )
     mm = sim.to_millimetres(depth)
     metres = mm.astype(np.float32) / 1000
     a = layerscan.estimate_floor(mm, cam.intrinsics)
@@ -114,7 +125,9 @@ def test_a_prior_turns_the_search():
     # A camera looking straight down at the floor is beyond the level prior's max_tilt; an IMU's
     # up direction (here the true one) finds it.
     cam = sim.Camera.kinect(1.0, np.radians(80), 0.0)
-    depth, _ = sim.render(sim.load_scene("paper_room").scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
+    depth, _ = sim.render(
+        sim.load_scene("paper_room").scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1)
+    )
     mm = sim.to_millimetres(depth)
     with pytest.raises(ValueError, match="no floor in view"):
         layerscan.estimate_floor(mm, cam.intrinsics)
@@ -139,7 +152,7 @@ def _trimmed_plane(points):
 
 
 def _optical_points(mm, K):
-    v, u = np.mgrid[0:mm.shape[0], 0:mm.shape[1]]
+    v, u = np.mgrid[0 : mm.shape[0], 0 : mm.shape[1]]
     z = mm.astype(np.float64) / 1000
     return np.stack([(u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z], -1)
 
@@ -191,8 +204,12 @@ def _shared_frames():
     frames = []
     kinect = SHARED / "pcl_test_kinect"
     for f in sorted((kinect / "grabber_sequences" / "tiff").glob("*_depth.tiff")):
-        frames.append((f.name, lambda f=f: (read_depth_image(f), layerscan.Intrinsics(525, 525, 320, 240))))
-    for f in sorted(kinect.glob("*.pcd")) + sorted((SHARED / "pcl_data_mOSD" / "learn").glob("*.pcd")):
+        frames.append(
+            (f.name, lambda f=f: (read_depth_image(f), layerscan.Intrinsics(525, 525, 320, 240)))
+        )
+    for f in sorted(kinect.glob("*.pcd")) + sorted(
+        (SHARED / "pcl_data_mOSD" / "learn").glob("*.pcd")
+    ):
         frames.append((f.name, lambda f=f: (read_pcd(f).points, None)))
     ch5 = layerscan.Intrinsics(518.0, 519.0, 325.5, 253.5)
     for f in sorted((SHARED / "slambook_rgbd" / "ch5_joinMap" / "depth").glob("*.pgm")):
@@ -207,21 +224,32 @@ def _shared_frames():
         from PIL import Image
 
         v = np.asarray(Image.open(o3d / "SUN_depth.png")).astype(np.uint32)
-        return (((v >> 3) | (v << 13)) & 0xFFFF).astype(np.uint16), layerscan.Intrinsics(570.342205, 570.342205, 310, 225)
+        return (((v >> 3) | (v << 13)) & 0xFFFF).astype(np.uint16), layerscan.Intrinsics(
+            570.342205, 570.342205, 310, 225
+        )
 
     def nyu():
         from PIL import Image
 
-        raw = np.asarray(Image.open(o3d / "NYU_depth.pgm")).astype(np.uint16).byteswap().astype(np.float64)
+        raw = (
+            np.asarray(Image.open(o3d / "NYU_depth.pgm"))
+            .astype(np.uint16)
+            .byteswap()
+            .astype(np.float64)
+        )
         d = np.where(raw < 1092.5, 351.3 / (1092.5 - raw), 0.0)
         d[(d <= 0) | (d > 7)] = 0
-        return d.astype(np.float32), layerscan.Intrinsics(582.62448, 582.69103, 313.04476, 238.44390)
+        return d.astype(np.float32), layerscan.Intrinsics(
+            582.62448, 582.69103, 313.04476, 238.44390
+        )
 
     frames += [("SUN", sun), ("NYU", nyu)]
     return frames
 
 
-@pytest.mark.skipif(not SHARED.is_dir(), reason="the real-data kit (../shared/data/real) is not present")
+@pytest.mark.skipif(
+    not SHARED.is_dir(), reason="the real-data kit (../shared/data/real) is not present"
+)
 @pytest.mark.parametrize("name,load", _shared_frames() or [("none", None)])
 def test_every_real_frame_of_the_kit_gets_a_pose(name, load):
     data, K = load()
@@ -230,13 +258,17 @@ def test_every_real_frame_of_the_kit_gets_a_pose(name, load):
     if K is None:
         p = data.reshape(-1, 3)
     else:
-        p = _optical_points(data if data.dtype == np.uint16 else (data * 1000).astype(np.uint16), K).reshape(-1, 3)
+        p = _optical_points(
+            data if data.dtype == np.uint16 else (data * 1000).astype(np.uint16), K
+        ).reshape(-1, 3)
     p = p[np.isfinite(p).all(1) & (p[:, 2] > 0)]
     z = p @ np.asarray(e.T_base_camera)[2, :3] + e.height
     assert np.mean(z < -0.1) < 0.02, name
 
 
-@pytest.mark.skipif(not SHARED.is_dir(), reason="the real-data kit (../shared/data/real) is not present")
+@pytest.mark.skipif(
+    not SHARED.is_dir(), reason="the real-data kit (../shared/data/real) is not present"
+)
 def test_consecutive_real_frames_agree():
     tiffs = sorted((SHARED / "pcl_test_kinect" / "grabber_sequences" / "tiff").glob("*_depth.tiff"))
     K = layerscan.Intrinsics(525, 525, 320, 240)
@@ -260,7 +292,9 @@ def test_grabber_takes_its_pose_from_the_floor_and_loses_no_frame():
     ex = layerscan.Extractor()
     for f in frames:
         again = ex.process_depth(f.depth, g.intrinsics, T)
-        assert [len(layer.lines) for layer in again.layers] == [len(layer.lines) for layer in f.description.layers]
+        assert [len(layer.lines) for layer in again.layers] == [
+            len(layer.lines) for layer in f.description.layers
+        ]
 
 
 def test_cli_calibrate_writes_a_pose_that_run_reads(tmp_path, capsys):
@@ -268,20 +302,51 @@ def test_cli_calibrate_writes_a_pose_that_run_reads(tmp_path, capsys):
     assert main(["calibrate", str(RECORDING), "--frames", "2", "--output", str(out)]) == 0
     text = capsys.readouterr().out
     assert "height 0.600 m" in text
-    assert main(["run", str(RECORDING), "--config", str(out), "--frames", "1",
-                 "--json", str(tmp_path / "a.jsonl")]) == 0
-    assert main(["run", str(RECORDING), "--height", "0.6", "--frames", "1",
-                 "--json", str(tmp_path / "b.jsonl")]) == 0
+    assert (
+        main(
+            [
+                "run",
+                str(RECORDING),
+                "--config",
+                str(out),
+                "--frames",
+                "1",
+                "--json",
+                str(tmp_path / "a.jsonl"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "run",
+                str(RECORDING),
+                "--height",
+                "0.6",
+                "--frames",
+                "1",
+                "--json",
+                str(tmp_path / "b.jsonl"),
+            ]
+        )
+        == 0
+    )
     a = json.loads((tmp_path / "a.jsonl").read_text())
     b = json.loads((tmp_path / "b.jsonl").read_text())
-    assert sum(len(layer["lines"]) for layer in a["layers"]) == sum(len(layer["lines"]) for layer in b["layers"])
+    assert sum(len(layer["lines"]) for layer in a["layers"]) == sum(
+        len(layer["lines"]) for layer in b["layers"]
+    )
     js = tmp_path / "pose.json"
     assert main(["calibrate", str(DATA / "pcl_office1.pcd"), "--output", str(js)]) == 0
     assert set(json.loads(js.read_text())["camera"]) == {"height", "pitch", "roll"}
 
 
 def test_cli_run_floor_auto_prints_the_pose(capsys):
-    assert main(["run", str(RECORDING), "--floor", "auto", "--floor-frames", "2", "--frames", "3"]) == 0
+    assert (
+        main(["run", str(RECORDING), "--floor", "auto", "--floor-frames", "2", "--frames", "3"])
+        == 0
+    )
     assert "floor: height 0.600 m" in capsys.readouterr().out
     assert main(["run", str(RECORDING), "--floor", "auto", "--height", "0.5"]) == 2
     assert "not both" in capsys.readouterr().err

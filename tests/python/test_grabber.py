@@ -26,8 +26,9 @@ def simulated_frames(n, seed=0):
     spec = sim.load_scene("paper_room")
     out = []
     for i in range(n):
-        depth, _ = sim.render(spec.scene, sim.Camera.kinect(0.6),
-                              sim.Noise(sim.NoiseModel.kinect, 0.0, seed + i))
+        depth, _ = sim.render(
+            spec.scene, sim.Camera.kinect(0.6), sim.Noise(sim.NoiseModel.kinect, 0.0, seed + i)
+        )
         out.append(np.round(depth * 1000).astype(np.uint16))
     return out
 
@@ -40,8 +41,13 @@ def frames():
 @pytest.fixture
 def recording(tmp_path, frames):
     path = tmp_path / "scene.oni"
-    write_oni(path, frames, fps=30, hfov=fov_of(525.0, 525.0, 640, 480)[0],
-              vfov=fov_of(525.0, 525.0, 640, 480)[1])
+    write_oni(
+        path,
+        frames,
+        fps=30,
+        hfov=fov_of(525.0, 525.0, 640, 480)[0],
+        vfov=fov_of(525.0, 525.0, 640, 480)[1],
+    )
     return path
 
 
@@ -54,7 +60,9 @@ def test_playback_gives_every_frame_once_in_order_pixel_exact(recording, frames)
     assert g.is_file and g.frame_count == len(frames)
     assert (g.width, g.height, g.fps) == (640, 480, 30)
     k = g.intrinsics
-    assert (k.fx, k.fy, k.cx, k.cy) == pytest.approx((525.0, 525.0, 319.5, 239.5), abs=1e-4)  # FOV is a float
+    assert (k.fx, k.fy, k.cx, k.cy) == pytest.approx(
+        (525.0, 525.0, 319.5, 239.5), abs=1e-4
+    )  # FOV is a float
     with g:
         got = list(g)
     assert [f.index for f in got] == list(range(1, len(frames) + 1))
@@ -67,7 +75,9 @@ def test_playback_gives_every_frame_once_in_order_pixel_exact(recording, frames)
         for a, b in zip(f.description.layers, ref.layers):
             np.testing.assert_array_equal(a.scan.ranges, b.scan.ranges)
             assert len(a.lines) == len(b.lines) and len(a.corners) == len(b.corners)
-    assert [f.timestamp for f in got] == pytest.approx([i / 30 for i in range(len(frames))], abs=1e-5)
+    assert [f.timestamp for f in got] == pytest.approx(
+        [i / 30 for i in range(len(frames))], abs=1e-5
+    )
 
 
 def test_frames_stay_valid_after_the_grabber_is_gone(recording, frames):

@@ -48,9 +48,17 @@ def function_lengths(text: str):
         head = code.split("{")[0].strip() or (lines[n - 1].strip() if n else "")
         for ch in code:
             if ch == "{":
-                is_fn = ("f", n) if not any(k == "f" for k, _ in stack) and re.search(
-                    r"\)\s*(const)?\s*(noexcept)?\s*(override)?\s*(->\s*[\w:<>]+)?\s*$", head) and not \
-                    re.search(r"\b(namespace|struct|class|enum|if|for|while|switch|catch)\b", head) else ("o", n)
+                is_fn = (
+                    ("f", n)
+                    if not any(k == "f" for k, _ in stack)
+                    and re.search(
+                        r"\)\s*(const)?\s*(noexcept)?\s*(override)?\s*(->\s*[\w:<>]+)?\s*$", head
+                    )
+                    and not re.search(
+                        r"\b(namespace|struct|class|enum|if|for|while|switch|catch)\b", head
+                    )
+                    else ("o", n)
+                )
                 stack.append(is_fn)
             elif ch == "}" and stack:
                 kind, start = stack.pop()
@@ -65,6 +73,10 @@ def test_function_lengths_counts_a_known_body():
 
 
 def test_no_cpp_function_in_src_is_longer_than_80_lines():
-    long = [f"{p.relative_to(ROOT)}:{start} ({n} lines)" for p in sorted((ROOT / "cpp" / "src").rglob("*.cpp"))
-            for start, n in function_lengths(p.read_text()) if n > 80]
+    long = [
+        f"{p.relative_to(ROOT)}:{start} ({n} lines)"
+        for p in sorted((ROOT / "cpp" / "src").rglob("*.cpp"))
+        for start, n in function_lengths(p.read_text())
+        if n > 80
+    ]
     assert not long, "split these by step: " + ", ".join(long)

@@ -28,19 +28,26 @@ def _frames():
         yield sim.random_scene(seed + 1), 0.01, seed
 
 
-@pytest.mark.parametrize("spec,level,seed", list(_frames()), ids=lambda x: getattr(x, "name", str(x)))
+@pytest.mark.parametrize(
+    "spec,level,seed", list(_frames()), ids=lambda x: getattr(x, "name", str(x))
+)
 def test_end_points_lie_on_their_primitives(spec, level, seed):
     desc = describe(layerscan.Extractor(), spec, level, seed)
     for layer in desc.layers:
         for s in layer.lines:
             n = np.array([np.cos(s.alpha), np.sin(s.alpha)])
-            assert abs(n @ np.asarray(s.start) - s.d) < 1e-9 and abs(n @ np.asarray(s.end) - s.d) < 1e-9
+            assert (
+                abs(n @ np.asarray(s.start) - s.d) < 1e-9
+                and abs(n @ np.asarray(s.end) - s.d) < 1e-9
+            )
         for c in layer.curves:
             for p in (c.start, c.end):
                 assert abs(np.linalg.norm(np.asarray(p) - np.asarray(c.center)) - c.radius) < 1e-9
             assert c.radius > 0 and np.all(np.isfinite(c.center))
         readings = np.asarray(layer.scan.ranges)
-        assert np.all((readings >= layer.scan.range_min - 1e-6) & (readings <= layer.scan.range_max + 1e-6))
+        assert np.all(
+            (readings >= layer.scan.range_min - 1e-6) & (readings <= layer.scan.range_max + 1e-6)
+        )
         for b in layer.breakpoints + layer.rupture_points:
             assert not layer.scan.no_return[b.index]
 
@@ -64,7 +71,9 @@ def test_range_noise_is_measured_on_the_scan(s0, s2):
     rng = np.random.default_rng(3)
     a, r = _noisy_wall_scan(rng, lambda r: s0 + s2 * r * r)
     cfg = layerscan.ExtractorConfig(sigma_r=0.001, sigma_r2=0.0, range_max=20.0)
-    layer = layerscan.Extractor(cfg).process_scan(r.astype(np.float32), float(a[0]), float(a[1] - a[0]))
+    layer = layerscan.Extractor(cfg).process_scan(
+        r.astype(np.float32), float(a[0]), float(a[1] - a[0])
+    )
     m0, m2 = layer.noise
     for dist in (4.0, 6.0):  # the walls' ranges
         true = s0 + s2 * dist**2
@@ -79,7 +88,8 @@ def test_robust_scan_is_nearer_the_truth_than_the_minimum():
     clean, _ = sim.render(spec.scene, cam)
     noisy, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
     truth = layerscan.Extractor(layerscan.ExtractorConfig(robust_scan=0)).process_depth(
-        clean, cam.intrinsics, cam.T_base_camera)
+        clean, cam.intrinsics, cam.T_base_camera
+    )
     got = layerscan.Extractor().process_depth(noisy, cam.intrinsics, cam.T_base_camera)
     errors_min, errors_robust = [], []
     for t, g in zip(truth.layers, got.layers):
@@ -112,11 +122,17 @@ def test_a_box_corner_near_the_camera_is_a_real_corner_not_a_curve():
         cam = sim.Camera.kinect(0.6)
         for noise in (sim.Noise(), sim.Noise(sim.NoiseModel.kinect, 0.0, 3)):
             depth, _ = sim.render(s, cam, noise)
-            layer = layerscan.Extractor().process_depth(depth, cam.intrinsics, cam.T_base_camera).layers[1]
+            layer = (
+                layerscan.Extractor()
+                .process_depth(depth, cam.intrinsics, cam.T_base_camera)
+                .layers[1]
+            )
             vertex = min((np.asarray(c) for c in s.boxes[0].corners()), key=lambda c: c[0])
             real = [c for c in layer.corners if c.kind.name == "real"]
             assert any(np.hypot(c.x - vertex[0], c.y - vertex[1]) < 0.05 for c in real), (yaw, real)
-            assert not any(np.linalg.norm(np.asarray(c.center) - vertex) < 0.3 for c in layer.curves)
+            assert not any(
+                np.linalg.norm(np.asarray(c.center) - vertex) < 0.3 for c in layer.curves
+            )
 
 
 def test_no_circle_on_a_straight_noisy_wall():
@@ -124,7 +140,10 @@ def test_no_circle_on_a_straight_noisy_wall():
     s.walls = [sim.Wall([2.0, -3], [2.0, 3], 2.5), sim.Wall([2.0, 3], [6, 3], 2.5)]
     cam = sim.Camera.kinect(0.6, 0.05)
     for seed in range(3):
-        for noise in (sim.Noise(sim.NoiseModel.gaussian, 0.02, seed), sim.Noise(sim.NoiseModel.kinect, 0.0, seed)):
+        for noise in (
+            sim.Noise(sim.NoiseModel.gaussian, 0.02, seed),
+            sim.Noise(sim.NoiseModel.kinect, 0.0, seed),
+        ):
             depth, _ = sim.render(s, cam, noise)
             desc = layerscan.Extractor().process_depth(depth, cam.intrinsics, cam.T_base_camera)
             assert all(not layer.curves for layer in desc.layers)
@@ -134,7 +153,10 @@ def test_no_circle_on_a_straight_noisy_wall():
 def test_presets():
     names = layerscan.ExtractorConfig.preset_names()
     assert names == ["kinect", "xtion", "sick_lms", "hokuyo_urg", "hokuyo_utm"]
-    assert layerscan.ExtractorConfig.preset("kinect").to_dict() == layerscan.ExtractorConfig().to_dict()
+    assert (
+        layerscan.ExtractorConfig.preset("kinect").to_dict()
+        == layerscan.ExtractorConfig().to_dict()
+    )
     sick = layerscan.ExtractorConfig.preset("sick_lms", l_min=12)
     assert sick.range_max == 80.0 and sick.l_min == 12 and sick.sigma_r2 == 0.0
     assert abs(layerscan.ExtractorConfig.preset("hokuyo_utm").angle_max - np.radians(135)) < 1e-12
@@ -172,8 +194,10 @@ def _carmen_text(n_scans=3):
         rr = " ".join(f"{v:.3f}" for v in r)
         lines.append(f"FLASER 181 {rr} {0.1 * k} 0 0 {0.1 * k} 0 0 {k:.3f} host {k:.3f}")
         lines.append(f"ODOM {0.1 * k} 0 0 0 0 0 {k:.3f} host {k:.3f}")
-        lines.append(f"ROBOTLASER1 0 {-np.pi / 2} {np.pi} {np.pi / 180} 80.0 0.01 0 181 {rr} 0 "
-                     f"{0.1 * k} 0 0 {0.1 * k} 0 0 0 0 0 0 0 {k + 0.5:.3f} host {k:.3f}")
+        lines.append(
+            f"ROBOTLASER1 0 {-np.pi / 2} {np.pi} {np.pi / 180} 80.0 0.01 0 181 {rr} 0 "
+            f"{0.1 * k} 0 0 {0.1 * k} 0 0 0 0 0 0 0 {k + 0.5:.3f} host {k:.3f}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -188,10 +212,14 @@ def test_carmen_logs_are_read(tmp_path):
         assert len(recs) == 6 and recs[0].max_range == 80.0
         for rec in recs:
             assert len(rec.ranges) == 181
-            assert abs(rec.angle_min + np.pi / 2) < 1e-9 and abs(rec.angle_increment - np.pi / 180) < 1e-9
+            assert (
+                abs(rec.angle_min + np.pi / 2) < 1e-9
+                and abs(rec.angle_increment - np.pi / 180) < 1e-9
+            )
         assert recs[2].pose == pytest.approx((0.1, 0.0, 0.0))
         layer = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms")).process_scan(
-            recs[0].ranges, recs[0].angle_min, recs[0].angle_increment, range_max=recs[0].max_range)
+            recs[0].ranges, recs[0].angle_min, recs[0].angle_increment, range_max=recs[0].max_range
+        )
         assert len(layer.lines) == 3 and sum(c.kind.name == "real" for c in layer.corners) == 2
 
 
@@ -212,13 +240,17 @@ def test_malformed_carmen_logs_name_the_line(tmp_path):
         read_carmen(empty)
 
 
-@pytest.mark.skipif(not (SHARED / "ple_radish_carmen_logs").is_dir(), reason="the real-data kit is not present")
+@pytest.mark.skipif(
+    not (SHARED / "ple_radish_carmen_logs").is_dir(), reason="the real-data kit is not present"
+)
 def test_real_carmen_logs_give_lines_in_most_scans():
     path = SHARED / "ple_radish_carmen_logs" / "intel-corrected.log.gz"
     recs = read_carmen(path)[:200]
     ex = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
-    counts = [len(ex.process_scan(r.ranges, r.angle_min, r.angle_increment, range_max=r.max_range).lines)
-              for r in recs]
+    counts = [
+        len(ex.process_scan(r.ranges, r.angle_min, r.angle_increment, range_max=r.max_range).lines)
+        for r in recs
+    ]
     assert np.mean(np.asarray(counts) > 0) > 0.9 and 1.5 < np.mean(counts) < 8
 
 

@@ -19,11 +19,14 @@ POSE = layerscan.camera_pose(0.6)
 
 
 def _in_child(code: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=120
+    )
 
 
-@pytest.mark.parametrize("name", ["ü.oni", "日本/kamera.oni", "dir with space/a.oni", "x" * 230 + ".oni"])
+@pytest.mark.parametrize(
+    "name", ["ü.oni", "日本/kamera.oni", "dir with space/a.oni", "x" * 230 + ".oni"]
+)
 def test_recordings_at_any_path_play(tmp_path, name):
     path = tmp_path / name
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -96,7 +99,9 @@ def test_convert_never_overwrites_its_input_or_leaves_a_partial_file(tmp_path):
 
 
 def test_cli_numbers_out_of_range_are_errors(tmp_path, capsys):
-    assert main(["simulate", "paper_room", "--frames", "-3", "--output", str(tmp_path / "s.oni")]) == 2
+    assert (
+        main(["simulate", "paper_room", "--frames", "-3", "--output", str(tmp_path / "s.oni")]) == 2
+    )
     assert "--frames" in capsys.readouterr().err
     assert not (tmp_path / "s.oni").exists()
     assert main(["eval", "--scenes", "0"]) == 2
@@ -104,9 +109,11 @@ def test_cli_numbers_out_of_range_are_errors(tmp_path, capsys):
 
 
 def test_unwritable_outputs_fail_before_the_work(tmp_path, capsys):
-    for argv in (["eval", "--scenes", "1", "--json", "/no/such/folder/t.json"],
-                 ["demo", "--output", "/no/such/folder/demo.png"],
-                 ["run", str(RECORDING), "--height", "0.6", "--picture", "/no/such/folder/p.png"]):
+    for argv in (
+        ["eval", "--scenes", "1", "--json", "/no/such/folder/t.json"],
+        ["demo", "--output", "/no/such/folder/demo.png"],
+        ["run", str(RECORDING), "--height", "0.6", "--picture", "/no/such/folder/p.png"],
+    ):
         assert main(argv) == 2
         captured = capsys.readouterr()
         assert "no such folder" in captured.err
@@ -152,8 +159,9 @@ def test_run_twice_on_one_grabber_is_an_error_not_silence():
 
 
 def test_a_full_ring_fills_every_reading():
-    cfg = layerscan.ExtractorConfig(angle_min=0.0, angle_max=2 * np.pi - 0.01, angle_increment=0.01,
-                                    range_max=10.0)
+    cfg = layerscan.ExtractorConfig(
+        angle_min=0.0, angle_max=2 * np.pi - 0.01, angle_increment=0.01, range_max=10.0
+    )
     t = np.linspace(0, 2 * np.pi, 20000, endpoint=False)
     ring = np.stack([3 * np.cos(t), 3 * np.sin(t), np.full_like(t, 0.5)], 1)
     layer = layerscan.Extractor(cfg).process_points(ring).layers[2]
@@ -168,10 +176,17 @@ def test_virtual_corners_past_pi_are_kept():
     a = np.arange(0.0, 2 * np.pi, 0.01)
     x, y = np.cos(a), np.sin(a)
     with np.errstate(divide="ignore"):
-        r = np.where((x < 0) & (y > 0.3), -3.0 / x, np.where((y < 0) & (x < -0.3), -3.0 / y, np.inf))
+        r = np.where(
+            (x < 0) & (y > 0.3), -3.0 / x, np.where((y < 0) & (x < -0.3), -3.0 / y, np.inf)
+        )
     r[(r > 8)] = np.inf
-    cfg = layerscan.ExtractorConfig(angle_min=0.0, angle_max=2 * np.pi - 0.01, angle_increment=0.01,
-                                    range_max=20.0, virtual_corner_max_distance=5.0)
+    cfg = layerscan.ExtractorConfig(
+        angle_min=0.0,
+        angle_max=2 * np.pi - 0.01,
+        angle_increment=0.01,
+        range_max=20.0,
+        virtual_corner_max_distance=5.0,
+    )
     layer = layerscan.Extractor(cfg).process_scan(r.astype(np.float32), 0.0, 0.01)
     assert len(layer.lines) == 2
     corners = [c for c in layer.corners if c.kind.name == "virtual"]
@@ -189,12 +204,15 @@ def test_depth_in_the_wrong_unit_is_an_error():
     ex.process_depth(np.full((48, 64), 1500.0, np.float32), K, POSE, depth_scale=0.001)
 
 
-@pytest.mark.parametrize("kwargs,error,field", [
-    (dict(num_threads=2.5), TypeError, "num_threads"),
-    (dict(layer_heights="abc"), TypeError, "layer_heights"),
-    (dict(range_max="far"), TypeError, "range_max"),
-    (dict(num_threads=100000), ValueError, "num_threads"),
-])
+@pytest.mark.parametrize(
+    "kwargs,error,field",
+    [
+        (dict(num_threads=2.5), TypeError, "num_threads"),
+        (dict(layer_heights="abc"), TypeError, "layer_heights"),
+        (dict(range_max="far"), TypeError, "range_max"),
+        (dict(num_threads=100000), ValueError, "num_threads"),
+    ],
+)
 def test_config_errors_name_the_field(kwargs, error, field):
     with pytest.raises(error, match=field) as e:
         layerscan.ExtractorConfig(**kwargs)
@@ -205,9 +223,12 @@ def test_grabber_and_depth_arguments_name_the_field():
     with pytest.raises(ValueError, match="queue_size"):
         layerscan.OpenNI2Grabber(RECORDING, queue_size=-1)
     with pytest.raises(TypeError, match="depth_scale"):
-        layerscan.Extractor().process_depth(np.full((48, 64), 2000, np.uint16),
-                                            layerscan.Intrinsics(52.5, 52.5, 31.5, 23.5), POSE,
-                                            depth_scale="0.001")
+        layerscan.Extractor().process_depth(
+            np.full((48, 64), 2000, np.uint16),
+            layerscan.Intrinsics(52.5, 52.5, 31.5, 23.5),
+            POSE,
+            depth_scale="0.001",
+        )
 
 
 def test_config_file_errors_name_the_key(tmp_path, capsys):
@@ -228,11 +249,16 @@ def _pcd_variants(tmp_path):
         flipped[i] ^= 0x5A
     rng = np.random.default_rng(0)
     header_end = good.index(b"DATA")
-    variants = {"junk": b"hello world\n", "empty": b"", "truncated": good[: len(good) // 2],
-                "header_only": good[:header_end + 30], "flipped": bytes(flipped),
-                "random": rng.integers(0, 256, 5000, dtype=np.uint8).tobytes(),
-                "bad_numbers": good.replace(b"WIDTH 640", b"WIDTH -5", 1),
-                "huge_points": good.replace(b"POINTS 307200", b"POINTS 99999999999", 1)}
+    variants = {
+        "junk": b"hello world\n",
+        "empty": b"",
+        "truncated": good[: len(good) // 2],
+        "header_only": good[: header_end + 30],
+        "flipped": bytes(flipped),
+        "random": rng.integers(0, 256, 5000, dtype=np.uint8).tobytes(),
+        "bad_numbers": good.replace(b"WIDTH 640", b"WIDTH -5", 1),
+        "huge_points": good.replace(b"POINTS 307200", b"POINTS 99999999999", 1),
+    }
     paths = {}
     for name, data in variants.items():
         paths[name] = tmp_path / f"{name}.pcd"
@@ -244,7 +270,7 @@ def test_malformed_pcd_files_are_errors_not_crashes(tmp_path):
     paths = _pcd_variants(tmp_path)
     done = _in_child(f"""
         import layerscan
-        for name, path in {({k: str(v) for k, v in paths.items()})!r}.items():
+        for name, path in { ({k: str(v) for k, v in paths.items()})!r}.items():
             try:
                 layerscan.io.read_pcd(path)
                 print(name, "read")
@@ -255,16 +281,22 @@ def test_malformed_pcd_files_are_errors_not_crashes(tmp_path):
     lines = dict(line.split(" ", 1) for line in done.stdout.strip().splitlines())
     assert set(lines) == set(paths)
     for name, result in lines.items():
-        assert result.startswith("ValueError True") or (name == "flipped" and result == "read"), (name, result)
+        assert result.startswith("ValueError True") or (name == "flipped" and result == "read"), (
+            name,
+            result,
+        )
 
 
 def test_ascii_and_binary_pcd_files_are_read(tmp_path):
     pts = np.array([[0.5, -0.2, 1.5], [np.nan, np.nan, np.nan], [1.0, 2.0, 3.0]], np.float32)
-    header = ("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\n"
-              "COUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n")
+    header = (
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\n"
+        "COUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n"
+    )
     ascii_file = tmp_path / "a.pcd"
-    ascii_file.write_text(header + "DATA ascii\n" + "".join(
-        f"{x} {y} {z} {i}\n" for i, (x, y, z) in enumerate(pts)))
+    ascii_file.write_text(
+        header + "DATA ascii\n" + "".join(f"{x} {y} {z} {i}\n" for i, (x, y, z) in enumerate(pts))
+    )
     binary_file = tmp_path / "b.pcd"
     rows = np.zeros(3, dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("label", "<u4")])
     rows["x"], rows["y"], rows["z"], rows["label"] = pts[:, 0], pts[:, 1], pts[:, 2], [0, 1, 2]

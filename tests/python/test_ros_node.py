@@ -46,10 +46,18 @@ class Peer:
         self.scans: dict = {}
         self.markers: dict = {}
         for k in range(1, LAYERS + 1):
-            self.node.create_subscription(LaserScan, f"/layerscan/layer{k}/scan",
-                                          lambda m, k=k: self.scans.setdefault(_stamp(m), {}).__setitem__(k, m), 10)
-        self.node.create_subscription(MarkerArray, "/layerscan/landmarks",
-                                      lambda m: self.markers.__setitem__(_stamp(m.markers[0]), m), 10)
+            self.node.create_subscription(
+                LaserScan,
+                f"/layerscan/layer{k}/scan",
+                lambda m, k=k: self.scans.setdefault(_stamp(m), {}).__setitem__(k, m),
+                10,
+            )
+        self.node.create_subscription(
+            MarkerArray,
+            "/layerscan/landmarks",
+            lambda m: self.markers.__setitem__(_stamp(m.markers[0]), m),
+            10,
+        )
 
     def spin(self, seconds: float, until=None) -> bool:
         end = time.monotonic() + seconds
@@ -69,7 +77,7 @@ class Peer:
         m = Image(height=depth.shape[0], width=depth.shape[1], is_bigendian=0)
         m.encoding = encoding or ("16UC1" if depth.dtype == np.uint16 else "32FC1")
         m.step = depth.shape[1] * depth.itemsize
-        m.data = (depth.astype(depth.dtype.newbyteorder("<")).tobytes() if data is None else data)
+        m.data = depth.astype(depth.dtype.newbyteorder("<")).tobytes() if data is None else data
         m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp, 10**9)
         m.header.frame_id = "camera_depth_optical_frame"
         self.image.publish(m)
@@ -77,7 +85,9 @@ class Peer:
     def frame(self, depth, stamp, timeout=20.0) -> bool:
         """Sends one frame and waits for all its layer scans and its markers."""
         self.send_depth(depth, stamp)
-        return self.spin(timeout, lambda: len(self.scans.get(stamp, {})) == LAYERS and stamp in self.markers)
+        return self.spin(
+            timeout, lambda: len(self.scans.get(stamp, {})) == LAYERS and stamp in self.markers
+        )
 
     def call(self, srv_type, name, request, timeout=10.0):
         client = self.node.create_client(srv_type, name)
@@ -103,13 +113,33 @@ def _stamp(msg) -> int:
 @pytest.fixture(scope="module")
 def ros():
     rclpy.init()
-    node = subprocess.Popen([sys.executable, "-m", "layerscan.cli", "ros", "--height", str(HEIGHT),
-                             "--pitch", str(PITCH), "--ros-args", "--log-level", "warn"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    node = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "layerscan.cli",
+            "ros",
+            "--height",
+            str(HEIGHT),
+            "--pitch",
+            str(PITCH),
+            "--ros-args",
+            "--log-level",
+            "warn",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     peer = Peer()
     try:
-        ok = peer.spin(60, lambda: peer.image.get_subscription_count() > 0
-                       and peer.node.count_publishers("/layerscan/layer5/scan") > 0)
+        ok = peer.spin(
+            60,
+            lambda: (
+                peer.image.get_subscription_count() > 0
+                and peer.node.count_publishers("/layerscan/layer5/scan") > 0
+            ),
+        )
         if not ok:
             node.kill()
             pytest.fail("the layerscan node did not come up: " + (node.stdout.read() or ""))
@@ -131,12 +161,18 @@ def ros():
 
 
 def frames(n, seed=40):
-    return [sim.to_millimetres(sim.render(SPEC.scene, CAM, sim.Noise(sim.NoiseModel.kinect, 0.0, seed + i))[0])
-            for i in range(n)]
+    return [
+        sim.to_millimetres(
+            sim.render(SPEC.scene, CAM, sim.Noise(sim.NoiseModel.kinect, 0.0, seed + i))[0]
+        )
+        for i in range(n)
+    ]
 
 
 def check_frame(peer, depth, stamp, config):
-    want = layerscan.Extractor(config).process_depth(depth, layerscan.Intrinsics(K.fx, K.fy, K.cx, K.cy), T)
+    want = layerscan.Extractor(config).process_depth(
+        depth, layerscan.Intrinsics(K.fx, K.fy, K.cx, K.cy), T
+    )
     got = peer.scans[stamp]
     for k, layer in enumerate(want.layers, 1):
         r = np.array(layer.nearest, np.float32)
@@ -146,7 +182,9 @@ def check_frame(peer, depth, stamp, config):
         assert got[k].range_max == pytest.approx(config.range_max)
     markers = peer.markers[stamp].markers
     assert markers[0].action == 3  # DELETEALL, then the landmarks
-    assert len(markers) - 1 == sum(len(l.lines) + len(l.curves) + len(l.corners) for l in want.layers)
+    assert len(markers) - 1 == sum(
+        len(l.lines) + len(l.curves) + len(l.corners) for l in want.layers
+    )
     assert len(markers) > 10
 
 
@@ -165,7 +203,8 @@ def test_32fc1_metres_give_the_same_scans(ros):
     stamp = STAMP0 + 10**9
     assert peer.frame((depth.astype(np.float32) / 1000.0), stamp)
     want = layerscan.Extractor(layerscan.ExtractorConfig()).process_depth(
-        depth.astype(np.float32) / 1000.0, layerscan.Intrinsics(K.fx, K.fy, K.cx, K.cy), T)
+        depth.astype(np.float32) / 1000.0, layerscan.Intrinsics(K.fx, K.fy, K.cx, K.cy), T
+    )
     r = np.array(want.layers[2].nearest, np.float32)
     r[np.asarray(want.layers[2].scan.no_return)] = np.inf
     np.testing.assert_array_equal(np.asarray(peer.scans[stamp][3].ranges, np.float32), r)
@@ -173,8 +212,11 @@ def test_32fc1_metres_give_the_same_scans(ros):
 
 def test_parameters_are_described_and_changes_take_effect_or_are_refused(ros):
     peer, _ = ros
-    d = peer.call(DescribeParameters, "/layerscan/describe_parameters",
-                  DescribeParameters.Request(names=["range_max", "k_min", "layer_heights"])).descriptors
+    d = peer.call(
+        DescribeParameters,
+        "/layerscan/describe_parameters",
+        DescribeParameters.Request(names=["range_max", "k_min", "layer_heights"]),
+    ).descriptors
     assert "[m]" in d[0].description and d[0].floating_point_range[0].from_value == 0.0
     assert d[1].integer_range[0].from_value == 1 and "[readings]" in d[1].description
     assert "heights" in d[2].description
@@ -225,6 +267,7 @@ def test_floor_auto_in_a_python_program(ros):
     executor.add_node(node)
     executor.add_node(peer.node)
     try:
+
         def spin(seconds, until):
             end = time.monotonic() + seconds
             while time.monotonic() < end and not until():
@@ -245,7 +288,8 @@ def test_floor_auto_in_a_python_program(ros):
         assert node.floor is not None and abs(node.floor.height - HEIGHT) < 0.02
         k = layerscan.Intrinsics(K.fx, K.fy, K.cx, K.cy)
         want = layerscan.Extractor(layerscan.ExtractorConfig()).process_depth(
-            depths[0], k, node.floor.T_base_camera)
+            depths[0], k, node.floor.T_base_camera
+        )
         r = np.array(want.layers[1].nearest, np.float32)
         r[np.asarray(want.layers[1].scan.no_return)] = np.inf
         np.testing.assert_array_equal(np.asarray(peer.scans[stamps[0]][2].ranges, np.float32), r)

@@ -118,9 +118,16 @@ def test_tiny_clusters_give_nothing(ex):
         assert getattr(layer, name) == [], name
 
 
-@pytest.mark.parametrize("r", [np.array([], np.float32), np.array([1.0], np.float32),
-                               np.full(200, np.nan, np.float32), np.zeros(200, np.float32),
-                               np.full(200, np.inf, np.float32)])
+@pytest.mark.parametrize(
+    "r",
+    [
+        np.array([], np.float32),
+        np.array([1.0], np.float32),
+        np.full(200, np.nan, np.float32),
+        np.zeros(200, np.float32),
+        np.full(200, np.inf, np.float32),
+    ],
+)
 def test_degenerate_scans_return_empty_results(ex, r):
     layer = ex.process_scan(r, -0.5, INC)
     assert layer.lines == [] and layer.corners == [] and layer.curves == []

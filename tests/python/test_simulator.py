@@ -66,8 +66,11 @@ def test_gaussian_noise_has_the_chosen_sigma_along_the_ray_and_is_seeded():
 
 
 def test_kinect_noise_quantises_and_drops_edge_pixels():
-    s = scene(walls=[((4.0, -10.0), (4.0, 10.0), 2.5)], boxes=[((2.0, 0.0), (0.4, 0.4), 0.0, 3.0)],
-              floor=False)
+    s = scene(
+        walls=[((4.0, -10.0), (4.0, 10.0), 2.5)],
+        boxes=[((2.0, 0.0), (0.4, 0.4), 0.0, 3.0)],
+        floor=False,
+    )
     cam = sim.Camera.kinect(0.6)
     clean, _ = sim.render(s, cam)
     noisy, _ = sim.render(s, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 3))
@@ -109,8 +112,10 @@ def test_truth_of_a_room_corner():
 
 def test_truth_of_an_occluded_wall_and_its_virtual_corner():
     corner = (3.0, 0.8)
-    s = scene(walls=[((3.0, -3.0), corner, 2.5), (corner, (-1.0, 0.8), 2.5)],
-              boxes=[((1.6, 0.35), (0.2, 0.3), 0.0, 2.0)])  # hides the corner
+    s = scene(
+        walls=[((3.0, -3.0), corner, 2.5), (corner, (-1.0, 0.8), 2.5)],
+        boxes=[((1.6, 0.35), (0.2, 0.3), 0.0, 2.0)],
+    )  # hides the corner
     t = sim.ground_truth(spec_of(s), CFG)[1]
     assert not t.corners  # the walls' meeting is not seen
     ds = sorted(round(l.d, 3) for l in t.lines)
@@ -128,8 +133,9 @@ def test_truth_leaves_out_a_box_whose_top_is_in_the_band_and_ignores_lower_ones(
 
 
 def _truth(lines=(), corners=(), circles=()):
-    return sim.LayerTruth(0.0, 1.0, np.zeros(1), lines=list(lines), corners=list(corners),
-                          circles=list(circles))
+    return sim.LayerTruth(
+        0.0, 1.0, np.zeros(1), lines=list(lines), corners=list(corners), circles=list(circles)
+    )
 
 
 def _seg(a, b):
@@ -155,28 +161,56 @@ TRUE_CIRCLE = layerscan.CurveSegment(np.array([2.0, -0.5]), 0.3)
     "detections, expected",
     [
         # perfect
-        (_layer([TRUE_LINE], [TRUE_CORNER], [TRUE_CIRCLE]),
-         {"lines": (1.0, 0.0), "corners": (1.0, 0.0), "circles": (1.0, 0.0)}),
+        (
+            _layer([TRUE_LINE], [TRUE_CORNER], [TRUE_CIRCLE]),
+            {"lines": (1.0, 0.0), "corners": (1.0, 0.0), "circles": (1.0, 0.0)},
+        ),
         # shifted beyond the tolerances (7 cm, 11 cm, centre 16 cm for r = 0.3)
-        (_layer([_seg((3.07, -1.0), (3.07, 1.0))], [layerscan.Corner(3.11, 1.0)],
-                [layerscan.CurveSegment(np.array([2.16, -0.5]), 0.3)]),
-         {"lines": (0.0, 1.0), "corners": (0.0, 1.0), "circles": (0.0, 1.0)}),
+        (
+            _layer(
+                [_seg((3.07, -1.0), (3.07, 1.0))],
+                [layerscan.Corner(3.11, 1.0)],
+                [layerscan.CurveSegment(np.array([2.16, -0.5]), 0.3)],
+            ),
+            {"lines": (0.0, 1.0), "corners": (0.0, 1.0), "circles": (0.0, 1.0)},
+        ),
         # shifted within them
-        (_layer([_seg((3.05, -1.0), (3.05, 1.0))], [layerscan.Corner(3.09, 1.0)],
-                [layerscan.CurveSegment(np.array([2.14, -0.5]), 0.3)]),
-         {"lines": (1.0, 0.0), "corners": (1.0, 0.0), "circles": (1.0, 0.0)}),
+        (
+            _layer(
+                [_seg((3.05, -1.0), (3.05, 1.0))],
+                [layerscan.Corner(3.09, 1.0)],
+                [layerscan.CurveSegment(np.array([2.14, -0.5]), 0.3)],
+            ),
+            {"lines": (1.0, 0.0), "corners": (1.0, 0.0), "circles": (1.0, 0.0)},
+        ),
         # a line split in two: one matches, the other is spurious (matching is one-to-one)
-        (_layer([_seg((3.0, -1.0), (3.0, 0.0)), _seg((3.0, 0.0), (3.0, 1.0))]),
-         {"lines": (1.0, 0.5), "corners": (0.0, None), "circles": (0.0, None)}),
+        (
+            _layer([_seg((3.0, -1.0), (3.0, 0.0)), _seg((3.0, 0.0), (3.0, 1.0))]),
+            {"lines": (1.0, 0.5), "corners": (0.0, None), "circles": (0.0, None)},
+        ),
         # missing
         (_layer(), {"lines": (0.0, None), "corners": (0.0, None), "circles": (0.0, None)}),
         # spurious extras beside perfect ones
-        (_layer([TRUE_LINE, _seg((1.0, 2.0), (2.0, 2.0))], [TRUE_CORNER, layerscan.Corner(0.5, 0.5)],
-                [TRUE_CIRCLE, layerscan.CurveSegment(np.array([1.0, 1.0]), 0.2)]),
-         {"lines": (1.0, 0.5), "corners": (1.0, 0.5), "circles": (1.0, 0.5)}),
+        (
+            _layer(
+                [TRUE_LINE, _seg((1.0, 2.0), (2.0, 2.0))],
+                [TRUE_CORNER, layerscan.Corner(0.5, 0.5)],
+                [TRUE_CIRCLE, layerscan.CurveSegment(np.array([1.0, 1.0]), 0.2)],
+            ),
+            {"lines": (1.0, 0.5), "corners": (1.0, 0.5), "circles": (1.0, 0.5)},
+        ),
         # a line 6 degrees off
-        (_layer([_seg((3.0 - math.tan(math.radians(6)), -1.0), (3.0 + math.tan(math.radians(6)), 1.0))]),
-         {"lines": (0.0, 1.0), "corners": (0.0, None), "circles": (0.0, None)}),
+        (
+            _layer(
+                [
+                    _seg(
+                        (3.0 - math.tan(math.radians(6)), -1.0),
+                        (3.0 + math.tan(math.radians(6)), 1.0),
+                    )
+                ]
+            ),
+            {"lines": (0.0, 1.0), "corners": (0.0, None), "circles": (0.0, None)},
+        ),
     ],
     ids=["perfect", "shifted-out", "shifted-in", "split", "missing", "spurious", "rotated"],
 )
@@ -189,7 +223,9 @@ def test_scorer_on_hand_made_detections(detections, expected):
 
 def test_detections_near_an_ignored_object_count_neither_way():
     t = _truth([TRUE_LINE])
-    t.ignored.append(sim.Obstacle(2, 0, polygon=np.array([[1, 1], [1.4, 1], [1.4, 1.4], [1, 1.4]], float)))
+    t.ignored.append(
+        sim.Obstacle(2, 0, polygon=np.array([[1, 1], [1.4, 1], [1.4, 1.4], [1, 1.4]], float))
+    )
     tallies = sim.score_layer(_layer([TRUE_LINE, _seg((1.0, 0.95), (1.4, 0.95))]), t)
     assert tallies["lines"].false_pos == 0.0 and tallies["lines"].detected == 1
 

@@ -43,14 +43,19 @@ def test_pcd_folder_is_one_frame_per_file_in_order(tmp_path, capsys):
     want = layerscan.io.read_pcd(folder / "c.pcd").points
     np.testing.assert_array_equal(got[2].points, want)
     assert [f.stamp_ns for f in got] == [0, 33_333_333, 66_666_667]
-    assert run("run", folder, "--floor", "auto", "--floor-frames", 1, "--json", tmp_path / "o.jsonl") == 0
+    assert (
+        run("run", folder, "--floor", "auto", "--floor-frames", 1, "--json", tmp_path / "o.jsonl")
+        == 0
+    )
     out = capsys.readouterr().out
     assert "floor: height" in out
     frames = [json.loads(x) for x in (tmp_path / "o.jsonl").read_text().splitlines()]
     assert len(frames) == 3
     # The same as process_points on the cloud moved by the floor's pose.
     floor = layerscan.estimate_floor(layerscan.io.read_pcd(folder / "a.pcd").points)
-    d = layerscan.Extractor(layerscan.ExtractorConfig()).process_points(to_base(want, floor.T_base_camera))
+    d = layerscan.Extractor(layerscan.ExtractorConfig()).process_points(
+        to_base(want, floor.T_base_camera)
+    )
     assert json.dumps(frames[2]["layers"]) == json.dumps(d.to_dict()["layers"])
 
 
@@ -74,8 +79,14 @@ def test_tum_depth_txt_gives_stamps_and_its_scale(tmp_path):
 def test_dataset_encodings_decode_to_millimetres(tmp_path):
     mm = np.array([[1000, 2500, 0, 7000]], np.uint16)
     sun = ((mm.astype(np.uint32) << 3) | (mm.astype(np.uint32) >> 13)).astype(np.uint16)
-    np.testing.assert_array_equal(read_depth_image(_png(tmp_path / "s.png", sun), depth_format="sun"), mm)
-    raw = np.array([[1092.5 - 351.3 / 2.0, 1092.5 - 351.3 / 4.0, 2047, 1200]]).round().astype(np.uint16)
+    np.testing.assert_array_equal(
+        read_depth_image(_png(tmp_path / "s.png", sun), depth_format="sun"), mm
+    )
+    raw = (
+        np.array([[1092.5 - 351.3 / 2.0, 1092.5 - 351.3 / 4.0, 2047, 1200]])
+        .round()
+        .astype(np.uint16)
+    )
     got = read_depth_image(_png(tmp_path / "n.png", raw.byteswap()), depth_format="nyu")
     want = np.round(1000 * 351.3 / (1092.5 - raw[0, :2].astype(float)))
     np.testing.assert_array_equal(got[0, :2], want)
@@ -108,12 +119,30 @@ def test_depth_image_with_intrinsics_flags(tmp_path):
     cam = spec.camera()
     depth = sim.to_millimetres(sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.none, 0, 0))[0])
     p = _png(tmp_path / "f.png", depth)
-    assert run("run", p, "--height", spec.camera_height, "--fx", 525, "--fy", 525, "--cx", 319.5,
-               "--cy", 239.5, "--json", tmp_path / "o.jsonl") == 0
+    assert (
+        run(
+            "run",
+            p,
+            "--height",
+            spec.camera_height,
+            "--fx",
+            525,
+            "--fy",
+            525,
+            "--cx",
+            319.5,
+            "--cy",
+            239.5,
+            "--json",
+            tmp_path / "o.jsonl",
+        )
+        == 0
+    )
     got = json.loads((tmp_path / "o.jsonl").read_text())
     T = layerscan.camera_pose(spec.camera_height, spec.camera_pitch, spec.camera_roll)
     want = layerscan.Extractor(layerscan.ExtractorConfig()).process_depth(
-        depth, layerscan.Intrinsics(525, 525, 319.5, 239.5), T)
+        depth, layerscan.Intrinsics(525, 525, 319.5, 239.5), T
+    )
     assert json.dumps(got["layers"]) == json.dumps(want.to_dict()["layers"])
     assert run("run", p, "--fx", -1) == 2
 
@@ -125,8 +154,11 @@ def test_carmen_log_through_run(tmp_path, capsys):
     log = tmp_path / "x.log.gz"
     with gzip.open(log, "wt") as f:
         for i in range(3):
-            f.write("FLASER 181 " + " ".join(f"{r:.2f}" for r in beams)
-                    + f" 0 0 0 0 0 0 {100 + 0.1 * i:.3f} host {100 + 0.1 * i:.3f}\n")
+            f.write(
+                "FLASER 181 "
+                + " ".join(f"{r:.2f}" for r in beams)
+                + f" 0 0 0 0 0 0 {100 + 0.1 * i:.3f} host {100 + 0.1 * i:.3f}\n"
+            )
     assert run("run", log, "--preset", "sick_lms", "--json", tmp_path / "o.jsonl") == 0
     frames = [json.loads(x) for x in (tmp_path / "o.jsonl").read_text().splitlines()]
     assert len(frames) == 3 and frames[1]["timestamp"] == pytest.approx(100.1)
@@ -155,8 +187,21 @@ def test_pictures_of_every_layer_and_in_3d(tmp_path):
     pytest.importorskip("matplotlib")
     from PIL import Image
 
-    assert run("run", DATA / "pcl_office1.pcd", "--floor", "auto", "--layers", "0.1,0.3,0.5,0.7",
-               "--picture", tmp_path / "p.png", "--picture-3d", tmp_path / "p3.png") == 0
+    assert (
+        run(
+            "run",
+            DATA / "pcl_office1.pcd",
+            "--floor",
+            "auto",
+            "--layers",
+            "0.1,0.3,0.5,0.7",
+            "--picture",
+            tmp_path / "p.png",
+            "--picture-3d",
+            tmp_path / "p3.png",
+        )
+        == 0
+    )
     for name in ("p.png", "p3.png"):
         with Image.open(tmp_path / name) as im:
             a = np.asarray(im.convert("L"))

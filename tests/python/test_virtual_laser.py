@@ -33,7 +33,9 @@ def test_float32_and_float64_points_agree(extractor):
 
 
 def test_box_in_one_band_is_absent_from_the_others(extractor):
-    pts = np.vstack([wall_points(3.0, -2, 2, 0, 1.2), wall_points(1.5, -0.15, 0.15, 0, 0.25, 0.003)])
+    pts = np.vstack(
+        [wall_points(3.0, -2, 2, 0, 1.2), wall_points(1.5, -0.15, 0.15, 0, 0.25, 0.003)]
+    )
     desc = extractor.process_points(pts)
     ahead = 110
     assert desc.layers[0].scan.ranges[ahead] == pytest.approx(1.5, abs=1e-3)
@@ -58,9 +60,11 @@ def test_empty_cloud_gives_empty_scans(extractor):
 
 def test_wall_at_known_distance_from_depth(extractor):
     K = layerscan.Intrinsics(**KINECT)
-    for depth, scale in [(np.full((480, 640), 2000, np.uint16), None),
-                         (np.full((480, 640), 2.0, np.float32), None),
-                         (np.full((480, 640), 20, np.uint16), 0.1)]:
+    for depth, scale in [
+        (np.full((480, 640), 2000, np.uint16), None),
+        (np.full((480, 640), 2.0, np.float32), None),
+        (np.full((480, 640), 20, np.uint16), 0.1),
+    ]:
         desc = extractor.process_depth(depth, K, level_camera(0.5), depth_scale=scale)
         for layer in desc.layers:
             scan = layer.scan
@@ -86,7 +90,9 @@ def _clutter(rng, K, T, cfg, eps=1e-4):
     for _ in range(12):
         u0, v0 = rng.integers(0, 640), rng.integers(0, 480)
         du, dv = rng.integers(20, 140, size=2)
-        depth[v0:v0 + dv, u0:u0 + du] = rng.uniform(0.5, 4.0) + 0.001 * np.arange(du)[: 640 - u0]
+        depth[v0 : v0 + dv, u0 : u0 + du] = (
+            rng.uniform(0.5, 4.0) + 0.001 * np.arange(du)[: 640 - u0]
+        )
     p = back_project(depth, K, T)
     r = np.hypot(p[:, 0], p[:, 1])
     t = (np.arctan2(p[:, 1], p[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5
@@ -98,8 +104,11 @@ def _clutter(rng, K, T, cfg, eps=1e-4):
 
 
 @pytest.mark.filterwarnings("ignore::layerscan.PoseWarning")  # the fixture's wall runs underground
-@pytest.mark.parametrize("T", [pitched_camera(0.8, 0.2), pitched_camera(0.8, 0.15, x=0.2, y=-0.1)],
-                         ids=["under-camera", "off-origin"])
+@pytest.mark.parametrize(
+    "T",
+    [pitched_camera(0.8, 0.2), pitched_camera(0.8, 0.15, x=0.2, y=-0.1)],
+    ids=["under-camera", "off-origin"],
+)
 def test_fused_depth_path_agrees_with_passthrough(extractor, config, T):
     K = layerscan.Intrinsics(**KINECT)
     depth = _clutter(np.random.default_rng(5), KINECT, T, config)
@@ -147,7 +156,9 @@ def test_bad_depth_inputs_raise_value_error(extractor):
     with pytest.raises(ValueError, match="T_base_camera: expected shape"):
         extractor.process_depth(np.zeros((4, 4), np.uint16), K, np.eye(3))
     with pytest.raises(ValueError, match="T_base_camera: rotation"):
-        extractor.process_depth(np.zeros((4, 4), np.uint16), K, 2 * np.eye(4) - np.diag([0, 0, 0, 1]))
+        extractor.process_depth(
+            np.zeros((4, 4), np.uint16), K, 2 * np.eye(4) - np.diag([0, 0, 0, 1])
+        )
     bad = T.copy()
     bad[0, 3] = np.nan
     with pytest.raises(ValueError, match="T_base_camera: must be finite"):
@@ -172,8 +183,16 @@ def test_to_dict_follows_the_schema_and_is_json(extractor):
     d = json.loads(json.dumps(desc.to_dict()))
     assert set(d) == {"layers", "timing_ms"}
     layer = d["layers"][1]
-    assert set(layer) == {"z_min", "z_max", "scan", "breakpoints", "rupture_points", "lines",
-                          "curves", "corners"}
+    assert set(layer) == {
+        "z_min",
+        "z_max",
+        "scan",
+        "breakpoints",
+        "rupture_points",
+        "lines",
+        "curves",
+        "corners",
+    }
     assert set(layer["scan"]) == {"angle_min", "angle_increment", "range_max", "ranges"}
     assert layer["z_min"] == 0.3 and len(layer["scan"]["ranges"]) == 221
     assert {"virtual_laser", "segmentation", "total"} <= set(d["timing_ms"])
@@ -200,7 +219,13 @@ def test_the_baseline_kernel_agrees_too(tmp_path):
         f"{__file__!r} + '::test_fused_depth_path_agrees_with_passthrough']))\n"
     )
     env = dict(os.environ, LAYERSCAN_DISABLE_AVX512="1")
-    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
-                         cwd=os.path.dirname(__file__), timeout=120)
+    out = subprocess.run(
+        [sys.executable, "-c", script],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd=os.path.dirname(__file__),
+        timeout=120,
+    )
     assert out.returncode == 0, out.stdout + out.stderr
     assert "2 passed" in out.stdout

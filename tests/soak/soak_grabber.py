@@ -51,9 +51,11 @@ def soak_frames(frames: int, warmup: int) -> bool:
     first, last = samples[0], samples[-1]
     peak = max(s[1] for s in samples)
     growth = (last[1] - first[1]) / first[1]
-    print(f"{frames} frames in {elapsed:.0f} s ({frames / elapsed:.0f} frames/s): RSS after warm-up "
-          f"{first[1] / 1024:.1f} MiB, at the end {last[1] / 1024:.1f} MiB ({100 * growth:+.2f} %), "
-          f"peak {peak / 1024:.1f} MiB; threads {first[2]} -> {last[2]}, fds {first[3]} -> {last[3]}")
+    print(
+        f"{frames} frames in {elapsed:.0f} s ({frames / elapsed:.0f} frames/s): RSS after warm-up "
+        f"{first[1] / 1024:.1f} MiB, at the end {last[1] / 1024:.1f} MiB ({100 * growth:+.2f} %), "
+        f"peak {peak / 1024:.1f} MiB; threads {first[2]} -> {last[2]}, fds {first[3]} -> {last[3]}"
+    )
     return growth <= 0.01 and last[2] <= first[2] and last[3] <= first[3]
 
 
@@ -68,9 +70,11 @@ def soak_cycles(cycles: int) -> bool:
             before = (rss_kb(), threads(), fds())
     after = (rss_kb(), threads(), fds())
     growth = (after[0] - before[0]) / before[0]
-    print(f"{cycles} open/close cycles in {time.perf_counter() - t0:.0f} s: RSS {before[0] / 1024:.1f} -> "
-          f"{after[0] / 1024:.1f} MiB ({100 * growth:+.2f} %), threads {before[1]} -> {after[1]}, "
-          f"fds {before[2]} -> {after[2]}")
+    print(
+        f"{cycles} open/close cycles in {time.perf_counter() - t0:.0f} s: RSS {before[0] / 1024:.1f} -> "
+        f"{after[0] / 1024:.1f} MiB ({100 * growth:+.2f} %), threads {before[1]} -> {after[1]}, "
+        f"fds {before[2]} -> {after[2]}"
+    )
     return after[1] <= before[1] and after[2] <= before[2]
 
 

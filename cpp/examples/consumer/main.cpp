@@ -17,9 +17,9 @@ int main() {
   std::vector<std::uint16_t> depth(width * height, 2000);  // millimetres
   Eigen::Matrix4d T_base_camera;  // optical (x right, y down, z forward) -> base (x fwd, z up)
   T_base_camera << 0, 0, 1, 0, -1, 0, 0, 0, 0, -1, 0, 0.5, 0, 0, 0, 1;
-  const auto description = extractor.process(
-      layerscan::DepthImage::uint16(depth.data(), width, height), layerscan::Intrinsics{},
-      T_base_camera);
+  const auto description =
+      extractor.process(layerscan::DepthImage::uint16(depth.data(), width, height),
+                        layerscan::Intrinsics{}, T_base_camera);
 
   const auto& scan = description.layers[1].scan;
   const int ahead = scan.size() / 2;  // bearing 0

@@ -40,10 +40,14 @@ struct ExtractorConfig {
 
   /// The robust nearest surface's window (robust_scan): a reading's ranges up to this (m) above
   /// its minimum `nearest` (m) are averaged.
-  double robust_limit(double nearest) const { return nearest + robust_window * sigma_at(nearest); }
+  double robust_limit(double nearest) const {
+    return nearest + robust_window * sigma_at(nearest);
+  }
 
   /// Number of layers N.
-  int num_layers() const { return static_cast<int>(layer_heights.size()) - 1; }
+  int num_layers() const {
+    return static_cast<int>(layer_heights.size()) - 1;
+  }
   /// Number of readings per virtual scan: round((angle_max - angle_min) / angle_increment) + 1.
   int num_readings() const;
 };

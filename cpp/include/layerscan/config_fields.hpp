@@ -14,6 +14,7 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // X(type, name, default, lo, hi, unit, doc): lo <= value <= hi (validate() checks them, and
 // the strict and relational limits on top: range_max > range_min, k_max >= k_min, ...).
+// clang-format off
 #define LAYERSCAN_CONFIG_FIELDS(X)                                                             \
   /* Virtual lasers, paper section III (ROS sensor_msgs/LaserScan conventions). */             \
   X(double, angle_min, -0.55, -2 * M_PI, 2 * M_PI, "rad", "bearing of reading 0, counter-clockwise from +x")        \
@@ -53,3 +54,4 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
   X(double, virtual_corner_min_angle, 0.5235987755982988, 0, M_PI / 2, "rad", "lines must cross at >= this") \
   X(double, virtual_corner_max_angle, 2.6179938779914944, M_PI / 2, M_PI, "rad", "lines must cross at <= this") \
   X(double, virtual_corner_max_distance, 1.0, 0, kInf, "m", "virtual corner within this of both lines' ends")
+// clang-format on

@@ -17,8 +17,8 @@ struct Scan {
   double angle_min = 0;
   double angle_increment = 0;
   double range_min = 0;
-  double range_max = 0;  ///< m; readings with no return hold this value (the paper's M)
-  std::vector<float> ranges;       ///< m
+  double range_max = 0;       ///< m; readings with no return hold this value (the paper's M)
+  std::vector<float> ranges;  ///< m
   std::vector<std::uint8_t> no_return;  ///< 1 where the reading saw nothing
 
   int size() const { return static_cast<int>(ranges.size()); }
@@ -38,10 +38,10 @@ struct ScanPoint {
 struct LineSegment {
   double alpha = 0;  ///< rad, direction of the line's normal, in (-pi, pi]
   double d = 0;      ///< m, distance of the line to the scan origin
-  Eigen::Vector2d start = Eigen::Vector2d::Zero();  ///< m, projection of the first reading
-  Eigen::Vector2d end = Eigen::Vector2d::Zero();    ///< m, projection of the last reading
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();       ///< m, projection of the first reading
+  Eigen::Vector2d end = Eigen::Vector2d::Zero();         ///< m, projection of the last reading
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  ///< of (alpha, d): rad^2, rad m, m^2
-  int first = 0, last = 0;  ///< reading indices bounding the segment
+  int first = 0, last = 0;                               ///< reading indices bounding the segment
   double length() const { return (end - start).norm(); }
 };
 
@@ -51,8 +51,8 @@ struct CurveSegment {
   double radius = 0;                                 ///< m
   Eigen::Vector2d start = Eigen::Vector2d::Zero();   ///< m, arc end at the first reading
   Eigen::Vector2d end = Eigen::Vector2d::Zero();     ///< m, arc end at the last reading
-  double cornerity = 0;  ///< eq. 4 cornerity index of the run
-  double residual = 0;   ///< m, RMS distance of the readings to the circle
+  double cornerity = 0;                              ///< eq. 4 cornerity index of the run
+  double residual = 0;  ///< m, RMS distance of the readings to the circle
   int first = 0, last = 0;
 };
 
@@ -63,8 +63,8 @@ enum class CornerKind { Real, Virtual };
 struct Corner {
   double x = 0, y = 0;  ///< m
   CornerKind kind = CornerKind::Real;
-  double angle = 0;     ///< rad, angle between the two lines (pi = straight)
-  int index = -1;       ///< reading at the curvature peak (real corners), -1 for virtual ones
+  double angle = 0;  ///< rad, angle between the two lines (pi = straight)
+  int index = -1;    ///< reading at the curvature peak (real corners), -1 for virtual ones
   /// Virtual corners: the two lines (indices into the layer's lines) whose extensions meet
   /// here; -1 for real corners.
   int line_a = -1, line_b = -1;

@@ -16,13 +16,13 @@ struct FloorOptions {
   /// Direction expected to be up, in the optical frame (x right, y down, z forward); the
   /// default is a level camera. An IMU's gravity (negated) makes a better prior.
   Eigen::Vector3d up_prior{0.0, -1.0, 0.0};
-  double max_tilt = 0.9;           ///< rad: largest angle between the floor normal and up_prior
+  double max_tilt = 0.9;  ///< rad: largest angle between the floor normal and up_prior
   /// rad: spread of the tilt prior; candidate planes' support is weighted by
   /// exp(-tilt^2 / (2 tilt_sigma^2)) when the best-supported plane is chosen.
   double tilt_sigma = 0.35;
   double distance_threshold = 0.03;  ///< m: RANSAC inlier distance to a candidate plane
-  double min_inlier_ratio = 0.02;  ///< share of the valid points the floor must hold
-  int min_inliers = 200;           ///< fewest sampled points the floor must hold
+  double min_inlier_ratio = 0.02;    ///< share of the valid points the floor must hold
+  int min_inliers = 200;             ///< fewest sampled points the floor must hold
   /// Share of the points that may lie more than below_margin (plus 2 sigma) under the floor: a
   /// plane with more beneath it is a table top, not the floor.
   double max_below_ratio = 0.03;
@@ -62,10 +62,10 @@ struct FloorEstimate {
   double rms = 0;           ///< m, RMS distance of the inliers to the floor
 };
 
-/// The floor among unordered points in the optical frame (m; non-finite points are skipped): PCL's sample
-/// consensus with a plane model constrained about up_prior finds candidate planes, the lowest
-/// well-supported one with nothing substantial below it is the floor, and a least-squares fit
-/// weighted by the depth noise refines it. Throws std::invalid_argument when there is no floor
+/// The floor among unordered points in the optical frame (m; non-finite points are skipped): PCL's
+/// sample consensus with a plane model constrained about up_prior finds candidate planes, the
+/// lowest well-supported one with nothing substantial below it is the floor, and a least-squares
+/// fit weighted by the depth noise refines it. Throws std::invalid_argument when there is no floor
 /// in view (too few points, no plane within max_tilt of the prior, too little support).
 FloorEstimate estimate_floor(const std::vector<Eigen::Vector3f>& points,
                              const FloorOptions& options = {});

@@ -27,8 +27,7 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& points,
 /// lies within the scan's field of view ("in front of the sensor") and within
 /// virtual_corner_max_distance of both segments' nearest ends. lines must be in scan order.
 std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
-                                         const std::vector<Corner>& real_corners,
-                                         double angle_min, double angle_max,
-                                         const ExtractorConfig& config);
+                                         const std::vector<Corner>& real_corners, double angle_min,
+                                         double angle_max, const ExtractorConfig& config);
 
 }  // namespace layerscan

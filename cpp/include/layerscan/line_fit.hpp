@@ -20,8 +20,8 @@ Spread spread_of(const std::vector<Eigen::Vector2d>& points, int first, int last
 
 /// Fits points[first..last]; end points are the projections of the first and last point.
 /// sigma (m) is the noise of one point. Empty when fewer than 2 distinct points.
-std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& points, int first,
-                                    int last, double sigma);
+std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& points, int first, int last,
+                                    double sigma);
 
 /// Point where two lines in normal form cross; empty when (nearly) parallel.
 std::optional<Eigen::Vector2d> intersect(const LineSegment& a, const LineSegment& b);

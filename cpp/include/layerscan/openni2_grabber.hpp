@@ -41,8 +41,8 @@ struct GrabberOptions {
   /// "" = the first device; a device URI; or the path of an .oni file (any characters: OpenNI2
   /// gets a private short link to paths it cannot take)
   std::string source;
-  bool realtime = false;   ///< recordings: play at the recorded rate, not as fast as possible
-  bool repeat = false;     ///< recordings: start over after the last frame
+  bool realtime = false;       ///< recordings: play at the recorded rate, not as fast as possible
+  bool repeat = false;         ///< recordings: start over after the last frame
   std::size_t queue_size = 8;  ///< frames waiting for the user, at most
   QueuePolicy policy = QueuePolicy::Block;
   std::optional<Intrinsics> intrinsics;  ///< default: from the stream's field of view
@@ -52,7 +52,7 @@ struct GrabberOptions {
   /// being writable, and not the recording being played, when the grabber is made.
   std::string record_path;
   int width = 640, height = 480, fps = 30;  ///< depth mode asked of a live device
-  double frame_timeout = 2.0;  ///< s without a frame before the device counts as lost
+  double frame_timeout = 2.0;               ///< s without a frame before the device counts as lost
   /// > 0: the pose comes from the floor seen in the first floor_frames frames (estimate_floor
   /// over their pooled points; fewer when a recording is shorter) and T_base_camera is not
   /// used. Those frames are held back until then, so none is lost. No floor in view ends the
@@ -86,7 +86,7 @@ class OpenNI2Grabber {
   /// Starts streaming (and recording); a second call does nothing. After stop() it resumes
   /// where the stream was (a recording goes on in the same file); after close() it throws.
   void start();
-  void stop();   ///< stops streaming; frames already queued can still be taken
+  void stop();  ///< stops streaming; frames already queued can still be taken
   /// Stops and releases the device or recording (it can then be opened again); frames already
   /// queued can still be taken. The destructor closes too.
   void close();
@@ -97,11 +97,11 @@ class OpenNI2Grabber {
   /// empty, the error that ended the capture thread.
   std::shared_ptr<GrabbedFrame> next(double timeout);
 
-  bool finished() const;        ///< no frame will come any more and none is queued
+  bool finished() const;          ///< no frame will come any more and none is queued
   std::uint64_t dropped() const;  ///< frames dropped by QueuePolicy::DropOldest
   std::uint64_t delivered() const;
   bool is_file() const;
-  int frame_count() const;      ///< frames in a recording; -1 for a live device
+  int frame_count() const;  ///< frames in a recording; -1 for a live device
   int width() const;
   int height() const;
   double fps() const;

@@ -14,8 +14,8 @@ namespace layerscan {
 
 /// Limits beyond which a pose is most likely a unit mistake.
 struct PoseLimits {
-  double max_height = 3.0;  ///< m: a camera higher than this was probably given in millimetres
-  double max_angle = 1.2;   ///< rad: |pitch| or |roll| beyond this was probably given in degrees
+  double max_height = 3.0;    ///< m: a camera higher than this was probably given in millimetres
+  double max_angle = 1.2;     ///< rad: |pitch| or |roll| beyond this was probably given in degrees
   double below_share = 0.2;   ///< share of the frame's points more than below_margin under the
   double below_margin = 0.1;  ///< ground (m) that makes a pose suspect
 };
@@ -39,7 +39,8 @@ struct FrameCheck {
 
 /// Samples every step-th pixel of every step-th row of depth, moved by T_base_camera.
 FrameCheck check_frame(const DepthImage& depth, const Intrinsics& intrinsics,
-                       const Eigen::Matrix4d& T_base_camera, int step, const PoseLimits& limits = {});
+                       const Eigen::Matrix4d& T_base_camera, int step,
+                       const PoseLimits& limits = {});
 
 /// The same for a cloud already in the robot frame: every step-th point.
 FrameCheck check_frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, int step,

@@ -13,7 +13,8 @@
 
 namespace layerscan {
 
-/// sigma(r) = s0 + s2 r^2 (m; ExtractorConfig::sigma_at evaluates it), and the measurement per metre of range behind it.
+/// sigma(r) = s0 + s2 r^2 (m; ExtractorConfig::sigma_at evaluates it), and the measurement per
+/// metre of range behind it.
 struct RangeNoise {
   double s0 = 0, s2 = 0;
   int samples = 0;  ///< readings the estimate rests on (0: the config's model)
@@ -23,9 +24,10 @@ struct RangeNoise {
 
 /// The noise of a scan: each reading's distance to the chord of its two neighbours (on smooth
 /// surfaces sigma sqrt(3/2) times a standard normal, times the sine between ray and surface,
-/// which is divided out) is summarised by its median per metre of range, and s0 + s2 r^2 fitted to those medians (s0, s2 >= 0, s0 at least the config's
-/// sigma_r). Clusters split the readings; corners are outliers the median ignores. With fewer
-/// than min_samples usable readings the config's own model is returned.
+/// which is divided out) is summarised by its median per metre of range, and s0 + s2 r^2 fitted to
+/// those medians (s0, s2 >= 0, s0 at least the config's sigma_r). Clusters split the readings;
+/// corners are outliers the median ignores. With fewer than min_samples usable readings the
+/// config's own model is returned.
 RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& points,
                           const std::vector<Cluster>& clusters, const ExtractorConfig& config);
 

@@ -24,8 +24,10 @@ class ScanBinner {
   /// beyond (-pi, pi] (angle_min below -pi, or angle_max above pi) is reached a turn around.
   int bin(double phi) const {
     double j = std::floor((phi - angle_min_) * inv_increment_ + 0.5);
-    if (j < 0) j = std::floor((phi + 2 * M_PI - angle_min_) * inv_increment_ + 0.5);
-    else if (j >= num_readings_) j = std::floor((phi - 2 * M_PI - angle_min_) * inv_increment_ + 0.5);
+    if (j < 0)
+      j = std::floor((phi + 2 * M_PI - angle_min_) * inv_increment_ + 0.5);
+    else if (j >= num_readings_)
+      j = std::floor((phi - 2 * M_PI - angle_min_) * inv_increment_ + 0.5);
     return (j >= 0 && j < num_readings_) ? static_cast<int>(j) : -1;
   }
 

@@ -8,12 +8,12 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
-#include <limits>
-#include <stdexcept>
 
 namespace layerscan {
 
@@ -21,24 +21,63 @@ namespace {
 
 double read_value(const std::uint8_t* p, std::uint8_t datatype) {
   switch (datatype) {
-    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::UINT8: { std::uint8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
-    default: return std::numeric_limits<double>::quiet_NaN();
+    case pcl::PCLPointField::INT8: {
+      std::int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::UINT8: {
+      std::uint8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case pcl::PCLPointField::INT16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::UINT16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case pcl::PCLPointField::INT32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::UINT32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case pcl::PCLPointField::FLOAT64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
+    default:
+      return std::numeric_limits<double>::quiet_NaN();
   }
 }
 
 std::size_t size_of(std::uint8_t datatype) {
   switch (datatype) {
-    case pcl::PCLPointField::INT8: case pcl::PCLPointField::UINT8: return 1;
-    case pcl::PCLPointField::INT16: case pcl::PCLPointField::UINT16: return 2;
-    case pcl::PCLPointField::FLOAT64: return 8;
-    default: return 4;
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8:
+      return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16:
+      return 2;
+    case pcl::PCLPointField::FLOAT64:
+      return 8;
+    default:
+      return 4;
   }
 }
 
@@ -86,8 +125,8 @@ void check_header(const std::string& path) {
     const auto size = number(keys["SIZE"][i], "SIZE");
     const auto count = keys.count("COUNT") ? number(keys["COUNT"][i], "COUNT") : 1;
     const std::string& type = keys["TYPE"][i];
-    if (!(size == 1 || size == 2 || size == 4 || size == 8) || (type != "I" && type != "U" && type != "F") ||
-        count == 0 || count > 4096)
+    if (!(size == 1 || size == 2 || size == 4 || size == 8) ||
+        (type != "I" && type != "U" && type != "F") || count == 0 || count > 4096)
       bad(path, "field '" + fields[i] + "' has an unusable SIZE, TYPE or COUNT");
     point_size += size * count;
   }
@@ -99,7 +138,8 @@ void check_header(const std::string& path) {
   const std::uint64_t at = static_cast<std::uint64_t>(f.tellg());
   f.seekg(0, std::ios::end);
   const std::uint64_t size = static_cast<std::uint64_t>(f.tellg());
-  if (data == "binary" && size < at + points * point_size) bad(path, "the binary data is cut short");
+  if (data == "binary" && size < at + points * point_size)
+    bad(path, "the binary data is cut short");
   if (data == "binary_compressed") {
     std::uint32_t sizes[2] = {0, 0};
     f.seekg(static_cast<std::streamoff>(at));
@@ -136,9 +176,12 @@ PcdFile read_pcd(const std::string& path) {
   for (const auto& f : cloud.fields) {
     if (f.offset + size_of(f.datatype) * std::max<std::uint32_t>(f.count, 1) > cloud.point_step)
       throw std::runtime_error(path + ": field '" + f.name + "' lies outside the point");
-    if (f.name == "x") axes[0] = &f;
-    else if (f.name == "y") axes[1] = &f;
-    else if (f.name == "z") axes[2] = &f;
+    if (f.name == "x")
+      axes[0] = &f;
+    else if (f.name == "y")
+      axes[1] = &f;
+    else if (f.name == "z")
+      axes[2] = &f;
     else if (f.count == 1 && f.name != "_") {
       auto& column = out.fields[f.name];
       column.resize(n);

@@ -100,11 +100,13 @@ void require_writable(const std::string& path) {
   const fs::path p(path);
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::error_code ec;
-  if (fs::is_directory(p, ec)) throw GrabberError("cannot record to '" + path + "': it is a folder");
+  if (fs::is_directory(p, ec))
+    throw GrabberError("cannot record to '" + path + "': it is a folder");
   if (!fs::is_directory(dir, ec))
     throw GrabberError("cannot record to '" + path + "': no such folder '" + dir.string() + "'");
   const bool exists = fs::exists(p, ec);
-  const int fd = ::open(path.c_str(), exists ? O_WRONLY | O_APPEND : O_WRONLY | O_CREAT | O_EXCL, 0644);
+  const int fd =
+      ::open(path.c_str(), exists ? O_WRONLY | O_APPEND : O_WRONLY | O_CREAT | O_EXCL, 0644);
   if (fd < 0) throw GrabberError("cannot record to '" + path + "': " + std::strerror(errno));
   ::close(fd);
   if (!exists) fs::remove(p, ec);
@@ -181,7 +183,8 @@ void OpenNI2Grabber::Impl::check_options() const {
     std::error_code ec;
     if (looks_like_file(options.source) && fs::exists(options.source, ec) &&
         fs::weakly_canonical(options.record_path, ec) == fs::weakly_canonical(options.source, ec))
-      throw GrabberError("cannot record to '" + options.record_path + "': it is the recording "
+      throw GrabberError("cannot record to '" + options.record_path +
+                         "': it is the recording "
                          "being played, which recording over it would destroy");
   }
 }
@@ -190,12 +193,14 @@ void OpenNI2Grabber::Impl::open_device() {
   const std::string& src = options.source;
   file = looks_like_file(src);
   if (file) {
-    if (!std::filesystem::is_regular_file(src)) throw RecordingNotFound("no such recording: '" + src + "'");
+    if (!std::filesystem::is_regular_file(src))
+      throw RecordingNotFound("no such recording: '" + src + "'");
     const std::string key = std::filesystem::canonical(src).string();
     {
       std::lock_guard<std::mutex> lock(open_files_mutex);
       if (!open_files.insert(key).second)
-        throw GrabberError("recording '" + src + "' is already open in this process; OpenNI2 "
+        throw GrabberError("recording '" + src +
+                           "' is already open in this process; OpenNI2 "
                            "cannot play one file twice at once");
     }
     registered_path = key;
@@ -210,9 +215,11 @@ void OpenNI2Grabber::Impl::open_device() {
   } else if (src.empty()) {
     // Not openni::ANY_DEVICE: OpenNI2 lists every recording it has played as a device too.
     const auto devices = OpenNI2Grabber::list_devices();
-    if (devices.empty()) throw GrabberError("no OpenNI2 device is attached (is a Kinect plugged in?)");
+    if (devices.empty())
+      throw GrabberError("no OpenNI2 device is attached (is a Kinect plugged in?)");
     if (device.open(devices.front().uri.c_str()) != openni::STATUS_OK)
-      throw GrabberError("cannot open OpenNI2 device '" + devices.front().uri + "': " + openni_error());
+      throw GrabberError("cannot open OpenNI2 device '" + devices.front().uri +
+                         "': " + openni_error());
   } else if (device.open(src.c_str()) != openni::STATUS_OK) {
     throw GrabberError("cannot open OpenNI2 device '" + src + "': " + openni_error());
   }
@@ -291,7 +298,8 @@ void OpenNI2Grabber::Impl::describe(GrabbedFrame& f) {
 
 void OpenNI2Grabber::Impl::calibrate(const std::vector<std::shared_ptr<GrabbedFrame>>& frames) {
   std::vector<DepthImage> images;
-  for (const auto& f : frames) images.push_back(DepthImage::uint16(f->depth.data(), f->width, f->height));
+  for (const auto& f : frames)
+    images.push_back(DepthImage::uint16(f->depth.data(), f->width, f->height));
   try {
     const FloorEstimate e = estimate_floor(images, intrinsics, options.floor_options);
     std::lock_guard<std::mutex> lock(mutex);
@@ -305,10 +313,10 @@ void OpenNI2Grabber::Impl::calibrate(const std::vector<std::shared_ptr<GrabbedFr
 
 void OpenNI2Grabber::Impl::run() {
   try {
-    const std::uint64_t limit = (file && !options.repeat) ? static_cast<std::uint64_t>(frames)
-                                                          : UINT64_MAX;
-    const std::size_t calibration =
-        static_cast<std::size_t>(std::min<std::uint64_t>(static_cast<std::uint64_t>(options.floor_frames), limit));
+    const std::uint64_t limit =
+        (file && !options.repeat) ? static_cast<std::uint64_t>(frames) : UINT64_MAX;
+    const std::size_t calibration = static_cast<std::size_t>(
+        std::min<std::uint64_t>(static_cast<std::uint64_t>(options.floor_frames), limit));
     for (std::uint64_t& n = captured; n < limit && !stop_requested; ++n) {
       openni::VideoStream* streams[] = {&stream};
       int ready = -1;
@@ -395,7 +403,9 @@ OpenNI2Grabber::OpenNI2Grabber(ExtractorConfig config, GrabberOptions options)
   }
 }
 
-OpenNI2Grabber::~OpenNI2Grabber() { close(); }
+OpenNI2Grabber::~OpenNI2Grabber() {
+  close();
+}
 
 void OpenNI2Grabber::close() {
   stop();
@@ -407,7 +417,9 @@ void OpenNI2Grabber::close() {
   impl_->closed = true;
 }
 
-bool OpenNI2Grabber::closed() const { return impl_->closed; }
+bool OpenNI2Grabber::closed() const {
+  return impl_->closed;
+}
 
 void OpenNI2Grabber::start() {
   Impl& d = *impl_;
@@ -472,14 +484,30 @@ bool OpenNI2Grabber::finished() const {
   return impl_->ended && impl_->queue.empty() && !impl_->error;
 }
 
-std::uint64_t OpenNI2Grabber::dropped() const { return impl_->dropped; }
-std::uint64_t OpenNI2Grabber::delivered() const { return impl_->delivered; }
-bool OpenNI2Grabber::is_file() const { return impl_->file; }
-int OpenNI2Grabber::frame_count() const { return impl_->frames; }
-int OpenNI2Grabber::width() const { return impl_->width; }
-int OpenNI2Grabber::height() const { return impl_->height; }
-double OpenNI2Grabber::fps() const { return impl_->fps; }
-const Intrinsics& OpenNI2Grabber::intrinsics() const { return impl_->intrinsics; }
+std::uint64_t OpenNI2Grabber::dropped() const {
+  return impl_->dropped;
+}
+std::uint64_t OpenNI2Grabber::delivered() const {
+  return impl_->delivered;
+}
+bool OpenNI2Grabber::is_file() const {
+  return impl_->file;
+}
+int OpenNI2Grabber::frame_count() const {
+  return impl_->frames;
+}
+int OpenNI2Grabber::width() const {
+  return impl_->width;
+}
+int OpenNI2Grabber::height() const {
+  return impl_->height;
+}
+double OpenNI2Grabber::fps() const {
+  return impl_->fps;
+}
+const Intrinsics& OpenNI2Grabber::intrinsics() const {
+  return impl_->intrinsics;
+}
 Eigen::Matrix4d OpenNI2Grabber::T_base_camera() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   return impl_->options.T_base_camera;

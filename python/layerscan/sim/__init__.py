@@ -2,14 +2,40 @@
 """The RGB-D scene simulator: scenes, ray-cast depth (C++), ground truth and scoring."""
 
 from .._core.sim import Box, Camera, Cylinder, Noise, NoiseModel, Scene, Wall, render
-from . import ground_truth as _gt
 from .ground_truth import LayerTruth, Obstacle, ground_truth, layer_truth
 from .output import organized_cloud, to_millimetres
-from .scenes import SceneSpec, bundled_scenes, load_scene, random_room, random_scene, scene_from_dict
+from .scenes import (
+    SceneSpec,
+    bundled_scenes,
+    load_scene,
+    random_room,
+    random_scene,
+    scene_from_dict,
+)
 from .scoring import Tally, score_description, score_layer
 
 __all__ = [
-    "Box", "Camera", "Cylinder", "LayerTruth", "Noise", "NoiseModel", "Obstacle", "Scene", "SceneSpec",
-    "Tally", "Wall", "bundled_scenes", "ground_truth", "organized_cloud", "to_millimetres", "layer_truth", "load_scene",
-    "random_room", "random_scene", "render", "scene_from_dict", "score_description", "score_layer",
+    "Box",
+    "Camera",
+    "Cylinder",
+    "LayerTruth",
+    "Noise",
+    "NoiseModel",
+    "Obstacle",
+    "Scene",
+    "SceneSpec",
+    "Tally",
+    "Wall",
+    "bundled_scenes",
+    "ground_truth",
+    "organized_cloud",
+    "to_millimetres",
+    "layer_truth",
+    "load_scene",
+    "random_room",
+    "random_scene",
+    "render",
+    "scene_from_dict",
+    "score_description",
+    "score_layer",
 ]

@@ -38,8 +38,10 @@ class Obstacle:
         p = np.asarray(p, float)
         if self.polygon is not None:
             poly = self.polygon
-            d = min(_point_segment_distance(p, poly[i], poly[(i + 1) % len(poly)])
-                    for i in range(len(poly)))
+            d = min(
+                _point_segment_distance(p, poly[i], poly[(i + 1) % len(poly)])
+                for i in range(len(poly))
+            )
             return 0.0 if _inside(p, poly) else d
         return max(0.0, float(np.linalg.norm(p - self.center)) - self.radius)
 
@@ -71,8 +73,9 @@ def _cross(a, b) -> float:
 
 
 def _inside(p, poly) -> bool:
-    return all(_cross(poly[(i + 1) % len(poly)] - poly[i], p - poly[i]) >= 0
-               for i in range(len(poly)))
+    return all(
+        _cross(poly[(i + 1) % len(poly)] - poly[i], p - poly[i]) >= 0 for i in range(len(poly))
+    )
 
 
 def _face_segment(scene: _sim.Scene, kind: int, index: int, face: int):
@@ -165,7 +168,8 @@ def _split_at_jumps(readings, ranges, config):
             continue
         same = j > 0 and readings[j] == readings[j - 1]
         if not same or float(np.linalg.norm(p[j] - p[j - 1])) > _core.breakpoint_threshold(
-                float(ranges[j - 1]), config.angle_increment, config):
+            float(ranges[j - 1]), config.angle_increment, config
+        ):
             piece += 1
         keyed[j] = readings[j] + (piece << 40)
     return keyed
@@ -182,8 +186,9 @@ def layer_truth(spec: SceneSpec, config, depth, labels, z_min, z_max) -> LayerTr
             ignored_labels.add((BOX, i))
     for i, c in enumerate(scene.cylinders):
         if z_min < c.height < z_max:
-            truth.ignored.append(Obstacle(CYLINDER, i, center=np.asarray(c.center, float),
-                                          radius=c.radius))
+            truth.ignored.append(
+                Obstacle(CYLINDER, i, center=np.asarray(c.center, float), radius=c.radius)
+            )
             ignored_labels.add((CYLINDER, i))
     kind, index, face = decode(readings)
     for j in range(len(readings)):
@@ -204,8 +209,16 @@ def layer_truth(spec: SceneSpec, config, depth, labels, z_min, z_max) -> LayerTr
             if n >= config.l_min:
                 a, b = _face_segment(scene, kd, ix, fc)
                 alpha, d = _normal_form(a, b)
-                truth.lines.append(_core.LineSegment(alpha, d, _ray_hit(a, b, angle(first)),
-                                                     _ray_hit(a, b, angle(last)), first, last))
+                truth.lines.append(
+                    _core.LineSegment(
+                        alpha,
+                        d,
+                        _ray_hit(a, b, angle(first)),
+                        _ray_hit(a, b, angle(last)),
+                        first,
+                        last,
+                    )
+                )
         elif kd == CYLINDER and fc == 0 and n >= config.l_min:
             c = scene.cylinders[ix]
             truth.circles.append(_core.CurveSegment(np.asarray(c.center, float), c.radius))
@@ -216,11 +229,13 @@ def layer_truth(spec: SceneSpec, config, depth, labels, z_min, z_max) -> LayerTr
             continue
         vertex = _shared_vertex(scene, la, lb)
         if vertex is not None:
-            truth.corners.append(_core.Corner(float(vertex[0]), float(vertex[1]),
-                                              _core.CornerKind.real, index=l0))
+            truth.corners.append(
+                _core.Corner(float(vertex[0]), float(vertex[1]), _core.CornerKind.real, index=l0)
+            )
     span_end = config.angle_min + (config.num_readings - 1) * config.angle_increment
-    truth.virtual_corners = _core.find_virtual_corners(truth.lines, truth.corners,
-                                                       config.angle_min, span_end, config)
+    truth.virtual_corners = _core.find_virtual_corners(
+        truth.lines, truth.corners, config.angle_min, span_end, config
+    )
     return truth
 
 

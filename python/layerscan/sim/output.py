@@ -16,7 +16,9 @@ def to_millimetres(depth_m: np.ndarray) -> np.ndarray:
     return np.clip(mm, 0, 65535).astype(np.uint16)
 
 
-def organized_cloud(depth_m: np.ndarray, camera, frame: str = "base", dtype=np.float32) -> np.ndarray:
+def organized_cloud(
+    depth_m: np.ndarray, camera, frame: str = "base", dtype=np.float32
+) -> np.ndarray:
     """(H, W, 3) points of a depth image (NaN where there is no measurement), in the base frame
     (default) or the camera's optical frame."""
     if frame not in ("base", "camera"):

@@ -37,14 +37,32 @@ class SceneSpec:
         return {
             "name": self.name,
             "description": self.description,
-            "camera": {"height": self.camera_height, "pitch": self.camera_pitch,
-                       "roll": self.camera_roll},
-            "walls": [{"start": list(map(float, w.start)), "end": list(map(float, w.end)),
-                       "height": w.height} for w in s.walls],
-            "boxes": [{"center": list(map(float, b.center)), "size": list(map(float, b.size)),
-                       "yaw": b.yaw, "height": b.height} for b in s.boxes],
-            "cylinders": [{"center": list(map(float, c.center)), "radius": c.radius,
-                           "height": c.height} for c in s.cylinders],
+            "camera": {
+                "height": self.camera_height,
+                "pitch": self.camera_pitch,
+                "roll": self.camera_roll,
+            },
+            "walls": [
+                {
+                    "start": list(map(float, w.start)),
+                    "end": list(map(float, w.end)),
+                    "height": w.height,
+                }
+                for w in s.walls
+            ],
+            "boxes": [
+                {
+                    "center": list(map(float, b.center)),
+                    "size": list(map(float, b.size)),
+                    "yaw": b.yaw,
+                    "height": b.height,
+                }
+                for b in s.boxes
+            ],
+            "cylinders": [
+                {"center": list(map(float, c.center)), "radius": c.radius, "height": c.height}
+                for c in s.cylinders
+            ],
             "floor": s.floor,
             "ceiling": s.ceiling,
         }
@@ -75,30 +93,45 @@ def scene_from_dict(d: dict) -> SceneSpec:
     if not isinstance(d, dict):
         raise ValueError("scene: expected a mapping at the top level")
     s = _sim.Scene()
-    s.walls = [_sim.Wall(_xy(_require(w, "start", f"walls[{i}]"), f"walls[{i}].start"),
-                         _xy(_require(w, "end", f"walls[{i}]"), f"walls[{i}].end"),
-                         _positive(w.get("height", 2.5), f"walls[{i}].height"))
-               for i, w in enumerate(d.get("walls", []))]
-    s.boxes = [_sim.Box(_xy(_require(b, "center", f"boxes[{i}]"), f"boxes[{i}].center"),
-                        _xy(_require(b, "size", f"boxes[{i}]"), f"boxes[{i}].size"),
-                        float(b.get("yaw", 0.0)),
-                        _positive(_require(b, "height", f"boxes[{i}]"), f"boxes[{i}].height"))
-               for i, b in enumerate(d.get("boxes", []))]
-    s.cylinders = [_sim.Cylinder(_xy(_require(c, "center", f"cylinders[{i}]"), f"cylinders[{i}].center"),
-                                 _positive(_require(c, "radius", f"cylinders[{i}]"), f"cylinders[{i}].radius"),
-                                 _positive(_require(c, "height", f"cylinders[{i}]"), f"cylinders[{i}].height"))
-                   for i, c in enumerate(d.get("cylinders", []))]
+    s.walls = [
+        _sim.Wall(
+            _xy(_require(w, "start", f"walls[{i}]"), f"walls[{i}].start"),
+            _xy(_require(w, "end", f"walls[{i}]"), f"walls[{i}].end"),
+            _positive(w.get("height", 2.5), f"walls[{i}].height"),
+        )
+        for i, w in enumerate(d.get("walls", []))
+    ]
+    s.boxes = [
+        _sim.Box(
+            _xy(_require(b, "center", f"boxes[{i}]"), f"boxes[{i}].center"),
+            _xy(_require(b, "size", f"boxes[{i}]"), f"boxes[{i}].size"),
+            float(b.get("yaw", 0.0)),
+            _positive(_require(b, "height", f"boxes[{i}]"), f"boxes[{i}].height"),
+        )
+        for i, b in enumerate(d.get("boxes", []))
+    ]
+    s.cylinders = [
+        _sim.Cylinder(
+            _xy(_require(c, "center", f"cylinders[{i}]"), f"cylinders[{i}].center"),
+            _positive(_require(c, "radius", f"cylinders[{i}]"), f"cylinders[{i}].radius"),
+            _positive(_require(c, "height", f"cylinders[{i}]"), f"cylinders[{i}].height"),
+        )
+        for i, c in enumerate(d.get("cylinders", []))
+    ]
     for i, b in enumerate(s.boxes):
         if min(b.size) <= 0:
             raise ValueError(f"boxes[{i}].size: must be positive")
     s.floor = bool(d.get("floor", True))
     s.ceiling = float(d.get("ceiling", 0.0) or 0.0)
     cam = d.get("camera", {})
-    return SceneSpec(name=str(d.get("name", "scene")), scene=s,
-                     camera_height=float(cam.get("height", 0.6)),
-                     camera_pitch=float(cam.get("pitch", 0.0)),
-                     camera_roll=float(cam.get("roll", 0.0)),
-                     description=str(d.get("description", "")))
+    return SceneSpec(
+        name=str(d.get("name", "scene")),
+        scene=s,
+        camera_height=float(cam.get("height", 0.6)),
+        camera_pitch=float(cam.get("pitch", 0.0)),
+        camera_roll=float(cam.get("roll", 0.0)),
+        description=str(d.get("description", "")),
+    )
 
 
 def load_scene(source: str | Path) -> SceneSpec:
@@ -107,8 +140,10 @@ def load_scene(source: str | Path) -> SceneSpec:
     if not path.exists():
         bundled = resources.files("layerscan") / "data" / "scenes" / f"{source}.json"
         if not bundled.is_file():
-            raise FileNotFoundError(f"no scene file or bundled scene named '{source}' "
-                                    f"(bundled: {', '.join(bundled_scenes())})")
+            raise FileNotFoundError(
+                f"no scene file or bundled scene named '{source}' "
+                f"(bundled: {', '.join(bundled_scenes())})"
+            )
         return scene_from_dict(json.loads(bundled.read_text()))
     try:
         data = read_json_or_yaml(path)
@@ -146,8 +181,11 @@ def random_scene(seed: int) -> SceneSpec:
     depth, half = rng.uniform(4.0, 6.5), rng.uniform(1.8, 3.2)
     back = -0.5
     s = _sim.Scene()
-    s.walls = [_sim.Wall([back, -half], [depth, -half], 2.5), _sim.Wall([depth, -half], [depth, half], 2.5),
-               _sim.Wall([depth, half], [back, half], 2.5)]
+    s.walls = [
+        _sim.Wall([back, -half], [depth, -half], 2.5),
+        _sim.Wall([depth, -half], [depth, half], 2.5),
+        _sim.Wall([depth, half], [back, half], 2.5),
+    ]
     placed: list[tuple[tuple[float, float], float]] = []
     boxes, cylinders = [], []
     for _ in range(int(rng.integers(1, 4))):
@@ -158,15 +196,22 @@ def random_scene(seed: int) -> SceneSpec:
             if _far_from(c, placed, r + 0.4) and abs(c[1]) < c[0] * 0.5:
                 placed.append((c, r))
                 height = float(rng.choice([rng.uniform(0.2, 0.6), rng.uniform(0.8, 2.0)]))
-                boxes.append(_sim.Box(list(c), size.tolist(), float(rng.uniform(-0.8, 0.8)), height))
+                boxes.append(
+                    _sim.Box(list(c), size.tolist(), float(rng.uniform(-0.8, 0.8)), height)
+                )
                 break
     for _ in range(int(rng.integers(0, 3))):
-        cylinders += _place_cylinder(rng, placed, (0.15, 0.35), (1.5, depth - 0.8),
-                                     (-half + 0.6, half - 0.6), 0.4, 50)
+        cylinders += _place_cylinder(
+            rng, placed, (0.15, 0.35), (1.5, depth - 0.8), (-half + 0.6, half - 0.6), 0.4, 50
+        )
     s.boxes, s.cylinders = boxes, cylinders
-    return SceneSpec(name=f"random_{seed}", scene=s, camera_height=float(rng.uniform(0.5, 0.8)),
-                     camera_pitch=float(rng.uniform(0.0, 0.1)),
-                     description=f"random indoor scene, seed {seed}")
+    return SceneSpec(
+        name=f"random_{seed}",
+        scene=s,
+        camera_height=float(rng.uniform(0.5, 0.8)),
+        camera_pitch=float(rng.uniform(0.0, 0.1)),
+        description=f"random indoor scene, seed {seed}",
+    )
 
 
 def random_room(seed: int) -> SceneSpec:
@@ -184,13 +229,19 @@ def random_room(seed: int) -> SceneSpec:
         if b - a < 0.6:
             b = min(a + 0.6, half - 0.2)
         deep = rng.uniform(0.3, 0.8)
-        walls += [_sim.Wall([depth, -half], [depth, a], 2.5), _sim.Wall([depth, a], [depth + deep, a], 2.5),
-                  _sim.Wall([depth + deep, a], [depth + deep, b], 2.5), _sim.Wall([depth + deep, b], [depth, b], 2.5),
-                  _sim.Wall([depth, b], [depth, half], 2.5)]
+        walls += [
+            _sim.Wall([depth, -half], [depth, a], 2.5),
+            _sim.Wall([depth, a], [depth + deep, a], 2.5),
+            _sim.Wall([depth + deep, a], [depth + deep, b], 2.5),
+            _sim.Wall([depth + deep, b], [depth, b], 2.5),
+            _sim.Wall([depth, b], [depth, half], 2.5),
+        ]
     elif kind == 2:  # a cut corner
         c = rng.uniform(0.5, 1.2)
-        walls += [_sim.Wall([depth, -half], [depth, half - c], 2.5),
-                  _sim.Wall([depth, half - c], [depth - c, half], 2.5)]
+        walls += [
+            _sim.Wall([depth, -half], [depth, half - c], 2.5),
+            _sim.Wall([depth, half - c], [depth - c, half], 2.5),
+        ]
     else:
         walls += [_sim.Wall([depth, -half], [depth, half], 2.5)]
     walls.append(_sim.Wall([depth - (0 if kind != 2 else c), half], [back, half], 2.5))
@@ -203,20 +254,37 @@ def random_room(seed: int) -> SceneSpec:
             size = rng.uniform(0.3, 0.9, size=2)
             c = (rng.uniform(x_lo, x_hi), rng.uniform(-0.45, 0.45) * rng.uniform(x_lo, x_hi))
             r = 0.5 * float(np.hypot(*size))
-            if (_far_from(c, placed, r + 0.3) and abs(c[1]) < half - r - 0.2
-                    and c[0] + r < depth - 0.3 and c[0] - r > 0.45):
+            if (
+                _far_from(c, placed, r + 0.3)
+                and abs(c[1]) < half - r - 0.2
+                and c[0] + r < depth - 0.3
+                and c[0] - r > 0.45
+            ):
                 placed.append((c, r))
                 height = float(rng.choice([rng.uniform(0.25, 0.6), rng.uniform(0.8, 1.6)]))
-                boxes.append(_sim.Box(list(c), size.tolist(), float(rng.uniform(-0.9, 0.9)), height))
+                boxes.append(
+                    _sim.Box(list(c), size.tolist(), float(rng.uniform(-0.9, 0.9)), height)
+                )
                 return
 
     place_box(0.8 + 0.3, 1.5 + 0.3)  # the near face 0.8-1.5 m away
     for _ in range(int(rng.integers(0, 3))):
         place_box(1.8, depth - 0.8)
     for _ in range(int(rng.integers(0, 3))):
-        cylinders += _place_cylinder(rng, placed, (0.1, 0.35), (1.2, min(depth - 0.6, 5.0)),
-                                     (-half + 0.5, half - 0.5), 0.35, 60)
+        cylinders += _place_cylinder(
+            rng,
+            placed,
+            (0.1, 0.35),
+            (1.2, min(depth - 0.6, 5.0)),
+            (-half + 0.5, half - 0.5),
+            0.35,
+            60,
+        )
     s.boxes, s.cylinders = boxes, cylinders
-    return SceneSpec(name=f"room_{seed}", scene=s, camera_height=float(rng.uniform(0.4, 1.0)),
-                     camera_pitch=float(rng.uniform(0.0, 0.15)),
-                     description=f"random room for structured-light noise, seed {seed}")
+    return SceneSpec(
+        name=f"room_{seed}",
+        scene=s,
+        camera_height=float(rng.uniform(0.4, 1.0)),
+        camera_pitch=float(rng.uniform(0.0, 0.15)),
+        description=f"random room for structured-light noise, seed {seed}",
+    )

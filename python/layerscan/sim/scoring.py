@@ -20,7 +20,6 @@ TYPES = ("lines", "corners", "virtual_corners", "circles")
 TOLERANCE_SIGMAS = 3.0  # with a range-dependent noise, tolerances are at least this many sigma
 
 
-
 @dataclass
 class Tally:
     """Counts of one landmark type: truth, detections counted, matches, and match errors."""
@@ -47,8 +46,13 @@ class Tally:
         return (self.detected - self.matched) / self.detected if self.detected else None
 
     def summary(self) -> dict:
-        out = {"true_pos": self.true_pos, "false_pos": self.false_pos, "truth": self.truth,
-               "detected": self.detected, "matched": self.matched}
+        out = {
+            "true_pos": self.true_pos,
+            "false_pos": self.false_pos,
+            "truth": self.truth,
+            "detected": self.detected,
+            "matched": self.matched,
+        }
         if self.errors:
             out["mean_error_m"] = float(np.mean(self.errors))
         if self.angle_errors:
@@ -73,7 +77,11 @@ def line_match_cost(det, true, sigma=None) -> float | None:
     mid = 0.5 * (ds + de)
     normal = np.array([-ut[1], ut[0]])
     offset = abs(float(np.dot(mid - a, normal)))
-    limit = LINE_OFFSET if sigma is None else max(LINE_OFFSET, TOLERANCE_SIGMAS * sigma(np.linalg.norm(mid)))
+    limit = (
+        LINE_OFFSET
+        if sigma is None
+        else max(LINE_OFFSET, TOLERANCE_SIGMAS * sigma(np.linalg.norm(mid)))
+    )
     if offset > limit:
         return None
     t = sorted([0.0, float(np.dot(b - a, ut))])
@@ -107,14 +115,22 @@ def score_layer(layer, truth, sigma=None) -> dict[str, Tally]:
     out = {}
 
     def grown(limit, where):
-        return limit if sigma is None else max(limit, TOLERANCE_SIGMAS * sigma(float(np.linalg.norm(where))))
+        return (
+            limit
+            if sigma is None
+            else max(limit, TOLERANCE_SIGMAS * sigma(float(np.linalg.norm(where))))
+        )
 
     def counted(items, where):
         return [x for x in items if not truth.is_ignored(where(x))]
 
     lines = counted(layer.lines, lambda s: 0.5 * (np.asarray(s.start) + np.asarray(s.end)))
-    costs = [(c, i, j) for i, s in enumerate(lines) for j, t in enumerate(truth.lines)
-             if (c := line_match_cost(s, t, sigma)) is not None]
+    costs = [
+        (c, i, j)
+        for i, s in enumerate(lines)
+        for j, t in enumerate(truth.lines)
+        if (c := line_match_cost(s, t, sigma)) is not None
+    ]
     pairs = _greedy(costs)
     tl = Tally(truth=len(truth.lines), detected=len(lines), matched=len(pairs))
     for i, j, c in pairs:
@@ -129,30 +145,51 @@ def score_layer(layer, truth, sigma=None) -> dict[str, Tally]:
     def from_counted_lines(c):
         """A virtual corner made from a line left out (an object whose top lies in the band)
         is left out too, as the truth makes its virtual corners from counted lines only."""
-        return c.kind.name != "virtual" or c.line_a < 0 or not any(
-            truth.is_ignored(midpoint(layer.lines[i])) for i in (c.line_a, c.line_b))
+        return (
+            c.kind.name != "virtual"
+            or c.line_a < 0
+            or not any(truth.is_ignored(midpoint(layer.lines[i])) for i in (c.line_a, c.line_b))
+        )
 
-    for key, kind, true_list in (("corners", "real", truth.corners),
-                                 ("virtual_corners", "virtual", truth.virtual_corners)):
-        det = counted([c for c in layer.corners if c.kind.name == kind and from_counted_lines(c)],
-                      _point)
-        costs = [(d, i, j) for i, c in enumerate(det) for j, t in enumerate(true_list)
-                 if (d := float(np.linalg.norm(_point(c) - _point(t)))) <= grown(CORNER_DISTANCE, _point(t))]
+    for key, kind, true_list in (
+        ("corners", "real", truth.corners),
+        ("virtual_corners", "virtual", truth.virtual_corners),
+    ):
+        det = counted(
+            [c for c in layer.corners if c.kind.name == kind and from_counted_lines(c)], _point
+        )
+        costs = [
+            (d, i, j)
+            for i, c in enumerate(det)
+            for j, t in enumerate(true_list)
+            if (d := float(np.linalg.norm(_point(c) - _point(t))))
+            <= grown(CORNER_DISTANCE, _point(t))
+        ]
         pairs = _greedy(costs)
-        out[key] = Tally(truth=len(true_list), detected=len(det), matched=len(pairs),
-                         errors=[c for _, _, c in pairs])
+        out[key] = Tally(
+            truth=len(true_list),
+            detected=len(det),
+            matched=len(pairs),
+            errors=[c for _, _, c in pairs],
+        )
 
     det = counted(layer.curves, lambda c: np.asarray(c.center))
     costs = []
     for i, c in enumerate(det):
         for j, t in enumerate(truth.circles):
             d = float(np.linalg.norm(np.asarray(c.center) - np.asarray(t.center)))
-            if (d <= max(grown(CIRCLE_CENTER, t.center), t.radius / 2)
-                    and abs(c.radius - t.radius) <= t.radius / 2):
+            if (
+                d <= max(grown(CIRCLE_CENTER, t.center), t.radius / 2)
+                and abs(c.radius - t.radius) <= t.radius / 2
+            ):
                 costs.append((d, i, j))
     pairs = _greedy(costs)
-    out["circles"] = Tally(truth=len(truth.circles), detected=len(det), matched=len(pairs),
-                           errors=[c for _, _, c in pairs])
+    out["circles"] = Tally(
+        truth=len(truth.circles),
+        detected=len(det),
+        matched=len(pairs),
+        errors=[c for _, _, c in pairs],
+    )
     return out
 
 

@@ -12,8 +12,8 @@
 namespace layerscan::sim {
 
 struct Camera {
-  int width = 640, height = 480;      ///< pixels
-  Intrinsics intrinsics;              ///< default f = 525, centre (319.5, 239.5)
+  int width = 640, height = 480;  ///< pixels
+  Intrinsics intrinsics;          ///< default f = 525, centre (319.5, 239.5)
   Eigen::Matrix4d T_base_camera = Eigen::Matrix4d::Identity();  ///< optical -> base
   double depth_min = 0.4, depth_max = 8.0;  ///< m; outside reads 0 (no measurement)
 

@@ -43,7 +43,14 @@ struct Scene {
 
 /// What a pixel hit: kind, index in the scene's list, face (box sides 0-3 from corner i to
 /// i+1, 4 = top; cylinder 0 = side, 1 = top; walls 0).
-enum class HitKind : std::uint8_t { None = 0, Wall = 1, Box = 2, Cylinder = 3, Floor = 4, Ceiling = 5 };
+enum class HitKind : std::uint8_t {
+  None = 0,
+  Wall = 1,
+  Box = 2,
+  Cylinder = 3,
+  Floor = 4,
+  Ceiling = 5
+};
 
 /// label = kind << 24 | index << 8 | face; 0 where nothing was hit.
 inline std::int32_t make_label(HitKind kind, int index, int face) {
