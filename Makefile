@@ -8,7 +8,7 @@ SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMake
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-no-openni2 check-format format test-sanitize test-properties soak deps install bench clean
+.PHONY: demo test test-cpp test-python test-no-openni2 check-format format stubs test-sanitize test-properties soak deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
@@ -25,7 +25,7 @@ $(VENV)/.deps:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv python3-dev)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray ruff
+	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray ruff pybind11-stubgen mypy
 	$(VENV)/bin/pip install -q ros-rclpy ros-sensor-msgs ros-visualization-msgs ros-diagnostic-msgs ros-rmw-fastrtps-cpp
 	touch $@
 
@@ -55,6 +55,10 @@ check-format: $(VENV)/.deps
 format: $(VENV)/.deps
 	clang-format -i $(CXX_SOURCES)
 	$(VENV)/bin/ruff format --quiet python tests docs
+
+# The type stubs of layerscan._core (python/layerscan/_core/*.pyi), from the built module.
+stubs: install
+	$(PY) tests/typing/make_stubs.py python
 
 # The Python package built without OpenNI2 (-Ccmake.define.LAYERSCAN_WITH_OPENNI2=OFF).
 test-no-openni2: $(VENV)/.deps

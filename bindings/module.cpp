@@ -9,9 +9,9 @@ PYBIND11_MODULE(_core, m) {
   layerscan::bindings::bind_description(m);
   layerscan::bindings::bind_extractor(m);
   layerscan::bindings::bind_sim(m);
+  layerscan::bindings::bind_floor(m);  // before the grabber, whose floor property returns one
   layerscan::bindings::bind_frames(m);
   layerscan::bindings::bind_grabber(m);
-  layerscan::bindings::bind_floor(m);
   layerscan::bindings::bind_io(m);
   layerscan::bindings::bind_oni(m);
 }
