@@ -55,9 +55,13 @@ void bind_config(py::module_& m) {
                                   "Keyword construction; unset fields keep their defaults.");
   cfg.def(py::init([](const py::kwargs& kw) { return config_from_kwargs(kw); }))
       .def_readwrite("layer_heights", &ExtractorConfig::layer_heights,
-                     "N+1 strictly increasing heights of the cutting planes [m]; layer i holds "
-                     "layer_heights[i] <= z < layer_heights[i+1]")
+                     (std::string(kLayerHeightsDoc) +
+                      " [m]; layer i holds layer_heights[i] <= z < layer_heights[i+1]")
+                         .c_str())
       .def_property_readonly("num_layers", &ExtractorConfig::num_layers)
+      .def_property_readonly_static(
+          "layer_heights_doc", [](const py::object&) { return std::string(kLayerHeightsDoc); },
+          "what layer_heights means (its unit: m)")
       .def_property_readonly("num_readings", &ExtractorConfig::num_readings)
       .def(
           "validate", [](const ExtractorConfig& c) { validate(c); },

@@ -554,7 +554,7 @@ def parameter_table(preset=None) -> str:
         "| `layer_heights` | `"
         + str(values["layer_heights"])
         + "` | rising | m | "
-        + _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0]
+        + _core.ExtractorConfig.layer_heights_doc
         + " |",
     ]
     for f in _core.ExtractorConfig.fields():
@@ -577,7 +577,7 @@ def config_yaml(preset=None) -> str:
     """The config (defaults, or a preset's values) as a YAML file `--config` reads, each field
     with its unit and meaning as a comment."""
     values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
-    doc = _core.ExtractorConfig.layer_heights.__doc__.split(" [m]")[0]
+    doc = _core.ExtractorConfig.layer_heights_doc
     out = [
         f"# layerscan ExtractorConfig ({preset or 'defaults'}); pass it to --config",
         f"# {doc} [m]",

@@ -114,9 +114,7 @@ class LayerscanNode(Node):
         self.declare_parameter(
             "layer_heights",
             [float(h) for h in base["layer_heights"]],
-            ParameterDescriptor(
-                description="N+1 rising heights of the cutting planes [m]: N layers"
-            ),
+            ParameterDescriptor(description=f"{_core.ExtractorConfig.layer_heights_doc} [m]"),
         )
         for name, f in self._fields.items():
             value = float(base[name]) if f["type"] == "double" else int(base[name])

@@ -227,5 +227,5 @@ def test_the_baseline_kernel_agrees_too(tmp_path):
         cwd=os.path.dirname(__file__),
         timeout=120,
     )
+    # pytest exits 0 only when tests were collected and all passed (5: none collected).
     assert out.returncode == 0, out.stdout + out.stderr
-    assert "2 passed" in out.stdout

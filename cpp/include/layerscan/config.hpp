@@ -10,6 +10,10 @@
 
 namespace layerscan {
 
+/// What layer_heights means, for the docs and the bindings (its default is the member's below).
+inline constexpr const char* kLayerHeightsDoc =
+    "N+1 strictly increasing heights of the cutting planes";
+
 struct ExtractorConfig {
   /// Heights of the cutting planes P_0 < P_1 < ... < P_N (m, base frame, ground z = 0): N layers,
   /// layer i holds the points with layer_heights[i] <= z < layer_heights[i + 1] (section III).
