@@ -102,6 +102,26 @@ void bind_extractor(py::module_& m) {
       "T_base_camera (4x4) of a camera at (x, y, height) [m] looking along +x, pitched down "
       "and rolled [rad]. A PoseWarning names a height in millimetres or angles in degrees.");
   m.def(
+      "scan_bins",
+      [](const ExtractorConfig& config,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& xy) {
+        if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy: expected shape (N, 2)");
+        const ScanBinner binner(config);
+        const auto n = xy.shape(0);
+        py::array_t<std::int64_t> reading(n);
+        py::array_t<double> range(n);
+        const double* p = xy.data();
+        for (py::ssize_t i = 0; i < n; ++i) {
+          double r;
+          reading.mutable_data()[i] = binner.reading_of(p[2 * i], p[2 * i + 1], r);
+          range.mutable_data()[i] = r;
+        }
+        return py::make_tuple(reading, range);
+      },
+      py::arg("config"), py::arg("xy"),
+      "The virtual laser's binning of projected points (N, 2) [m]: (reading index, -1 outside "
+      "the field of view or the range limits; range r [m]), as the extractor bins them.");
+  m.def(
       "breakpoint_threshold", &breakpoint_threshold, py::arg("previous_range"),
       py::arg("delta_phi"), py::arg("config"),
       "The adaptive breakpoint detector's D_max (section IV.A) after a reading at previous_range.");

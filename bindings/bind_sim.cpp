@@ -74,6 +74,28 @@ void bind_sim(py::module_& m) {
       .def_readwrite("sigma", &Noise::sigma)
       .def_readwrite("seed", &Noise::seed);
 
+  py::enum_<HitKind>(s, "HitKind", "What a pixel hit (the kind part of a label).")
+      .value("none", HitKind::None)
+      .value("wall", HitKind::Wall)
+      .value("box", HitKind::Box)
+      .value("cylinder", HitKind::Cylinder)
+      .value("floor", HitKind::Floor)
+      .value("ceiling", HitKind::Ceiling);
+  s.def(
+      "decode_labels",
+      [](const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& labels) {
+        const auto n = labels.size();
+        py::array_t<std::int64_t> kind(n), index(n), face(n);
+        const auto* l = labels.data();
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const auto label = static_cast<std::int32_t>(l[i]);
+          kind.mutable_data()[i] = static_cast<std::int64_t>(label_kind(label));
+          index.mutable_data()[i] = label_index(label);
+          face.mutable_data()[i] = label_face(label);
+        }
+        return py::make_tuple(kind, index, face);
+      },
+      py::arg("labels"), "(kind, index, face) int64 arrays (flat) of render()'s labels.");
   s.def(
       "structured_light_sigma", [](double z) { return structured_light_sigma(z); }, py::arg("z"),
       "Depth noise (m) of a structured-light camera at depth z (m), Nguyen et al. 2012: "

@@ -7,7 +7,7 @@ import layerscan._core
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Box', 'Camera', 'Cylinder', 'Noise', 'NoiseModel', 'Scene', 'Wall', 'render', 'structured_light_sigma']
+__all__: list[str] = ['Box', 'Camera', 'Cylinder', 'HitKind', 'Noise', 'NoiseModel', 'Scene', 'Wall', 'decode_labels', 'render', 'structured_light_sigma']
 class Wall:
     """
     A vertical planar segment [m].
@@ -230,6 +230,69 @@ class Noise:
     @sigma.setter
     def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class HitKind:
+    """
+    What a pixel hit (the kind part of a label).
+    
+    Members:
+    
+      none
+    
+      wall
+    
+      box
+    
+      cylinder
+    
+      floor
+    
+      ceiling
+    """
+    __members__: typing.ClassVar[dict[str, HitKind]]
+    box: typing.ClassVar[HitKind]
+    ceiling: typing.ClassVar[HitKind]
+    cylinder: typing.ClassVar[HitKind]
+    floor: typing.ClassVar[HitKind]
+    none: typing.ClassVar[HitKind]
+    wall: typing.ClassVar[HitKind]
+    @typing.overload
+    def __eq__(self, other: HitKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: HitKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+def decode_labels(labels: typing.Annotated[numpy.typing.ArrayLike, numpy.int64]) -> tuple[numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.int64]]:
+    """
+    (kind, index, face) int64 arrays (flat) of render()'s labels.
+    """
 def render(scene: Scene, camera: Camera, noise: Noise = ...) -> tuple[numpy.typing.NDArray[numpy.float32], numpy.typing.NDArray[numpy.int32]]:
     """
     Ray-cast a depth image: (depth float32 (H, W) metres, 0 = none; labels int32 (H, W) kind << 24 | index << 8 | face of each pixel's noise-free hit).

@@ -14,14 +14,17 @@ from .._core import sim as _sim
 from .output import organized_cloud
 from .scenes import SceneSpec
 
-WALL, BOX, CYLINDER, FLOOR, CEILING = 1, 2, 3, 4, 5
+WALL, BOX, CYLINDER, FLOOR, CEILING = (
+    int(k) for k in (_sim.HitKind.wall, _sim.HitKind.box, _sim.HitKind.cylinder,
+                     _sim.HitKind.floor, _sim.HitKind.ceiling)
+)
 MIN_CORNER_READINGS = 5  # readings each face needs beside a vertex for a visible real corner
 
 
 def decode(labels: np.ndarray):
     """(kind, index, face) arrays of renderer labels."""
     labels = np.asarray(labels, dtype=np.int64)
-    return labels >> 24, (labels >> 8) & 0xFFFF, labels & 0xFF
+    return tuple(a.reshape(labels.shape) for a in _sim.decode_labels(labels.ravel()))
 
 
 @dataclass
@@ -128,12 +131,10 @@ def perfect_readings(depth, labels, camera, config, z_min, z_max):
     ok = depth.ravel() > 0
     p = organized_cloud(depth, camera, dtype=np.float64).reshape(-1, 3)[ok]
     lab = labels.ravel()[ok]
-    r = np.hypot(p[:, 0], p[:, 1])
-    j = np.floor((np.arctan2(p[:, 1], p[:, 0]) - config.angle_min) / config.angle_increment + 0.5)
+    j, r = _core.scan_bins(config, p[:, :2])  # the extractor's own binning
     m = config.num_readings
-    keep = (p[:, 2] >= z_min) & (p[:, 2] < z_max) & (r >= config.range_min) & (r < config.range_max)
-    keep &= (j >= 0) & (j < m)
-    j, r, lab = j[keep].astype(np.int64), r[keep], lab[keep]
+    keep = (p[:, 2] >= z_min) & (p[:, 2] < z_max) & (j >= 0)
+    j, r, lab = j[keep], r[keep], lab[keep]
     order = np.lexsort((r, j))
     j, lab = j[order], lab[order]
     first = np.ones(len(j), bool)
@@ -202,7 +203,7 @@ def layer_truth(spec: SceneSpec, config, depth, labels, z_min, z_max) -> LayerTr
         if lab <= 0:
             continue
         lab &= (1 << 40) - 1
-        kd, ix, fc = lab >> 24, (lab >> 8) & 0xFFFF, lab & 0xFF
+        kd, ix, fc = (int(a[0]) for a in decode(np.array([lab])))
         n = last - first + 1
         if kd in (WALL, BOX) and fc < 4:
             planar.append(((first, last), (kd, ix, fc)))

@@ -57,5 +57,11 @@ inline std::int32_t make_label(HitKind kind, int index, int face) {
   return static_cast<std::int32_t>(static_cast<unsigned>(kind) << 24 |
                                    static_cast<unsigned>(index) << 8 | static_cast<unsigned>(face));
 }
+/// The parts of a label.
+inline HitKind label_kind(std::int32_t label) {
+  return static_cast<HitKind>(static_cast<unsigned>(label) >> 24);
+}
+inline int label_index(std::int32_t label) { return (static_cast<unsigned>(label) >> 8) & 0xFFFF; }
+inline int label_face(std::int32_t label) { return static_cast<unsigned>(label) & 0xFF; }
 
 }  // namespace layerscan::sim
