@@ -15,8 +15,14 @@ from .output import organized_cloud
 from .scenes import SceneSpec
 
 WALL, BOX, CYLINDER, FLOOR, CEILING = (
-    int(k) for k in (_sim.HitKind.wall, _sim.HitKind.box, _sim.HitKind.cylinder,
-                     _sim.HitKind.floor, _sim.HitKind.ceiling)
+    int(k)
+    for k in (
+        _sim.HitKind.wall,
+        _sim.HitKind.box,
+        _sim.HitKind.cylinder,
+        _sim.HitKind.floor,
+        _sim.HitKind.ceiling,
+    )
 )
 MIN_CORNER_READINGS = 5  # readings each face needs beside a vertex for a visible real corner
 

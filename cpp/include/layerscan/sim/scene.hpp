@@ -61,7 +61,11 @@ inline std::int32_t make_label(HitKind kind, int index, int face) {
 inline HitKind label_kind(std::int32_t label) {
   return static_cast<HitKind>(static_cast<unsigned>(label) >> 24);
 }
-inline int label_index(std::int32_t label) { return (static_cast<unsigned>(label) >> 8) & 0xFFFF; }
-inline int label_face(std::int32_t label) { return static_cast<unsigned>(label) & 0xFF; }
+inline int label_index(std::int32_t label) {
+  return (static_cast<unsigned>(label) >> 8) & 0xFFFF;
+}
+inline int label_face(std::int32_t label) {
+  return static_cast<unsigned>(label) & 0xFF;
+}
 
 }  // namespace layerscan::sim
