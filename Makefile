@@ -8,7 +8,7 @@ SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMake
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-no-openni2 check-format format stubs test-sanitize test-properties soak deps install bench clean
+.PHONY: demo test test-cpp test-python test-no-openni2 check-format format stubs recording test-sanitize test-properties soak deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
@@ -44,6 +44,11 @@ test-cpp: $(VENV)/.deps
 
 test-python: install
 	$(PY) -m pytest
+
+# The bundled recording, from its one command (python/layerscan/data/recordings/README.md).
+recording: install
+	$(VENV)/bin/layerscan simulate paper_room --frames 5 --noise kinect --seed 0 \
+	  --output python/layerscan/data/recordings/paper_room.oni
 
 # Formatting: clang-format (.clang-format) for C++, ruff (pyproject.toml) for Python.
 CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'bindings/*.cpp' 'bindings/*.hpp' 'tests/cpp/*.cpp' 'tests/cpp/*.hpp')

@@ -150,3 +150,24 @@ def test_organized_cloud_and_millimetres():
     assert np.isnan(cloud[depth == 0]).all()
     floor = cloud[-1, 320]  # the bottom row sees the floor: z = 0 in the base frame
     assert abs(floor[2]) < 1e-4
+
+
+def test_the_bundled_recording_is_made_by_its_command(tmp_path):
+    """python/layerscan/data/recordings/README.md: one command makes paper_room.oni, byte for byte."""
+    out = tmp_path / "paper_room.oni"
+    assert (
+        run(
+            "simulate",
+            "paper_room",
+            "--frames",
+            5,
+            "--noise",
+            "kinect",
+            "--seed",
+            0,
+            "--output",
+            out,
+        )
+        == 0
+    )
+    assert out.read_bytes() == Path(cli._bundled_recording()).read_bytes()
