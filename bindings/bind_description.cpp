@@ -123,14 +123,24 @@ void bind_description(py::module_& m) {
       .def_readonly("lines", &Layer::lines)
       .def_readonly("curves", &Layer::curves)
       .def_readonly("corners", &Layer::corners)
-      .def_readonly("time_ms", &Layer::time_ms);
+      .def_readonly("time_ms", &Layer::time_ms)
+      .def(
+          "to_dict",
+          [](py::object self) { return python_layer("_serialize", "layer_to_dict")(self); },
+          "One layer as JSON-ready dict: its band, scan and landmark lists (README, \"Output "
+          "schema\"; layerscan._serialize writes it).");
 
   py::class_<Description>(m, "Description", "The multi-layer description of one frame.")
       .def_readonly("layers", &Description::layers)
       .def_readonly("timing_ms", &Description::timing_ms)
       .def_readonly("warnings", &Description::warnings,
                     "likely input mistakes found in this frame (each also raised once per "
-                    "Extractor as a PoseWarning)");
+                    "Extractor as a PoseWarning)")
+      .def(
+          "to_dict",
+          [](py::object self) { return python_layer("_serialize", "description_to_dict")(self); },
+          "The whole description as a JSON-ready dict: {\"layers\": [...], \"timing_ms\": "
+          "{...}} (layerscan._serialize writes it).");
   pose_warning() = py::warnings::new_warning_type(m, "PoseWarning", PyExc_UserWarning);
   pose_warning().attr("__doc__") =
       "A pose (or cloud) that most likely holds a unit or sign mistake: the description of such "

@@ -129,6 +129,14 @@ void bind_grabber(py::module_& m) {
           },
           py::return_value_policy::reference)
       .def("__next__", &next_frame)
+      .def(
+          "run",
+          [](py::object self, py::object callback, py::object max_frames) {
+            return python_layer("capture", "run")(self, callback, max_frames);
+          },
+          py::arg("callback"), py::arg("max_frames") = py::none(),
+          "Calls callback(frame) for every frame until the stream ends, max_frames were "
+          "handled, or callback returns False; Ctrl-C stops it cleanly. Returns the count.")
       .def_property_readonly("finished", &OpenNI2Grabber::finished)
       .def_property_readonly("dropped", &OpenNI2Grabber::dropped)
       .def_property_readonly("delivered", &OpenNI2Grabber::delivered)

@@ -32,6 +32,12 @@ py::object& pose_warning();
 void warn_pose(const std::vector<std::string>& messages);
 Description with_warnings(Description d);
 
+/// A function of the Python layer (layerscan.<module>.<name>), for the few methods whose work
+/// is Python's (JSON-ready dicts, the callback loop): declared here, written there once.
+inline py::object python_layer(const char* module, const char* name) {
+  return py::module_::import((std::string("layerscan.") + module).c_str()).attr(name);
+}
+
 /// "(H, W)"-style shape and the dtype's name, for error messages.
 std::string shape_of(const py::array& a);
 std::string dtype_of(const py::array& a);

@@ -32,11 +32,6 @@ from ._core import (
 )
 from ._serialize import description_to_dict, layer_to_dict
 from . import io
-from .capture import run as _run
-
-Description.to_dict = description_to_dict
-Layer.to_dict = layer_to_dict
-OpenNI2Grabber.run = _run
 
 __all__ = [
     "Corner",

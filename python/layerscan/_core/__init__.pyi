@@ -530,10 +530,9 @@ class Layer:
     """
     One virtual laser and its landmarks.
     """
-    @staticmethod
-    def to_dict(layer) -> dict:
+    def to_dict(self) -> typing.Any:
         """
-        One layer: its band, scan and landmark lists.
+        One layer as JSON-ready dict: its band, scan and landmark lists (README, "Output schema"; layerscan._serialize writes it).
         """
     @property
     def breakpoints(self) -> list[ScanPoint]:
@@ -583,10 +582,9 @@ class Description:
     """
     The multi-layer description of one frame.
     """
-    @staticmethod
-    def to_dict(description) -> dict:
+    def to_dict(self) -> typing.Any:
         """
-        The whole description: {"layers": [...], "timing_ms": {...}}.
+        The whole description as a JSON-ready dict: {"layers": [...], "timing_ms": {...}} (layerscan._serialize writes it).
         """
     @property
     def layers(self) -> list[Layer]:
@@ -723,13 +721,6 @@ class OpenNI2Grabber:
     """
     Depth frames from a Kinect (OpenNI2) or an .oni recording, described by the C++ extractor on the grabber's own thread.
     """
-    @staticmethod
-    def run(grabber, callback, max_frames: int | None = None) -> int:
-        """
-        Calls callback(frame) for every frame (the callback form of the grabber), until the
-            stream ends, max_frames were handled, or callback returns False. Ctrl-C stops it cleanly.
-            Returns the number of frames handled.
-        """
     def __enter__(self) -> OpenNI2Grabber:
         ...
     def __exit__(self, *args) -> None:
@@ -751,6 +742,10 @@ class OpenNI2Grabber:
     def next(self, timeout: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> GrabbedFrame:
         """
         The next frame, or None after timeout [s] or at the end of the stream.
+        """
+    def run(self, callback: typing.Any, max_frames: typing.Any = None) -> typing.Any:
+        """
+        Calls callback(frame) for every frame until the stream ends, max_frames were handled, or callback returns False; Ctrl-C stops it cleanly. Returns the count.
         """
     def start(self) -> None:
         ...
