@@ -8,6 +8,7 @@ option(LAYERSCAN_INSTALL_CPP "Install headers, library and the CMake package" ON
 option(LAYERSCAN_WERROR "Treat warnings as errors" OFF)
 option(LAYERSCAN_WITH_OPENNI2 "Build the OpenNI2 grabber (layerscan::openni2)" ON)
 option(LAYERSCAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LAYERSCAN_FUZZ "Build the libFuzzer harnesses (clang; everything instrumented)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -16,7 +17,15 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 include(GNUInstallDirs)
 find_package(Threads REQUIRED)
 
+if(LAYERSCAN_FUZZ)  # coverage and sanitizers on every target, the fuzzer's main on the harnesses
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_subdirectory(cpp)
+if(LAYERSCAN_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(LAYERSCAN_BUILD_PYTHON)
   add_subdirectory(bindings)
 endif()

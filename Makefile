@@ -3,17 +3,17 @@
 SHELL := /bin/bash
 VENV := .venv
 PY := $(VENV)/bin/python
-APT_PACKAGES := g++ libpcl-dev libopenni2-dev libeigen3-dev libgtest-dev pkg-config clang-format
+APT_PACKAGES := g++ libpcl-dev libopenni2-dev libeigen3-dev libgtest-dev pkg-config clang-format clang libclang-rt-14-dev
 SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMakeLists.txt pyproject.toml 2>/dev/null)
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-no-openni2 check-format format stubs recording test-sanitize test-properties soak deps install bench clean
+.PHONY: demo test test-cpp test-python test-no-openni2 check-format format stubs recording test-fuzz fuzz fuzz-build test-sanitize test-properties soak deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
 
-test: check-format test-cpp test-python test-no-openni2
+test: check-format test-cpp test-python test-no-openni2 test-fuzz
 
 deps: $(VENV)/.deps
 $(VENV)/.deps:
@@ -25,7 +25,7 @@ $(VENV)/.deps:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv python3-dev)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray ruff pybind11-stubgen mypy
+	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray ruff pybind11-stubgen mypy atheris
 	$(VENV)/bin/pip install -q ros-rclpy ros-sensor-msgs ros-visualization-msgs ros-diagnostic-msgs ros-rmw-fastrtps-cpp
 	touch $@
 
@@ -71,6 +71,40 @@ test-no-openni2: $(VENV)/.deps
 	$(VENV)/bin/pip install -q --no-build-isolation --no-deps --target build/no-openni2-pkg \
 	  -Ccmake.define.LAYERSCAN_WITH_OPENNI2=OFF -Cbuild-dir=build/no-openni2 .
 	PYTHONPATH=build/no-openni2-pkg $(PY) tests/build/check_without_openni2.py
+
+# Fuzzing: libFuzzer harnesses of the C++ entry points (tests/fuzz/*.cpp, clang, ASan + UBSan)
+# and atheris harnesses of the Python readers (tests/fuzz/fuzz_readers.py), each seeded with its
+# committed corpus (tests/fuzz/corpus/<harness>: seeds and every crash found, replayed by
+# tests/python/test_fuzz_corpus.py too). make test runs each for FUZZ_SECONDS; make fuzz longer.
+FUZZ_SECONDS ?= 30
+FUZZ_BUILD := build/fuzz
+CXX_HARNESSES := fuzz_process_scan fuzz_process_points fuzz_config fuzz_pcd
+PY_HARNESSES := carmen bag mcap image
+fuzz-build: $(VENV)/.deps
+	CC=clang CXX=clang++ $(CMAKE) -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DLAYERSCAN_FUZZ=ON -DLAYERSCAN_WITH_OPENNI2=OFF -DLAYERSCAN_INSTALL_CPP=OFF \
+	  -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > $(FUZZ_BUILD).configure.log 2>&1 \
+	  || (cat $(FUZZ_BUILD).configure.log; exit 1)
+	$(CMAKE) --build $(FUZZ_BUILD)
+
+test-fuzz: fuzz-build install
+	@set -e; for h in $(CXX_HARNESSES); do \
+	  work=$$(mktemp -d); \
+	  $(FUZZ_BUILD)/tests/fuzz/$$h -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/$$h- $$work tests/fuzz/corpus/$$h 2>$(FUZZ_BUILD)/$$h.log \
+	    || { tail -40 $(FUZZ_BUILD)/$$h.log; exit 1; }; \
+	  echo "$$h: $$(grep -o 'stat::number_of_executed_units: *[0-9]*' $(FUZZ_BUILD)/$$h.log | grep -o '[0-9]*$$') runs, no crash"; \
+	  rm -rf $$work; done
+	@set -e; for k in $(PY_HARNESSES); do \
+	  work=$$(mktemp -d); \
+	  $(PY) tests/fuzz/fuzz_readers.py $$k -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/py_$$k- $$work tests/fuzz/corpus/fuzz_readers_$$k 2>$(FUZZ_BUILD)/py_$$k.log \
+	    || { grep -v Instrumenting $(FUZZ_BUILD)/py_$$k.log | tail -40; exit 1; }; \
+	  echo "readers ($$k): $$(grep -o 'stat::number_of_executed_units: *[0-9]*' $(FUZZ_BUILD)/py_$$k.log | grep -o '[0-9]*$$') runs, no crash"; \
+	  rm -rf $$work; done
+
+fuzz:
+	$(MAKE) test-fuzz FUZZ_SECONDS=300
 
 # A longer hunt of the property tests (tests/python/test_properties.py), outside make test.
 test-properties: install

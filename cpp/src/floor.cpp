@@ -211,7 +211,7 @@ void sample_grid(int width, int height, double f, const FloorOptions& o, PointAt
     for (int u = 0; u < width; u += o.stride) {
       const Eigen::Vector3f p = at(u, v);
       if (!p.allFinite() || !(p.z() > 0) || !(p.z() <= o.depth_max)) continue;
-      const int b = std::clamp(static_cast<int>(o.normal_baseline * f / p.z()), 1, 32);
+      const int b = static_cast<int>(std::clamp(o.normal_baseline * f / p.z(), 1.0, 32.0));
       const Eigen::Vector3f around[4] = {get(u + b, v) - p, get(u, v + b) - p, get(u - b, v) - p,
                                          get(u, v - b) - p};  // right, down, left, up
       std::array<Eigen::Vector3f, 4> normals;

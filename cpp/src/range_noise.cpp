@@ -31,7 +31,7 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
       const Eigen::Vector2d w = p[i] - p[i - 1];
       const double r = p[i].norm();
       if (!(r > 0)) continue;
-      const int bin = std::min(kBins - 1, static_cast<int>(r));
+      const int bin = static_cast<int>(std::min(r, static_cast<double>(kBins - 1)));
       // A range error moves the reading along its ray: across the surface it shows as much as
       // the ray meets the surface head on, so the deviation is divided by that share (the sine
       // between ray and surface, at least kMinIncidence: grazing views say little).

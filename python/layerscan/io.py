@@ -120,6 +120,25 @@ def _number(tokens, i, path, lineno) -> float:
         raise ValueError(f"{path}:{lineno}: malformed laser message (field {i})") from None
 
 
+def _param(params: dict, name: str, path) -> float:
+    try:
+        value = float(params[name])
+    except ValueError:
+        raise ValueError(f"{path}: PARAM {name} is no number: '{params[name]}'") from None
+    if not (value > 0 and np.isfinite(value)):
+        raise ValueError(f"{path}: PARAM {name} must be a positive number, got {value}")
+    return value
+
+
+def _numbers(tokens, path, lineno) -> np.ndarray:
+    try:
+        return np.array(tokens, dtype=np.float64)
+    except ValueError:
+        raise ValueError(
+            f"{path}:{lineno}: malformed laser message (a reading is no number)"
+        ) from None
+
+
 def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
     """The laser scans of a CARMEN log (plain or .gz): FLASER messages (no angles: the beams
     span pi, or laser_front_laser_resolution degrees each when the log's PARAMs give it) and
@@ -141,7 +160,7 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
             n = int(_number(t, 1, path, lineno))
             if n <= 1 or len(t) < 2 + n + 7:
                 raise ValueError(f"{path}:{lineno}: FLASER with {n} readings is cut short")
-            r = np.array(t[2 : 2 + n], dtype=np.float64)
+            r = _numbers(t[2 : 2 + n], path, lineno)
             pose = tuple(_number(t, 2 + n + k, path, lineno) for k in range(3))
             raw.append(("F", r, None, None, None, pose, _number(t, 2 + n + 6, path, lineno)))
         elif t[0] == "ROBOTLASER1":
@@ -149,7 +168,7 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
             n = int(_number(t, 8, path, lineno))
             if n <= 1 or len(t) < 9 + n + 1:
                 raise ValueError(f"{path}:{lineno}: ROBOTLASER1 with {n} readings is cut short")
-            r = np.array(t[9 : 9 + n], dtype=np.float64)
+            r = _numbers(t[9 : 9 + n], path, lineno)
             k = 9 + n
             nrem = int(_number(t, k, path, lineno))
             k += 1 + nrem
@@ -159,7 +178,7 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
         raise ValueError(f"{path}: no FLASER or ROBOTLASER1 message")
     if max_range is None:
         if "robot_front_laser_max" in params:
-            max_range = float(params["robot_front_laser_max"])
+            max_range = _param(params, "robot_front_laser_max", path)
         else:  # a saturation value: many readings at (or within 3 % of) the largest one
             values = np.concatenate([x[1] for x in raw])
             saturated = values[values >= 0.97 * values.max()]
@@ -171,7 +190,11 @@ def read_carmen(path, max_range: float | None = None) -> list[LaserRecord]:
     for kind, r, start, res, rmax, pose, stamp in raw:
         n = len(r)
         if kind == "F":
-            step = np.radians(float(resolution)) if resolution else np.pi / (n - 1)
+            step = (
+                np.radians(_param(params, "laser_front_laser_resolution", path))
+                if resolution
+                else np.pi / (n - 1)
+            )
             start = -step * (n - 1) / 2
             limit = max_range
         else:

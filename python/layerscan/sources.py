@@ -231,6 +231,10 @@ def _pick_topic(path: Path, topics: dict, wanted: str | None) -> str:
 
 
 def _bag_error(path: Path, e: Exception) -> ValueError:
+    """e as a ValueError naming the bag: ours already do; rosbags' own (and the ValueErrors,
+    UnicodeDecodeErrors among them, that its parsers let out) are wrapped."""
+    if isinstance(e, ValueError) and str(e).startswith(str(path)):
+        return e
     return ValueError(f"{path}: not a readable ROS bag: {type(e).__name__}: {e}")
 
 
@@ -264,10 +268,11 @@ def bag_source(path, topic: str | None = None, intrinsics=None) -> Source:
     try:
         reader = _bag_reader(path)
         reader.open()
-    except ValueError:
-        raise
     except Exception as e:  # rosbags raises its own error types for broken bags
-        raise _bag_error(path, e) from e
+        err = _bag_error(path, e)
+        if err is e:
+            raise
+        raise err from e
     try:
         topics = {c.topic: c.msgtype for c in reader.connections}
         chosen = _pick_topic(path, topics, topic)
@@ -275,12 +280,12 @@ def bag_source(path, topic: str | None = None, intrinsics=None) -> Source:
         conns = [c for c in reader.connections if c.topic == chosen]
         count = sum(c.msgcount for c in conns)
         k = _bag_intrinsics(path, reader, chosen, intrinsics) if msgtype == DEPTH_TYPE else None
-    except ValueError:
-        reader.close()
-        raise
     except Exception as e:
         reader.close()
-        raise _bag_error(path, e) from e
+        err = _bag_error(path, e)
+        if err is e:
+            raise
+        raise err from e
     kind = {DEPTH_TYPE: "depth", CLOUD_TYPE: "points", SCAN_TYPE: "scan"}[msgtype]
 
     def frames():
@@ -307,10 +312,11 @@ def bag_source(path, topic: str | None = None, intrinsics=None) -> Source:
                     f"{path}: {chosen} lists {count} messages but only {got} can be "
                     f"read: the bag is damaged"
                 )
-        except ValueError:
-            raise
         except Exception as e:
-            raise _bag_error(path, e) from e
+            err = _bag_error(path, e)
+            if err is e:
+                raise
+            raise err from e
         finally:
             source.close()
 
