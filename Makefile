@@ -130,3 +130,12 @@ test-sanitize: $(VENV)/.deps
 	cd build/sanitize && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  LSAN_OPTIONS=suppressions=$(abspath tests/cpp/lsan.supp) \
 	  ../../$(VENV)/bin/ctest --output-on-failure --no-tests=error
+	rm -rf build/asan-pkg
+	$(VENV)/bin/pip install -q --no-build-isolation --no-deps --target build/asan-pkg \
+	  -Ccmake.define.LAYERSCAN_SANITIZE=ON -Ccmake.build-type=RelWithDebInfo -Cbuild-dir=build/asan-ext .
+	# The Python suite against that extension, the sanitizer runtimes preloaded (Python itself is
+	# not instrumented: leak reports would be its own, so leak detection is off here).
+	cd build && LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libubsan.so)" \
+	  ASAN_OPTIONS=detect_leaks=0:halt_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  PYTHONPATH=$(abspath build/asan-pkg) ../$(PY) -m pytest -q -p no:cacheprovider \
+	  -c ../pyproject.toml --rootdir .. ../tests/python
