@@ -19,6 +19,19 @@ namespace {
 Description process_points(const Extractor& ex, const py::array& points) {
   if (points.ndim() != 2 || points.shape(1) != 3)
     throw py::value_error("points: expected shape (N, 3), got " + shape_of(points));
+  if (points.dtype().is(py::dtype::of<float>()) && points.strides(1) == 4 &&
+      points.strides(0) % 4 == 0 && points.strides(0) >= 12) {
+    // Rows of x, y, z with any row stride (e.g. the xyz columns of an x y z pad array): no copy.
+    const auto* xyz = static_cast<const float*>(points.data());
+    const auto n = static_cast<std::size_t>(points.shape(0));
+    const auto stride = static_cast<std::size_t>(points.strides(0) / 4);
+    Description d;
+    {
+      py::gil_scoped_release release;
+      d = ex.process_points(xyz, n, stride);
+    }
+    return with_warnings(std::move(d));
+  }
   if (points.dtype().is(py::dtype::of<float>())) {
     const auto p = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(points);
     Eigen::Map<const PointsXYZf> map(p.data(), p.shape(0), 3);
@@ -82,7 +95,9 @@ void bind_extractor(py::module_& m) {
       .def(py::init<ExtractorConfig>(), py::arg("config") = ExtractorConfig{})
       .def_property_readonly("config", &Extractor::config)
       .def("process_points", &process_points, py::arg("points"),
-           "Describe an (N, 3) float32/float64 cloud in the base frame [m] (PassThrough slicing).")
+           "Describe an (N, 3) float32/float64 cloud in the base frame [m]: one fused pass (or "
+           "pcl::PassThrough with config.passthrough = 1; the same scans). float32 rows with any "
+           "row stride (e.g. cloud[:, :3] of x y z pad points) are read in place.")
       .def("process_depth", &process_depth, py::arg("depth"), py::arg("intrinsics"),
            py::arg("T_base_camera"), py::arg("depth_scale") = py::none(),
            "Describe an (H, W) depth image: uint16 (depth_scale 0.001 m per unit unless given) or "

@@ -21,6 +21,7 @@ add_library(layerscan_core STATIC
   src/extractor.cpp
   src/floor.cpp
   src/passthrough_slicer.cpp
+  src/cloud_projection.cpp
   src/pose_sanity.cpp
   src/presets.cpp
   src/range_noise.cpp

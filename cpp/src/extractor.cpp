@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "cloud_projection.hpp"
 #include "depth_projection.hpp"
 #include "layerscan/pose_sanity.hpp"
 #include "layerscan/segmentation.hpp"
@@ -114,7 +115,10 @@ Description Extractor::describe(const std::vector<float>& nearest, const std::ve
 
 Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) const {
   const auto t0 = Clock::now();
-  const auto sliced = slice_with_passthrough(cloud, config_);
+  const auto sliced =
+      config_.passthrough || cloud.empty()
+          ? slice_with_passthrough(cloud, config_)
+          : slice_fused(&cloud[0].x, cloud.size(), sizeof(pcl::PointXYZ) / sizeof(float), config_);
   auto out = describe(sliced.nearest, sliced.robust, ms_since(t0));
   if (!impl_->all_warned(kNoReadings | kBelowGround)) {
     const FrameCheck check = check_frame(cloud, kCheckStep);
@@ -213,11 +217,38 @@ pcl::PointCloud<pcl::PointXYZ> to_cloud(const Points& points) {
 }  // namespace
 
 Description Extractor::process_points(const Eigen::Ref<const PointsXYZf>& points) const {
-  return process(to_cloud(points));
+  if (config_.passthrough) return process(to_cloud(points));
+  if (points.rows() > 0 && points.colStride() == 1)
+    return process_points(points.data(), static_cast<std::size_t>(points.rows()),
+                          static_cast<std::size_t>(points.rowStride()));
+  const PointsXYZf copy = points;
+  return process_points(copy.data(), static_cast<std::size_t>(copy.rows()), 3);
 }
 
 Description Extractor::process_points(const Eigen::Ref<const PointsXYZd>& points) const {
-  return process(to_cloud(points));
+  if (config_.passthrough) return process(to_cloud(points));
+  const PointsXYZf rounded = points.cast<float>();
+  return process_points(rounded.data(), static_cast<std::size_t>(rounded.rows()), 3);
+}
+
+Description Extractor::process_points(const float* xyz, std::size_t n, std::size_t stride) const {
+  if (stride < 3) throw std::invalid_argument("points: stride must be at least 3 floats");
+  if (config_.passthrough) {
+    pcl::PointCloud<pcl::PointXYZ> cloud;
+    cloud.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      cloud[i] = pcl::PointXYZ(xyz[i * stride], xyz[i * stride + 1], xyz[i * stride + 2]);
+    cloud.is_dense = false;
+    return process(cloud);
+  }
+  const auto t0 = Clock::now();
+  const auto sliced = slice_fused(xyz, n, stride, config_);
+  auto out = describe(sliced.nearest, sliced.robust, ms_since(t0));
+  if (!impl_->all_warned(kNoReadings | kBelowGround)) {
+    const FrameCheck check = check_frame(xyz, n, stride, kCheckStep);
+    impl_->frame_warnings(config_, check.valid, check.below, out);
+  }
+  return out;
 }
 
 Layer Extractor::process_scan(const Scan& scan) const {

@@ -72,12 +72,19 @@ FrameCheck check_frame(const DepthImage& depth, const Intrinsics& intrinsics,
 
 FrameCheck check_frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, int step,
                        const PoseLimits& limits) {
+  if (cloud.empty()) return {};
+  return check_frame(&cloud[0].x, cloud.size(), sizeof(pcl::PointXYZ) / sizeof(float), step,
+                     limits);
+}
+
+FrameCheck check_frame(const float* xyz, std::size_t n, std::size_t stride, int step,
+                       const PoseLimits& limits) {
   FrameCheck c;
-  for (std::size_t i = 0; i < cloud.size(); i += static_cast<std::size_t>(step)) {
-    const auto& p = cloud[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+  for (std::size_t i = 0; i < n; i += static_cast<std::size_t>(step)) {
+    const float* p = xyz + i * stride;
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
     ++c.valid;
-    c.below += p.z < -limits.below_margin;
+    c.below += p[2] < -limits.below_margin;
   }
   return c;
 }

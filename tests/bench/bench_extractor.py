@@ -65,8 +65,41 @@ def main() -> None:
     ok = d > 0
     cloud = np.stack([pts[ok, 0] * d[ok], pts[ok, 1] * d[ok], d[ok]], 1) @ T[:3, :3].T + T[:3, 3]
     cloud = cloud.astype(np.float32)
-    ms = median_ms(lambda: ex.process_points(cloud), max(args.repeat // 10, 5))
-    print(f"process_points (PassThrough) on the same {len(cloud)} points: {ms:.2f} ms")
+    # The cloud paths (fused, the default; PassThrough, the reference) and a numpy loop of the
+    # same binning per band (the shape of pointcloud_to_laserscan's loop), interleaved.
+    cfg = ex.config
+    reference = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1, passthrough=1))
+    slicing = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1, robust_scan=0))
+    heights = cfg.layer_heights
+    m = int(round((cfg.angle_max - cfg.angle_min) / cfg.angle_increment)) + 1
+
+    def numpy_bands():
+        out = np.full((len(heights) - 1, m), np.inf, np.float32)
+        for i in range(len(heights) - 1):
+            band = cloud[(cloud[:, 2] >= heights[i]) & (cloud[:, 2] < heights[i + 1])]
+            r = np.hypot(band[:, 0], band[:, 1])
+            j = np.floor(
+                (np.arctan2(band[:, 1], band[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5
+            )
+            keep = (r >= cfg.range_min) & (r < cfg.range_max) & (j >= 0) & (j < m)
+            np.minimum.at(out[i], j[keep].astype(np.int64), r[keep])
+        return out
+
+    rep = max(args.repeat // 10, 5)
+    fused_ms, pass_ms, np_ms = [], [], []
+    for _ in range(rep):  # interleaved: the machine's noise hits all three alike
+        fused_ms.append(median_ms(lambda: slicing.process_points(cloud), 1))
+        pass_ms.append(median_ms(lambda: reference.process_points(cloud), 1))
+        np_ms.append(median_ms(numpy_bands, 1))
+    f, p_, n_ = (float(np.median(x)) for x in (fused_ms, pass_ms, np_ms))
+    vl = float(
+        np.median([slicing.process_points(cloud).timing_ms["virtual_laser"] for _ in range(rep)])
+    )
+    print(
+        f"process_points on the same {len(cloud)} points, {len(heights) - 1} bands: fused "
+        f"{f:.2f} ms (its binning {vl:.2f} ms), PassThrough {p_:.2f} ms, numpy binning alone "
+        f"{n_:.2f} ms: fused x{p_ / f:.1f} PassThrough, its binning x{n_ / vl:.1f} numpy's"
+    )
 
     scan = ex.process_depth(depth_mm, K, T).layers[2].scan
     r = np.asarray(scan.ranges).copy()

@@ -9,6 +9,9 @@ import pytest
 from conftest import HEIGHTS, KINECT, back_project, level_camera, pitched_camera, wall_points
 
 import layerscan
+from pathlib import Path
+
+REAL_SAMPLE = Path(__file__).resolve().parents[1] / "data" / "real"
 
 
 def test_wall_at_known_distance_from_points(extractor):
@@ -229,3 +232,54 @@ def test_the_baseline_kernel_agrees_too(tmp_path):
     )
     # pytest exits 0 only when tests were collected and all passed (5: none collected).
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def _clouds():
+    """Clouds to compare the cloud paths on: random points over the bands and their edges, a
+    simulated room, the real office cloud moved by its floor."""
+    rng = np.random.default_rng(3)
+    pts = rng.uniform([-1, -4, -0.2], [6, 4, 1.4], (20000, 3)).astype(np.float32)
+    pts[:2000, 2] = rng.choice(np.float32(HEIGHTS), 2000)  # exactly on the planes
+    pts[2000:2100] = np.nan
+    pts[2100:2200, 0] = np.inf
+    yield "random", pts
+    from layerscan import sim
+
+    spec = sim.load_scene("paper_room")
+    depth, _ = sim.render(spec.scene, spec.camera(), sim.Noise(sim.NoiseModel.kinect, 0.0, 4))
+    cloud = sim.organized_cloud(depth, spec.camera())  # the base frame
+    yield "room", cloud.reshape(-1, 3).astype(np.float32)
+    office = layerscan.io.read_pcd(REAL_SAMPLE / "pcl_office1.pcd").points
+    floor = layerscan.estimate_floor(office)
+    T = floor.T_base_camera
+    yield "office1", (office.reshape(-1, 3) @ T[:3, :3].T + T[:3, 3]).astype(np.float32)
+
+
+@pytest.mark.parametrize("robust", [1, 0])
+def test_fused_cloud_path_equals_passthrough_bit_for_bit(robust):
+    fused = layerscan.Extractor(layerscan.ExtractorConfig(robust_scan=robust))
+    reference = layerscan.Extractor(layerscan.ExtractorConfig(robust_scan=robust, passthrough=1))
+    for name, pts in _clouds():
+        a, b = fused.process_points(pts), reference.process_points(pts)
+        for la, lb in zip(a.layers, b.layers):
+            np.testing.assert_array_equal(la.nearest, lb.nearest, err_msg=name)
+            np.testing.assert_array_equal(la.scan.ranges, lb.scan.ranges, err_msg=name)
+            assert len(la.lines) == len(lb.lines) and len(la.corners) == len(lb.corners), name
+        assert any(np.isfinite(l.nearest).any() and (~l.scan.no_return).any() for l in a.layers), (
+            name
+        )
+        # float64 points are rounded to float32 first, in both paths.
+        d = fused.process_points(pts.astype(np.float64))
+        np.testing.assert_array_equal(d.layers[1].nearest, a.layers[1].nearest)
+
+
+def test_strided_points_are_read_in_place():
+    """x y z pad rows (PointCloud2's usual layout): cloud[:, :3] gives the same scans as a copy."""
+    name, pts = next(_clouds())
+    padded = np.concatenate([pts, np.full((len(pts), 1), 7.0, np.float32)], axis=1)
+    view = padded[:, :3]
+    assert not view.flags.c_contiguous
+    ex = layerscan.Extractor(layerscan.ExtractorConfig())
+    a, b = ex.process_points(view), ex.process_points(np.ascontiguousarray(view))
+    for la, lb in zip(a.layers, b.layers):
+        np.testing.assert_array_equal(la.nearest, lb.nearest)

@@ -27,6 +27,7 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
   X(int, robust_scan, 1, 0, 1, "0/1", "1: landmarks see the mean of the points near the nearest one")   \
   X(double, robust_window, 5.0, 0, kInf, "sigma", "... the points within this many sigma(r) of it")      \
   X(int, num_threads, 0, 0, 1024, "threads", "worker threads for the layers; 0 = one per core")         \
+  X(int, passthrough, 0, 0, 1, "0/1", "1: clouds are cut by pcl::PassThrough (the reference path); 0: one fused pass") \
   /* Adaptive breakpoint detector [13], paper section IV.A. */                                 \
   X(double, lambda, 0.17453292519943295, 0, M_PI / 2, "rad", "worst incidence angle of a surface (10 deg)") \
   X(double, sigma_r, 0.005, 0, kInf, "m", "range noise of a reading at range 0")                       \

@@ -37,9 +37,13 @@ class Extractor {
   Description process(const DepthImage& depth, const Intrinsics& intrinsics,
                       const Eigen::Matrix4d& T_base_camera) const;
 
-  /// Points in the base frame (one per row), sliced by pcl::PassThrough.
+  /// Points in the base frame (one per row): the fused cloud path, or pcl::PassThrough with
+  /// config.passthrough (the same scans). Double points are rounded to float first.
   Description process_points(const Eigen::Ref<const PointsXYZf>& points) const;
   Description process_points(const Eigen::Ref<const PointsXYZd>& points) const;
+  /// n points whose x, y, z are xyz[i * stride + 0, 1, 2] (stride >= 3 floats: padding
+  /// skipped, e.g. PointCloud2's x y z pad), in the base frame.
+  Description process_points(const float* xyz, std::size_t n, std::size_t stride) const;
 
   /// Segmentation and landmarks of one real 2-D laser scan (section IV).
   Layer process_scan(const Scan& scan) const;

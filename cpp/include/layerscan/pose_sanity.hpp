@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,9 @@ FrameCheck check_frame(const DepthImage& depth, const Intrinsics& intrinsics,
 
 /// The same for a cloud already in the robot frame: every step-th point.
 FrameCheck check_frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, int step,
+                       const PoseLimits& limits = {});
+/// The same for n points at xyz[i * stride + 0, 1, 2].
+FrameCheck check_frame(const float* xyz, std::size_t n, std::size_t stride, int step,
                        const PoseLimits& limits = {});
 
 }  // namespace layerscan

@@ -219,6 +219,14 @@ class ExtractorConfig:
     def num_threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def passthrough(self) -> int:
+        """
+        1: clouds are cut by pcl::PassThrough (the reference path); 0: one fused pass [0/1], default 0
+        """
+    @passthrough.setter
+    def passthrough(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def range_max(self) -> float:
         """
         points at or beyond are dropped; empty readings read this [m], default 5
@@ -613,7 +621,7 @@ class Extractor:
         """
     def process_points(self, points: numpy.ndarray) -> Description:
         """
-        Describe an (N, 3) float32/float64 cloud in the base frame [m] (PassThrough slicing).
+        Describe an (N, 3) float32/float64 cloud in the base frame [m]: one fused pass (or pcl::PassThrough with config.passthrough = 1; the same scans). float32 rows with any row stride (e.g. cloud[:, :3] of x y z pad points) are read in place.
         """
     def process_scan(self, ranges: numpy.ndarray, angle_min: typing.SupportsFloat | typing.SupportsIndex, angle_increment: typing.SupportsFloat | typing.SupportsIndex, range_max: typing.Any = None) -> Layer:
         """

@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "cloud_projection.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "layerscan/virtual_laser.hpp"
+
+namespace layerscan {
+
+SlicedRanges slice_fused(const float* xyz, std::size_t n, std::size_t stride,
+                         const ExtractorConfig& config) {
+  const ScanBinner binner(config);
+  const int layers = config.num_layers();
+  const int readings = binner.num_readings();
+  const std::size_t size = static_cast<std::size_t>(layers) * readings;
+  SlicedRanges out{std::vector<float>(size, ScanBinner::empty()), {}};
+  // The bands as PassThrough cuts them: float limits, z in [h_i, h_(i+1)) (section III).
+  std::vector<float> planes(config.layer_heights.begin(), config.layer_heights.end());
+  const float lo = planes.front(), hi = planes.back();
+  const bool robust = config.robust_scan != 0;
+  std::vector<std::int32_t> cell_of;  // robust: the cell and range of every binned point
+  std::vector<float> range_of;
+  if (robust) {
+    cell_of.reserve(n / 2);
+    range_of.reserve(n / 2);
+  }
+  float* nearest = out.nearest.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* p = xyz + i * stride;
+    const float z = p[2];
+    if (!(z >= lo && z < hi) || !std::isfinite(p[0]) || !std::isfinite(p[1])) continue;
+    int band = 0;
+    while (z >= planes[static_cast<std::size_t>(band) + 1]) ++band;
+    double exact;
+    const int j = binner.reading_of(p[0], p[1], exact);  // projection to the ground
+    if (j < 0) continue;
+    const std::int32_t cell = band * readings + j;
+    const float r = static_cast<float>(exact);
+    if (r < nearest[cell]) nearest[cell] = r;
+    if (robust) {
+      cell_of.push_back(cell);
+      range_of.push_back(r);
+    }
+  }
+  if (!robust) return out;
+  // The robust nearest surface: the mean of the binned ranges within the window of each
+  // reading's minimum, summed in point order as the reference path sums them.
+  out.robust.assign(size, ScanBinner::empty());
+  std::vector<double> sum(size, 0.0);
+  std::vector<int> count(size, 0);
+  for (std::size_t k = 0; k < cell_of.size(); ++k) {
+    const auto c = static_cast<std::size_t>(cell_of[k]);
+    if (!(range_of[k] <= config.robust_limit(out.nearest[c]))) continue;
+    sum[c] += range_of[k];
+    ++count[c];
+  }
+  for (std::size_t c = 0; c < size; ++c)
+    if (count[c] > 0) out.robust[c] = static_cast<float>(sum[c] / count[c]);
+  return out;
+}
+
+}  // namespace layerscan
