@@ -78,3 +78,73 @@ class BagWriter:
     def __exit__(self, *exc):
         self.close()
         return False
+
+
+def _image_msg(depth, stamp_ns: int, frame_id: str):
+    import numpy as np
+
+    h, w = depth.shape
+    data = np.ascontiguousarray(depth, dtype="<u2").view(np.uint8).reshape(-1)
+    return ros_messages.Msg(
+        "sensor_msgs/msg/Image",
+        {
+            "header": ros_messages._header(stamp_ns, frame_id),
+            "height": h,
+            "width": w,
+            "encoding": "16UC1",
+            "is_bigendian": 0,
+            "step": 2 * w,
+            "data": data,
+        },
+    )
+
+
+def _info_msg(intrinsics, w: int, h: int, stamp_ns: int, frame_id: str):
+    import numpy as np
+
+    k = intrinsics
+    return ros_messages.Msg(
+        "sensor_msgs/msg/CameraInfo",
+        {
+            "header": ros_messages._header(stamp_ns, frame_id),
+            "height": h,
+            "width": w,
+            "distortion_model": "plumb_bob",
+            "d": np.zeros(5),
+            "k": np.array([k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1], np.float64),
+            "r": np.eye(3).reshape(-1),
+            "p": np.array([k.fx, 0, k.cx, 0, 0, k.fy, k.cy, 0, 0, 0, 1, 0], np.float64),
+        },
+    )
+
+
+def write_depth_bag(
+    path,
+    frames,
+    intrinsics,
+    namespace: str = "/camera/depth",
+    frame_id: str = "camera_depth_optical_frame",
+) -> int:
+    """A ROS 2 bag (MCAP) of depth frames as a camera driver records them: per frame
+    `<namespace>/image_raw` (16UC1 millimetres) and `<namespace>/camera_info` (the intrinsics,
+    principal point included). frames: (stamp_ns, uint16 (H, W) depth); returns the count."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    ts = _typestore()
+    n = 0
+    with Writer(Path(path), version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        image = w.add_connection(f"{namespace}/image_raw", "sensor_msgs/msg/Image", typestore=ts)
+        info = w.add_connection(
+            f"{namespace}/camera_info", "sensor_msgs/msg/CameraInfo", typestore=ts
+        )
+        for stamp, depth in frames:
+            h, wd = depth.shape
+            for conn, msg in (
+                (info, _info_msg(intrinsics, wd, h, stamp, frame_id)),
+                (image, _image_msg(depth, stamp, frame_id)),
+            ):
+                w.write(
+                    conn, int(stamp), ts.serialize_cdr(ros_messages.to_rosbags(msg, ts), msg.type)
+                )
+            n += 1
+    return n

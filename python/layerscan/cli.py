@@ -453,8 +453,31 @@ def _cmd_simulate(args) -> int:
     return 0
 
 
+def _convert_source(args):
+    """The depth frames of convert's inputs: one folder or TUM depth.txt, or image files."""
+    from .sources import image_source, open_source
+
+    if len(args.inputs) == 1 and (
+        Path(args.inputs[0]).is_dir() or Path(args.inputs[0]).name == "depth.txt"
+    ):
+        src = open_source(
+            args.inputs[0], scale=args.scale, depth_format=args.depth_format, fps=args.fps
+        )
+        _require(src.kind == "depth", f"{args.inputs[0]}: holds {src.kind}, not depth images")
+        return src
+    for p in args.inputs:
+        if not Path(p).is_file():
+            raise FileNotFoundError(f"no such depth image: '{p}'")
+    return image_source(
+        [Path(p) for p in args.inputs], None, args.scale, args.depth_format, args.fps
+    )
+
+
 def _cmd_convert(args) -> int:
-    from .io import read_depth_image
+    """Depth images into an .oni recording, or into a ROS 2 bag (a folder or .mcap output),
+    which keeps the principal point; nothing is written when any input fails."""
+    import shutil
+
     from .oni import OniWriter, fov_of
     from .outputs import atomic_path, check_output
 
@@ -462,26 +485,49 @@ def _cmd_convert(args) -> int:
         v = getattr(args, name)
         _require(v > 0 and math.isfinite(v), f"--{name}: must be a positive number, got {v}")
     _require(args.fps >= 1, f"--fps: must be at least 1, got {args.fps}")
+    to_bag = not args.output.lower().endswith(".oni")
+    src = _convert_source(args)
+    frames = list(src)  # every input read (and checked) before anything is written
+    _require(bool(frames), "convert: no depth image")
+    h, w = frames[0].depth.shape
+    cx = (w - 1) / 2 if args.cx is None else args.cx
+    cy = (h - 1) / 2 if args.cy is None else args.cy
+    if to_bag:
+        from .bag_writer import check_bag_output, write_depth_bag
+
+        out = Path(args.output)
+        bag_dir = out.parent / out.stem if out.suffix.lower() == ".mcap" else out
+        check_bag_output(bag_dir)
+        tmp = bag_dir.with_name(f".{bag_dir.name}.partial")
+        shutil.rmtree(tmp, ignore_errors=True)
+        try:
+            n = write_depth_bag(
+                tmp,
+                ((f.stamp_ns, f.depth) for f in frames),
+                _core.Intrinsics(args.fx, args.fy, cx, cy),
+            )
+            tmp.rename(bag_dir)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        print(
+            f"{n} depth images written to the ROS 2 bag {bag_dir} (with camera_info: fx "
+            f"{args.fx:g} fy {args.fy:g} cx {cx:g} cy {cy:g})"
+        )
+        return 0
+    if abs(cx - (w - 1) / 2) > 1e-9 or abs(cy - (h - 1) / 2) > 1e-9:
+        raise ValueError(
+            f"--cx/--cy: an .oni recording stores no principal point (players put it "
+            f"at the centre, {(w - 1) / 2:g}, {(h - 1) / 2:g}); write a ROS 2 bag "
+            f"instead (--output a folder or .mcap) to keep {cx:g}, {cy:g}"
+        )
     check_output(args.output, args.inputs, "--output")
     with atomic_path(args.output, args.inputs, "--output") as tmp:
-        writer = None
-        try:
-            for path in args.inputs:
-                depth = read_depth_image(path, args.scale)
-                if writer is None:
-                    h, w = depth.shape
-                    hfov, vfov = fov_of(args.fx, args.fy, w, h)
-                    writer = OniWriter(tmp, w, h, fps=args.fps, hfov=hfov, vfov=vfov)
-                elif depth.shape != (h, w):
-                    raise ValueError(
-                        f"{path}: {depth.shape[1]}x{depth.shape[0]} pixels, but the "
-                        f"first image has {w}x{h}: one recording holds one size"
-                    )
-                writer.add(depth)
-        finally:
-            if writer is not None:
-                writer.close()
-    print(f"{len(args.inputs)} depth images written to {args.output}")
+        hfov, vfov = fov_of(args.fx, args.fy, w, h)
+        with OniWriter(tmp, w, h, fps=int(args.fps), hfov=hfov, vfov=vfov) as writer:
+            for f in frames:
+                writer.add(f.depth)
+    print(f"{len(frames)} depth images written to {args.output}")
     return 0
 
 
@@ -793,12 +839,29 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--seed", type=int, default=0)
     m.set_defaults(func=_cmd_simulate)
 
-    c = sub.add_parser("convert", help="turn depth images (PNG/TIFF/PGM) into an .oni recording")
-    c.add_argument("inputs", nargs="+", help="16-bit depth images, in frame order")
-    c.add_argument("--output", required=True, help=".oni file to write")
-    c.add_argument("--scale", type=float, default=0.001, help="metres per unit of the images")
+    c = sub.add_parser(
+        "convert", help="turn depth images (PNG/TIFF/PGM) into an .oni recording or a ROS 2 bag"
+    )
+    c.add_argument(
+        "inputs",
+        nargs="+",
+        help="16-bit depth images in frame order, a folder of them or TUM's depth.txt",
+    )
+    c.add_argument(
+        "--output",
+        required=True,
+        help="an .oni file, or a ROS 2 bag (a new folder, or NAME.mcap: the folder NAME)",
+    )
+    c.add_argument(
+        "--scale",
+        type=float,
+        help="metres per unit of the images (default 0.001; TUM's depth.txt 0.0002)",
+    )
+    c.add_argument("--depth-format", choices=["raw", "tum", "sun", "nyu"], default="raw")
     c.add_argument("--fx", type=float, default=lens.fx)
     c.add_argument("--fy", type=float, default=lens.fy)
+    c.add_argument("--cx", type=float, help="principal point (px; default the centre); bags only")
+    c.add_argument("--cy", type=float, help="principal point (px; default the centre); bags only")
     c.add_argument("--fps", type=int, default=30)
     c.set_defaults(func=_cmd_convert)
 

@@ -207,3 +207,32 @@ def test_pictures_of_every_layer_and_in_3d(tmp_path):
             a = np.asarray(im.convert("L"))
         assert a.shape[0] > 300 and (a < 128).mean() > 0.002  # drawn, not blank
     assert not list(tmp_path.glob(".p*"))  # no temporary left behind
+
+
+def test_convert_to_a_bag_keeps_the_principal_point(tmp_path, capsys):
+    pytest.importorskip("rosbags")
+    folder = tmp_path / "seq"
+    folder.mkdir()
+    for i in range(3):
+        _png(folder / f"{i}.png", np.full((48, 64), 1500 + 10 * i, np.uint16))
+    out = tmp_path / "seq_bag"
+    assert (
+        run("convert", folder, "--output", out, "--fx", 60, "--fy", 61, "--cx", 30.5, "--cy", 20)
+        == 0
+    )
+    src = open_source(out)
+    frames = list(src)
+    assert len(frames) == 3 and frames[2].depth[0, 0] == 1520
+    k = frames[0].intrinsics
+    assert (k.fx, k.fy, k.cx, k.cy) == (60, 61, 30.5, 20)
+    assert not list(tmp_path.glob(".*partial"))
+    # .oni stores no principal point: refused, nothing written.
+    assert run("convert", folder, "--output", tmp_path / "x.oni", "--cx", 30.5) == 2
+    assert "stores no principal point" in capsys.readouterr().err
+    assert not (tmp_path / "x.oni").exists()
+    # A mixed folder is refused before anything is written.
+    shutil.copy(DATA / "mosd_learn0.pcd", folder / "x.pcd")
+    assert run("convert", folder, "--output", tmp_path / "y.oni") == 2
+    assert run("convert", folder, "--output", tmp_path / "y_bag") == 2
+    assert not (tmp_path / "y.oni").exists() and not (tmp_path / "y_bag").exists()
+    assert not list(tmp_path.glob(".y*"))
