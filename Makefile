@@ -25,7 +25,7 @@ $(VENV)/.deps:
 	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv python3-dev)
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
-	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray ruff pybind11-stubgen mypy atheris
+	$(VENV)/bin/pip install -q "scikit-build-core>=0.10" "pybind11>=3.0" cmake ninja pytest hypothesis matplotlib pillow pyyaml rosbags tqdm ray ruff pybind11-stubgen mypy atheris rerun-sdk
 	$(VENV)/bin/pip install -q ros-rclpy ros-sensor-msgs ros-visualization-msgs ros-diagnostic-msgs ros-rmw-fastrtps-cpp
 	touch $@
 

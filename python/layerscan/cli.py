@@ -206,7 +206,7 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
 
         check_bag_output(bag_path)
     last, n, t0 = None, 0, time.perf_counter()
-    out = bag = bar = None
+    out = bag = bar = view = None
     try:
         with stream:
             print(stream.header())
@@ -219,6 +219,10 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
                 stream.count if not args.frames else min(args.frames, stream.count or args.frames)
             )
             bar = _progress(total)
+            if getattr(args, "rerun", False) or getattr(args, "rerun_save", None):
+                from .rerun_view import RerunView
+
+                view = RerunView(spawn=True, save=getattr(args, "rerun_save", None))
             say = bar.write if bar is not None else print
             for frame in stream.frames():
                 if n == 0 and stream.floor is not None:
@@ -238,6 +242,8 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
                     out.write(json_line(frame, getattr(args, "timing", False)))
                 if bag:
                     bag.write(d, frame.stamp_ns)
+                if view is not None:
+                    view.log(frame)
                 if bar is not None:
                     bar.update()
                 if args.frames and n >= args.frames:
@@ -250,6 +256,8 @@ def _play(stream, args, picture=None, scene=None, title=None, inputs=()) -> int:
             out.close()
         if bag:
             bag.close()
+        if view is not None:
+            view.close()
     elapsed = time.perf_counter() - t0
     if last is None:
         print("no frame was captured")
@@ -718,6 +726,10 @@ def add_run_outputs(p) -> None:
     p.add_argument(
         "--picture-3d", help="draw the last frame's layers stacked at their heights (PNG)"
     )
+    p.add_argument(
+        "--rerun", action="store_true", help="show the layers live in a rerun viewer (rerun extra)"
+    )
+    p.add_argument("--rerun-save", help="write the rerun view to this .rrd file instead")
 
 
 def add_run_options(p) -> None:

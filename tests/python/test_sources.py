@@ -236,3 +236,40 @@ def test_convert_to_a_bag_keeps_the_principal_point(tmp_path, capsys):
     assert run("convert", folder, "--output", tmp_path / "y_bag") == 2
     assert not (tmp_path / "y.oni").exists() and not (tmp_path / "y_bag").exists()
     assert not list(tmp_path.glob(".y*"))
+
+
+def test_rerun_view_logs_every_layer_at_its_height(tmp_path, monkeypatch):
+    rr = pytest.importorskip("rerun", reason="the rerun extra is not installed")
+    from layerscan.rerun_view import RerunView, scan_points
+
+    logged = []
+    monkeypatch.setattr(
+        rr, "log", lambda path, entity, recording=None: logged.append((path, entity))
+    )
+    rec = rr.RecordingStream("layerscan_test")
+    rec.save(tmp_path / "view.rrd")
+    view = RerunView(recording=rec)
+    from layerscan.runner import SourceDescriber
+
+    src = open_source(DATA / "pcl_office1.pcd")
+    frame = next(iter(SourceDescriber(src, layerscan.ExtractorConfig(), floor_frames=1)))
+    view.log(frame)
+    view.close()
+    d = frame.description
+    paths = [p for p, _ in logged]
+    assert paths == [
+        f"layers/layer{k}/{kind}"
+        for k in range(1, len(d.layers) + 1)
+        for kind in ("scan", "lines", "curves", "corners")
+    ]
+    layer = d.layers[2]
+    z = 0.5 * (layer.z_min + layer.z_max)
+    pts = scan_points(layer, z)
+    assert len(pts) == int((~layer.scan.no_return).sum()) > 50 and np.all(pts[:, 2] == z)
+    assert (tmp_path / "view.rrd").stat().st_size > 0
+    # The CLI writes a recording file with --rerun-save.
+    assert (
+        run("run", DATA / "pcl_office1.pcd", "--floor", "auto", "--rerun-save", tmp_path / "c.rrd")
+        == 0
+    )
+    assert (tmp_path / "c.rrd").stat().st_size > 1000
