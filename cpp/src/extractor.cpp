@@ -87,8 +87,8 @@ Extractor::~Extractor() = default;
 Extractor::Extractor(Extractor&&) noexcept = default;
 Extractor& Extractor::operator=(Extractor&&) noexcept = default;
 
-Description Extractor::describe(const std::vector<float>& nearest, const std::vector<float>& robust,
-                                double slicing_ms) const {
+Description Extractor::segment(const std::vector<float>& nearest, const std::vector<float>& robust,
+                               double slicing_ms) const {
   const auto t0 = Clock::now();
   const int layers = config_.num_layers();
   const int readings = impl_->binner.num_readings();
@@ -119,7 +119,7 @@ Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) cons
       config_.passthrough || cloud.empty()
           ? slice_with_passthrough(cloud, config_)
           : slice_fused(&cloud[0].x, cloud.size(), sizeof(pcl::PointXYZ) / sizeof(float), config_);
-  auto out = describe(sliced.nearest, sliced.robust, ms_since(t0));
+  auto out = segment(sliced.nearest, sliced.robust, ms_since(t0));
   if (!impl_->all_warned(kNoReadings | kBelowGround)) {
     const FrameCheck check = check_frame(cloud, kCheckStep);
     impl_->frame_warnings(config_, check.valid, check.below, out);
@@ -184,7 +184,7 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
       }
     }
   }
-  auto out = describe(ranges, robust, ms_since(t0));
+  auto out = segment(ranges, robust, ms_since(t0));
   // Pose sanity, until each kind has been reported once: a sparse sample of the frame.
   if (!impl_->all_warned(kPose)) {
     const auto pose = pose_warnings(T_base_camera);
@@ -243,7 +243,7 @@ Description Extractor::process_points(const float* xyz, std::size_t n, std::size
   }
   const auto t0 = Clock::now();
   const auto sliced = slice_fused(xyz, n, stride, config_);
-  auto out = describe(sliced.nearest, sliced.robust, ms_since(t0));
+  auto out = segment(sliced.nearest, sliced.robust, ms_since(t0));
   if (!impl_->all_warned(kNoReadings | kBelowGround)) {
     const FrameCheck check = check_frame(xyz, n, stride, kCheckStep);
     impl_->frame_warnings(config_, check.valid, check.below, out);

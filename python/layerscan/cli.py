@@ -570,11 +570,11 @@ def _cmd_eval(args) -> int:
         print(f"\ntables written to {args.json}")
     if args.figure:
         from . import sim
-        from .evaluation import default_config, describe
+        from .evaluation import default_config, describe_scene
         from .plotting import plot_description
 
         spec = sim.load_scene("paper_room")
-        desc = describe(_core.Extractor(default_config()), spec, 0.0, 0)
+        desc = describe_scene(_core.Extractor(default_config()), spec, 0.0, 0)
         with atomic_path(args.figure, (), "--figure") as tmp:
             plot_description(
                 desc,

@@ -43,7 +43,7 @@ def eval_scenes(
     return specs
 
 
-def describe(extractor, spec, sigma, seed: int):
+def describe_scene(extractor, spec, sigma, seed: int):
     """Render the scene with Gaussian depth noise sigma (m), or with the structured-light model
     when sigma is "kinect", and run the extractor on it."""
     if sigma == "kinect":
@@ -99,9 +99,9 @@ def run_eval(
         truths = _sim.ground_truth(spec, config)
         # A robot's camera stays put: the per-pixel constants of the pose are computed once, by
         # a first frame that is not timed.
-        describe(extractor, spec, 0.0, 0)
+        describe_scene(extractor, spec, 0.0, 0)
         for level in levels:
-            desc = describe(extractor, spec, level, seed * 1000 + i)
+            desc = describe_scene(extractor, spec, level, seed * 1000 + i)
             for k, t in _sim.score_description(desc, truths, sigma).items():
                 table2[f"{level}"][k].add(t)
             if level == levels[0]:

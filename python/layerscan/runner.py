@@ -75,7 +75,7 @@ class SourceDescriber:
         self.floor_frames = floor_frames if source.kind != "scan" else 0
         self.floor = None
 
-    def describe(self, frame):
+    def describe_frame(self, frame):
         if frame.kind == "scan":
             s = frame.scan
             layer = self.extractor.process_scan(
@@ -100,12 +100,12 @@ class SourceDescriber:
                     continue
                 self._calibrate(held)
             for f in held or [frame]:
-                yield Described(f.index, f.stamp_ns, self.describe(f))
+                yield Described(f.index, f.stamp_ns, self.describe_frame(f))
             held = []
         if held:  # a source shorter than floor_frames: calibrate on what there is
             self._calibrate(held)
             for f in held:
-                yield Described(f.index, f.stamp_ns, self.describe(f))
+                yield Described(f.index, f.stamp_ns, self.describe_frame(f))
 
     def _calibrate(self, frames) -> None:
         self.floor = floor_of_frames(frames)

@@ -24,7 +24,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import layerscan
 from layerscan import sim
-from layerscan.evaluation import NOISE_LEVELS, describe
+from layerscan.evaluation import NOISE_LEVELS, describe_scene
 
 SETS = ("paper", "rooms", "kinect")
 
@@ -45,7 +45,7 @@ def _score_scene(job):
     sigma = sim.scoring.structured_light_sigma if set_name == "kinect" else None
     out = {}
     for level in levels:
-        tallies = sim.score_description(describe(ex, spec, level, i), truth, sigma)
+        tallies = sim.score_description(describe_scene(ex, spec, level, i), truth, sigma)
         out[f"{set_name} {level}"] = tallies
     return out
 

@@ -278,16 +278,16 @@ def test_bag_out_refuses_an_existing_folder_before_any_work(tmp_path, capsys):
 
 def test_interrupted_run_leaves_a_closed_bag_and_whole_lines(tmp_path, monkeypatch):
     src = depth_bag(tmp_path / "b", frames(3))
-    real = layerscan.runner.SourceDescriber.describe
+    real = layerscan.runner.SourceDescriber.describe_frame
     calls = []
 
-    def describe(self, frame):
+    def describe_frame(self, frame):
         calls.append(frame.index)
         if len(calls) == 3:
             raise KeyboardInterrupt
         return real(self, frame)
 
-    monkeypatch.setattr(layerscan.runner.SourceDescriber, "describe", describe)
+    monkeypatch.setattr(layerscan.runner.SourceDescriber, "describe_frame", describe_frame)
     assert (
         run(
             "run", src, "--height", 0.6, "--bag-out", tmp_path / "o", "--json", tmp_path / "o.jsonl"

@@ -13,7 +13,7 @@ import pytest
 import layerscan
 from layerscan import sim
 from layerscan.cli import main
-from layerscan.evaluation import describe
+from layerscan.evaluation import describe_scene
 import layerscan.io
 from layerscan.io import read_carmen
 
@@ -32,7 +32,7 @@ def _frames():
     "spec,level,seed", list(_frames()), ids=lambda x: getattr(x, "name", str(x))
 )
 def test_end_points_lie_on_their_primitives(spec, level, seed):
-    desc = describe(layerscan.Extractor(), spec, level, seed)
+    desc = describe_scene(layerscan.Extractor(), spec, level, seed)
     for layer in desc.layers:
         for s in layer.lines:
             n = np.array([np.cos(s.alpha), np.sin(s.alpha)])

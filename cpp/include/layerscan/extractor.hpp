@@ -37,6 +37,12 @@ class Extractor {
   Description process(const DepthImage& depth, const Intrinsics& intrinsics,
                       const Eigen::Matrix4d& T_base_camera) const;
 
+  /// The same under the Python name (process() stays for existing callers).
+  Description process_depth(const DepthImage& depth, const Intrinsics& intrinsics,
+                            const Eigen::Matrix4d& T_base_camera) const {
+    return process(depth, intrinsics, T_base_camera);
+  }
+
   /// Points in the base frame (one per row): the fused cloud path, or pcl::PassThrough with
   /// config.passthrough (the same scans). Double points are rounded to float first.
   Description process_points(const Eigen::Ref<const PointsXYZf>& points) const;
@@ -52,8 +58,8 @@ class Extractor {
   struct Impl;
   /// Scans of accumulated per-layer ranges (the nearest points, and the robust nearest surface
   /// or nothing), then their landmarks, layers in parallel.
-  Description describe(const std::vector<float>& nearest, const std::vector<float>& robust,
-                       double slicing_ms) const;
+  Description segment(const std::vector<float>& nearest, const std::vector<float>& robust,
+                      double slicing_ms) const;
 
   ExtractorConfig config_;
   std::unique_ptr<Impl> impl_;
