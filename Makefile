@@ -79,7 +79,7 @@ test-no-openni2: $(VENV)/.deps
 FUZZ_SECONDS ?= 30
 FUZZ_BUILD := build/fuzz
 CXX_HARNESSES := fuzz_process_scan fuzz_process_points fuzz_config fuzz_pcd
-PY_HARNESSES := carmen bag mcap image
+PY_HARNESSES := carmen bag mcap image config
 fuzz-build: $(VENV)/.deps
 	CC=clang CXX=clang++ $(CMAKE) -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  -DLAYERSCAN_FUZZ=ON -DLAYERSCAN_WITH_OPENNI2=OFF -DLAYERSCAN_INSTALL_CPP=OFF \

@@ -11,7 +11,10 @@ def read_json_or_yaml(path):
     """The parsed content of a .json or .yaml/.yml file; ValueError naming the file when it is
     not valid, or when YAML is asked for without PyYAML."""
     path = Path(path)
-    text = path.read_text()
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
     if path.suffix.lower() in (".yaml", ".yml"):
         try:
             import yaml  # optional dependency

@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """atheris harness for the Python-side readers (reader_checks.check): any bytes as a CARMEN log,
-a ROS 1 bag, a ROS 2 MCAP bag or a depth image (make fuzz, and a short run in make test).
+a ROS 1 bag, a ROS 2 MCAP bag, a depth image or a config file (YAML/JSON) (make fuzz, and a short run in make test).
 
-    python tests/fuzz/fuzz_readers.py carmen|bag|mcap|image [libFuzzer flags] CORPUS...
+    python tests/fuzz/fuzz_readers.py carmen|bag|mcap|image|config [libFuzzer flags] CORPUS...
 """
 
 import sys
@@ -12,7 +12,7 @@ from pathlib import Path
 import atheris
 import numpy  # noqa: F401  (not instrumented: its coverage is not ours to explore)
 
-with atheris.instrument_imports(include=["layerscan", "rosbags"]):
+with atheris.instrument_imports(include=["layerscan", "rosbags", "yaml"]):
     import rosbags.highlevel  # noqa: F401
     import rosbags.rosbag1  # noqa: F401
     import rosbags.rosbag2  # noqa: F401

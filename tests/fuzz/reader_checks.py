@@ -6,10 +6,17 @@ ValueError / OSError naming the file; any other exception is a bug."""
 from pathlib import Path
 
 from layerscan import Intrinsics, io, sources
+from layerscan.config_file import load_config
 
-KINDS = ("carmen", "bag", "mcap", "image")
+KINDS = ("carmen", "bag", "mcap", "image", "config")
 METADATA = Path(__file__).parent / "mcap_metadata.yaml"
-NAMES = {"carmen": "x.log", "bag": "x.bag", "mcap": "bag/bag.mcap", "image": "x.png"}
+NAMES = {
+    "carmen": "x.log",
+    "bag": "x.bag",
+    "mcap": "bag/bag.mcap",
+    "image": "x.png",
+    "config": "x.yaml",
+}
 
 
 def check(kind: str, data: bytes, work: Path) -> None:
@@ -24,6 +31,8 @@ def check(kind: str, data: bytes, work: Path) -> None:
             io.read_carmen(path)
         elif kind == "image":
             io.read_depth_image(path)
+        elif kind == "config":
+            load_config(path)
         else:
             with sources.open_source(named, intrinsics=Intrinsics()) as src:
                 for _ in src:
