@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Reading .pcd point-cloud files (PCL's own reader: ASCII, binary and binary_compressed).
+// Reading .pcd point-cloud files (ASCII, binary and binary_compressed, PCL's format): parsed
+// here after a strict header check, PCL's own reader crashed on slightly malformed headers.
 #pragma once
 
 #include <cstdint>
