@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "depth_projection.hpp"
 
+#include "thread_pool.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -136,7 +138,7 @@ void bin_row(const Pixel* row, const std::int16_t* reading, const float* r_per_d
 }  // namespace
 
 DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
-                               const Eigen::Matrix4d& T, int width, int height)
+                               const Eigen::Matrix4d& T, int width, int height, ThreadPool* pool)
     : binner_(c),
       heights_(c.layer_heights.begin(), c.layer_heights.end()),
       intrinsics_(k),
@@ -166,25 +168,82 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
   if (under_camera_) {
     reading_.resize(n);
     r_per_depth_.resize(n);
-  } else {
-    x_per_depth_.resize(n);
-    y_per_depth_.resize(n);
+    const double inv = 1.0 / c.angle_increment;
+    for (int e = 0; e <= readings_; ++e) {
+      const double theta = c.angle_min + (e - 0.5) / inv;
+      edge_cos_.push_back(std::cos(theta));
+      edge_sin_.push_back(std::sin(theta));
+    }
+    walkable_ = c.angle_min - 0.5 * c.angle_increment > -M_PI / 2 + 1e-6 &&
+                c.angle_min + (readings_ - 0.5) * c.angle_increment < M_PI / 2 - 1e-6;
+    const auto rows = [&](int chunk, int chunks) {
+      for (int v = height * chunk / chunks; v < height * (chunk + 1) / chunks; ++v) fill_row(v, R);
+    };
+    const int chunks = pool ? std::min(pool->size(), height) : 1;
+    if (chunks > 1)
+      pool->parallel_for(chunks, [&](int i) { rows(i, chunks); });
+    else
+      rows(0, 1);
+    return;
   }
+  x_per_depth_.resize(n);
+  y_per_depth_.resize(n);
   for (int v = 0; v < height; ++v) {
     for (int u = 0; u < width; ++u) {
       const std::size_t p = static_cast<std::size_t>(v) * width + u;
       // Ray of one metre of depth along the optical axis, in the base frame.
       const Eigen::Vector3d ray = R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
-      if (under_camera_) {
-        const double h = std::hypot(ray.x(), ray.y());
-        r_per_depth_[p] = static_cast<float>(h);
-        reading_[p] =
-            static_cast<std::int16_t>(h > 0 ? binner_.bin(std::atan2(ray.y(), ray.x())) : -1);
-      } else {
-        x_per_depth_[p] = static_cast<float>(ray.x());
-        y_per_depth_[p] = static_cast<float>(ray.y());
-      }
+      x_per_depth_[p] = static_cast<float>(ray.x());
+      y_per_depth_[p] = static_cast<float>(ray.y());
     }
+  }
+}
+
+/// Row v of the under-camera case: per pixel its horizontal distance per metre of depth and its
+/// reading. The ray of pixel u is a + u b (linear in u), so its bearing moves monotonically
+/// along the row; where every reading's edge lies within (-pi/2, pi/2) and the ray points
+/// forward, the reading follows from the previous pixel's by testing the edges next to it
+/// (which side of an edge the ray lies on: one cross product), instead of an atan2 per pixel.
+void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R) {
+  const Intrinsics& k = intrinsics_;
+  const Eigen::Vector3d a = R * Eigen::Vector3d(-k.cx / k.fx, (v - k.cy) / k.fy, 1.0);
+  const Eigen::Vector3d b = R.col(0) / k.fx;
+  const std::size_t p0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(width_);
+  constexpr int kUnknown = std::numeric_limits<int>::min();
+  // -1: below the field of view, readings_: above it (raw readings, kept while walking).
+  int j = kUnknown;
+  auto at_or_above = [&](int e, double x, double y) {  // bearing >= edge e
+    return y * edge_cos_[static_cast<std::size_t>(e)] -
+               x * edge_sin_[static_cast<std::size_t>(e)] >=
+           0;
+  };
+  // The horizontal distances first, in a loop that vectorises.
+  float* r = r_per_depth_.data() + p0;
+  const float ax = static_cast<float>(a.x()), ay = static_cast<float>(a.y());
+  const float bx = static_cast<float>(b.x()), by = static_cast<float>(b.y());
+  for (int u = 0; u < width_; ++u) {
+    const float x = ax + static_cast<float>(u) * bx, y = ay + static_cast<float>(u) * by;
+    r[u] = std::sqrt(x * x + y * y);
+  }
+  for (int u = 0; u < width_; ++u) {
+    const double x = a.x() + u * b.x(), y = a.y() + u * b.y();
+    if (!(r[u] > 0) || !(x * x + y * y > 0)) {
+      reading_[p0 + u] = -1;
+      j = kUnknown;
+      continue;
+    }
+    if (!walkable_ || !(x > 0)) {
+      reading_[p0 + u] = static_cast<std::int16_t>(binner_.bin(std::atan2(y, x)));
+      j = kUnknown;
+      continue;
+    }
+    if (j == kUnknown) {  // the row's first forward ray: its raw reading, one atan2
+      const int bin = binner_.bin(std::atan2(y, x));
+      j = bin >= 0 ? bin : (at_or_above(0, x, y) ? readings_ : -1);
+    }
+    while (j < readings_ && at_or_above(j + 1, x, y)) ++j;
+    while (j >= 0 && !at_or_above(j, x, y)) --j;
+    reading_[p0 + u] = static_cast<std::int16_t>(j < readings_ ? j : -1);
   }
 }
 

@@ -14,6 +14,8 @@
 
 namespace layerscan {
 
+class ThreadPool;
+
 /// The scatter-min keeps kLanes copies of the scans, used in turn, so that neighbouring pixels
 /// of one reading do not wait on each other's store; each copy has one extra cell that takes
 /// the pixels which make no point.
@@ -52,8 +54,13 @@ void accumulate_window(const PackedPixels& pixels, const float* limits, WindowSu
 
 class DepthProjector {
  public:
+  /// The per-pixel constants of one camera pose, computed on pool's threads when given.
   DepthProjector(const ExtractorConfig& config, const Intrinsics& intrinsics,
-                 const Eigen::Matrix4d& T_base_camera, int width, int height);
+                 const Eigen::Matrix4d& T_base_camera, int width, int height,
+                 ThreadPool* pool = nullptr);
+
+  /// Pixel p's reading (-1: none), for tests.
+  int reading_of_pixel(std::size_t p) const { return under_camera_ ? reading_[p] : -2; }
 
   bool matches(const Intrinsics& intrinsics, const Eigen::Matrix4d& T_base_camera, int width,
                int height) const;
@@ -78,6 +85,8 @@ class DepthProjector {
  private:
   template <typename Pixel, typename Sink>
   void project_rows(const DepthImage& depth, int row_begin, int row_end, const Sink& sink) const;
+  /// Row v's constants of the under-camera case (see fill_row in the .cpp).
+  void fill_row(int v, const Eigen::Matrix3d& R);
 
   std::size_t cells_ = 0, cells_per_lane_ = 0;
 
@@ -97,6 +106,11 @@ class DepthProjector {
   std::vector<std::int16_t> reading_;             ///< per pixel, -1 outside the field of view
   std::vector<float> r_per_depth_;                ///< horizontal distance per metre of depth
   std::vector<float> x_per_depth_, y_per_depth_;  ///< general case: base x, y per metre of depth
+  // The readings' edges (bearing of the lower edge of reading k, k = 0 .. readings), as unit
+  // vectors: with every edge within (-pi/2, pi/2) (walkable_), a row's readings are found by
+  // walking over them instead of one atan2 per pixel.
+  bool walkable_ = false;
+  std::vector<double> edge_cos_, edge_sin_;
 };
 
 }  // namespace layerscan

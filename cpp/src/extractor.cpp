@@ -4,9 +4,11 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <list>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -48,7 +50,9 @@ struct Extractor::Impl {
   ScanBinner binner;
   ThreadPool pool;
   std::mutex projector_mutex;
-  std::optional<DepthProjector> projector;  // the cache of per-pixel constants
+  /// The per-pixel constants of the last poses (cameras), the most recent first.
+  static constexpr std::size_t kPoses = 4;
+  std::list<DepthProjector> projectors;
   std::vector<std::vector<float>> partial;  // per-worker ranges of the fused path
   std::vector<float> limits;                // per cell: the robust window's upper end
   std::vector<PackedPixels> packed;         // per worker: the binned pixels, for that window
@@ -140,9 +144,18 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
   {
     // One frame at a time owns the cached per-pixel constants and the per-worker buffers.
     std::lock_guard<std::mutex> lock(impl_->projector_mutex);
-    auto& projector = impl_->projector;
-    if (!projector || !projector->matches(intrinsics, T_base_camera, depth.width, depth.height))
-      projector.emplace(config_, intrinsics, T_base_camera, depth.width, depth.height);
+    auto& cache = impl_->projectors;
+    auto hit = std::find_if(cache.begin(), cache.end(), [&](const DepthProjector& p) {
+      return p.matches(intrinsics, T_base_camera, depth.width, depth.height);
+    });
+    if (hit != cache.end()) {
+      cache.splice(cache.begin(), cache, hit);
+    } else {
+      if (cache.size() == Impl::kPoses) cache.pop_back();
+      cache.emplace_front(config_, intrinsics, T_base_camera, depth.width, depth.height,
+                          &impl_->pool);
+    }
+    DepthProjector* projector = &cache.front();
     const int chunks = std::min(impl_->pool.size(), depth.height);
     auto& partial = impl_->partial;
     partial.resize(static_cast<std::size_t>(chunks));

@@ -15,6 +15,8 @@ layerscan_add_test(test_config)
 layerscan_add_test(test_virtual_laser)
 layerscan_add_test(test_segmentation)
 layerscan_add_test(test_floor)
+layerscan_add_test(test_depth_projection)  # the core's private depth_projection.hpp
+target_include_directories(test_depth_projection PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(test_floor PRIVATE layerscan::sim)
 if(LAYERSCAN_WITH_OPENNI2)
   layerscan_add_test(test_openni2_grabber)
