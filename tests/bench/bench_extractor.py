@@ -57,6 +57,27 @@ def main() -> None:
     layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1)).process_depth(depth_mm, K, T)
     first = (time.perf_counter() - t0) * 1e3
     print(f"first frame of a new pose (per-pixel constants computed): {first:.2f} ms")
+    # A new pose every frame (a tilting head, an IMU-levelled camera) and two cameras taking
+    # turns, interleaved with the fixed pose.
+    poses = [
+        layerscan.camera_pose(spec.camera_height, 0.001 * i, 0.0005 * i) for i in range(1, 400)
+    ]
+    other = layerscan.camera_pose(spec.camera_height + 0.02, 0.0, 0.0)
+    ex.process_depth(depth_mm, K, T)
+    fixed_ms, new_ms, turns_ms = [], [], []
+    for i in range(max(args.repeat // 2, 20)):
+        fixed_ms.append(median_ms(lambda: ex.process_depth(depth_mm, K, T), 1))
+        new_ms.append(
+            median_ms(lambda i=i: ex.process_depth(depth_mm, K, poses[i % len(poses)]), 1)
+        )
+        turns_ms.append(
+            median_ms(lambda i=i: ex.process_depth(depth_mm, K, other if i % 2 else T), 1)
+        )
+    f0, n0, t0_ = (float(np.median(x)) for x in (fixed_ms, new_ms, turns_ms))
+    print(
+        f"process_depth, 1 thread: fixed pose {f0:.2f} ms, a new pose every frame {n0:.2f} ms "
+        f"(x{n0 / f0:.2f}), two cameras taking turns {t0_:.2f} ms (x{t0_ / f0:.2f})"
+    )
 
     pts = (
         np.stack(np.meshgrid(np.arange(640), np.arange(480)), -1).reshape(-1, 2) - [319.5, 239.5]
