@@ -32,9 +32,10 @@ def _config(path, preset=None):
     return load_config(path, base)
 
 
-def _pose_args(args, camera) -> dict:
-    """Keyword arguments of the grabber for the pose: explicit --height/--pitch/--roll first,
-    then --floor auto, then the config file's camera section, then the defaults."""
+def _pose_of(args, camera) -> dict:
+    """The pose the flags ask for: {"floor_frames": N} for --floor auto, else height, pitch and
+    roll from explicit --height/--pitch/--roll, then the config file's camera section, then the
+    defaults."""
     given = {
         k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None
     }
@@ -44,7 +45,14 @@ def _pose_args(args, camera) -> dict:
         if args.floor_frames < 1:
             raise ValueError(f"--floor-frames: must be at least 1, got {args.floor_frames}")
         return {"floor_frames": args.floor_frames}
-    pose = {**DEFAULT_POSE, **(camera or {}), **given}
+    return {**DEFAULT_POSE, **(camera or {}), **given}
+
+
+def _pose_args(args, camera) -> dict:
+    """Keyword arguments of the grabber (and of a file stream) for the pose."""
+    pose = _pose_of(args, camera)
+    if "floor_frames" in pose:
+        return pose
     return {"T_base_camera": _core.camera_pose(pose["height"], pose["pitch"], pose["roll"])}
 
 
@@ -657,20 +665,14 @@ def _cmd_ros(args) -> int:
     except ImportError as e:
         raise ValueError(str(e)) from None
     config, camera = _run_config(args)
-    given = {
-        k: getattr(args, k) for k in ("height", "pitch", "roll") if getattr(args, k) is not None
-    }
-    if args.floor == "auto" and given:
-        raise ValueError("--floor auto finds height, pitch and roll: give it or them, not both")
-    _require(args.floor_frames >= 1, f"--floor-frames: must be at least 1, got {args.floor_frames}")
-    pose = {**DEFAULT_POSE, **(camera or {}), **given}
+    pose = {**DEFAULT_POSE, "floor_frames": 0, **_pose_of(args, camera)}  # the rules of 'run'
     return ros.main(
         ["layerscan", *args.ros_args],
         config,
         pose["height"],
         pose["pitch"],
         pose["roll"],
-        args.floor_frames if args.floor == "auto" else 0,
+        pose["floor_frames"],
     )
 
 
@@ -732,10 +734,9 @@ def add_run_outputs(p) -> None:
     p.add_argument("--rerun-save", help="write the rerun view to this .rrd file instead")
 
 
-def add_run_options(p) -> None:
-    """How 'layerscan run' reads and describes a source: the options 'layerscan batch' passes
-    on to it."""
-    lens = _core.Intrinsics()
+def add_pose_and_config_options(p) -> None:
+    """The camera pose (or --floor auto) and the config (--preset, --config, --layers): shared
+    by 'run', 'batch' and 'ros'."""
     p.add_argument(
         "--height",
         type=float,
@@ -765,6 +766,13 @@ def add_run_options(p) -> None:
         "--layers",
         help="layer_heights: the bands' boundaries (m), comma-separated, rising: 0.1,0.3,0.5 gives two layers",
     )
+
+
+def add_run_options(p) -> None:
+    """How 'layerscan run' reads and describes a source: the options 'layerscan batch' passes
+    on to it."""
+    lens = _core.Intrinsics()
+    add_pose_and_config_options(p)
     p.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
     p.add_argument(
         "--topic",
@@ -923,22 +931,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="run the ROS 2 node: depth images in, layer scans and landmark "
         "markers out (needs the ros extra); ROS arguments after --ros-args",
     )
-    o.add_argument(
-        "--height", type=float, help=f"camera height (m; default {DEFAULT_POSE['height']:g})"
-    )
-    o.add_argument("--pitch", type=float, help="camera pitch, positive down (rad; default 0)")
-    o.add_argument("--roll", type=float, help="camera roll (rad; default 0)")
-    o.add_argument(
-        "--floor", choices=["auto"], help="'auto': the pose from the floor of the first frames"
-    )
-    o.add_argument("--floor-frames", type=int, default=10, help="frames --floor auto looks at")
-    o.add_argument(
-        "--preset",
-        choices=_core.ExtractorConfig.preset_names(),
-        help="the sensor's config (default: kinect); --config fields go on top",
-    )
-    o.add_argument("--config", help="JSON/YAML file of ExtractorConfig fields and a camera pose")
-    o.add_argument("--layers", help="layer_heights: the bands' boundaries (m), comma-separated")
+    add_pose_and_config_options(o)
     o.set_defaults(func=_cmd_ros, ros_args=[])
     g = sub.add_parser("config", help="print the config as a YAML file for --config")
     g.add_argument("--dump", action="store_true", help="print every field with its value")
