@@ -17,10 +17,13 @@ namespace {
 
 /// What bin_row needs besides the row itself.
 constexpr int kRowBlock = 256;  // pixels binned at a time
+/// Up to this many bands a pass per plane is the fastest way to the band (measured).
+constexpr int kLoopBands = 8;
 
 struct RowConstants {
   float scale, d_min, d_max, r_min, r_max, tz, z_du;
   const float* heights;
+  float inv_spacing;  ///< > 0: the planes are evenly spaced, 1 / spacing (m^-1); 0: they are not
   int bands, readings, none;  ///< none: the extra cell of pixels that make no point
   std::size_t cells_per_lane;
 };
@@ -88,10 +91,26 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
       range[i] = r;
       cell[i] = ok ? j : none;
     }
-    // band_of(), as a loop over the planes outside the loop over the pixels.
-    for (int b = 1; b < bands; ++b) {
-      const float plane = k.heights[b];
-      for (int i = 0; i < n; ++i) cell[i] += (cell[i] != none && height[i] >= plane) ? readings : 0;
+    if (k.inv_spacing > 0 && bands > kLoopBands) {
+      // Many evenly spaced planes: the band from the height, then checked against the planes
+      // on either side (the estimate is off by one at most), instead of a pass per plane.
+      const float* planes = k.heights;
+      for (int i = 0; i < n; ++i) {
+        if (cell[i] == none) continue;
+        int b = std::clamp(static_cast<int>((height[i] - h_lo) * k.inv_spacing), 0, bands - 1);
+        if (b + 1 < bands && height[i] >= planes[b + 1])
+          ++b;
+        else if (height[i] < planes[b])
+          --b;
+        cell[i] += b * readings;
+      }
+    } else {
+      // band_of(), as a loop over the planes outside the loop over the pixels.
+      for (int b = 1; b < bands; ++b) {
+        const float plane = k.heights[b];
+        for (int i = 0; i < n; ++i)
+          cell[i] += (cell[i] != none && height[i] >= plane) ? readings : 0;
+      }
     }
     // The pixels that make a point, packed in place (m <= i): the sink sees only those.
     int m = 0;
@@ -157,6 +176,12 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
   if (readings_ > 32767)
     throw std::invalid_argument("angle_increment: too many readings for a depth image");
   cells_ = static_cast<std::size_t>(readings_) * (heights_.size() - 1);
+  // Evenly spaced planes (within float rounding) allow the kernel's direct band estimate.
+  const double spacing = (heights_.back() - heights_.front()) / (heights_.size() - 1);
+  bool even = spacing > 0;
+  for (std::size_t i = 1; i < heights_.size() && even; ++i)
+    even = std::abs((heights_[i] - heights_[i - 1]) - spacing) < 1e-4 * spacing;
+  inv_spacing_ = even ? static_cast<float>(1.0 / spacing) : 0.0f;
   cells_per_lane_ = cells_ + 1;
   const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
@@ -310,17 +335,9 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
   const auto* bytes = static_cast<const unsigned char*>(depth.data);
   const float* h = heights_.data();
   const int bands = static_cast<int>(heights_.size()) - 1;
-  const RowConstants k{scale,
-                       depth_min_,
-                       depth_max_,
-                       range_min_,
-                       range_max_,
-                       tz_,
-                       z_du_,
-                       h,
-                       bands,
-                       readings_,
-                       static_cast<int>(cells_),
+  const RowConstants k{scale,          depth_min_, depth_max_, range_min_,
+                       range_max_,     tz_,        z_du_,      h,
+                       inv_spacing_,   bands,      readings_,  static_cast<int>(cells_),
                        cells_per_lane_};
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);

@@ -92,6 +92,7 @@ class DepthProjector {
 
   ScanBinner binner_;
   std::vector<float> heights_;  ///< the cutting planes, as floats for the per-pixel test
+  float inv_spacing_ = 0;       ///< 1 / their spacing when evenly spaced, else 0
   Intrinsics intrinsics_;
   Eigen::Matrix4d T_;
   int width_, height_, readings_;

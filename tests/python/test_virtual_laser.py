@@ -125,6 +125,26 @@ def test_fused_depth_path_agrees_with_passthrough(extractor, config, T):
     assert hits > 500
 
 
+@pytest.mark.filterwarnings("ignore::layerscan.PoseWarning")
+@pytest.mark.parametrize("n", [12, 50])
+def test_many_even_layers_agree_with_passthrough(n):
+    """More than a few evenly spaced bands take the kernel's direct band estimate: the same
+    scans as the cloud path, in every band."""
+    config = layerscan.ExtractorConfig(layer_heights=list(np.linspace(0.05, 1.45, n + 1)))
+    extractor = layerscan.Extractor(config)
+    T = pitched_camera(0.8, 0.2)
+    K = layerscan.Intrinsics(**KINECT)
+    depth = _clutter(np.random.default_rng(11), KINECT, T, config)
+    fused = extractor.process_depth(depth, K, T)
+    sliced = extractor.process_points(back_project(depth, KINECT, T))
+    seen = 0
+    for a, b in zip(fused.layers, sliced.layers):
+        np.testing.assert_array_equal(a.scan.no_return, b.scan.no_return)
+        np.testing.assert_allclose(a.scan.ranges, b.scan.ranges, atol=1e-4)
+        seen += (~a.scan.no_return).any()
+    assert seen >= n // 2
+
+
 def test_non_contiguous_depth_is_accepted(extractor):
     K = layerscan.Intrinsics(**KINECT)
     big = np.full((480, 1280), 2000, np.uint16)
