@@ -30,6 +30,7 @@ try:
         ParameterDescriptor,
         SetParametersResult,
     )
+    from rclpy.event_handler import SubscriptionEventCallbacks
     from rclpy.node import Node
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import CameraInfo, Image, LaserScan, PointCloud2
@@ -150,11 +151,12 @@ class LayerscanNode(Node):
 
         self.declare_parameter(
             "input_qos",
-            "reliable",
+            "both",
             ParameterDescriptor(
-                description="reliability of the input subscriptions: 'reliable' (matches reliable "
-                "publishers, the ROS default, and delivers large images whole between "
-                "processes) or 'best_effort' (also matches sensor-data publishers)",
+                description="reliability of the input subscriptions: 'both' (a reliable and a "
+                "best-effort subscription per input, a frame taken once: reliable publishers "
+                "deliver every large image whole, sensor-data publishers match too), "
+                "'reliable' or 'best_effort'",
                 read_only=True,
             ),
         )
@@ -177,33 +179,67 @@ class LayerscanNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self._queue = _Latest()
-        qos = self._input_qos()
-        self.create_subscription(CameraInfo, "/camera/depth/camera_info", self._on_info, qos)
-        self.create_subscription(
-            Image, "/camera/depth/image_raw", lambda m: self._queue.put(("depth", m)), qos
-        )
-        points = self.get_parameter("points_topic").value
-        if points:
-            self.create_subscription(
-                PointCloud2, points, lambda m: self._queue.put(("points", m)), qos
-            )
-        scan = self.get_parameter("scan_topic").value
-        if scan:
-            self.create_subscription(LaserScan, scan, lambda m: self._queue.put(("scan", m)), qos)
+        self._seen: dict = {}  # (kind, stamp, frame_id) -> copies delivered by each subscription
+        inputs = [
+            (CameraInfo, "/camera/depth/camera_info", "info"),
+            (Image, "/camera/depth/image_raw", "depth"),
+        ]
+        if self.get_parameter("points_topic").value:
+            inputs.append((PointCloud2, self.get_parameter("points_topic").value, "points"))
+        if self.get_parameter("scan_topic").value:
+            inputs.append((LaserScan, self.get_parameter("scan_topic").value, "scan"))
+        # With both, a best-effort publisher is incompatible with the reliable subscription by
+        # design (the other one hears it): no warning for that.
+        quiet = SubscriptionEventCallbacks(incompatible_qos=lambda event: None)
+        for s, qos in enumerate(self._input_qos()):
+            for msg_type, topic, kind in inputs:
+                self.create_subscription(
+                    msg_type,
+                    topic,
+                    lambda m, k=kind, s=s: self._on_input(k, m, s),
+                    qos,
+                    event_callbacks=quiet,
+                )
         self._running = True
         self._worker = threading.Thread(target=self._work, name="layerscan-worker", daemon=True)
         self._worker.start()
         self.create_timer(1.0, self._publish_diagnostics)
 
-    def _input_qos(self) -> QoSProfile:
+    def _input_qos(self) -> list:
         name = self.get_parameter("input_qos").value
         policies = {
-            "reliable": ReliabilityPolicy.RELIABLE,
-            "best_effort": ReliabilityPolicy.BEST_EFFORT,
+            "reliable": [ReliabilityPolicy.RELIABLE],
+            "best_effort": [ReliabilityPolicy.BEST_EFFORT],
+            "both": [ReliabilityPolicy.RELIABLE, ReliabilityPolicy.BEST_EFFORT],
         }
         if name not in policies:
-            raise ValueError(f"input_qos: expected 'reliable' or 'best_effort', got '{name}'")
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2, reliability=policies[name])
+            raise ValueError(
+                f"input_qos: expected 'both', 'reliable' or 'best_effort', got '{name}'"
+            )
+        return [
+            QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=2, reliability=r)
+            for r in policies[name]
+        ]
+
+    def _on_input(self, kind: str, msg, subscription: int = 0) -> None:
+        """A message from one of an input's subscriptions (input_qos 'both': two). The n-th
+        message of a stamp is taken from whichever subscription brings it first, its copy from
+        the other is dropped: a reliable publisher's frames are described once, and a stream
+        whose stamps never change still is described frame by frame."""
+        key = (kind, msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id)
+        with self._lock:
+            counts = self._seen.setdefault(key, [0, 0])
+            counts[subscription] += 1
+            fresh = counts[subscription] > counts[1 - subscription]
+            if len(self._seen) > 256:  # forget the oldest stamps
+                for old in list(self._seen)[:128]:
+                    del self._seen[old]
+        if not fresh:
+            return
+        if kind == "info":
+            self._on_info(msg)
+        else:
+            self._queue.put((kind, msg))
 
     # --- parameters ---------------------------------------------------------------------
 

@@ -298,3 +298,56 @@ def test_floor_auto_in_a_python_program(ros):
         executor.remove_node(node)
         executor.remove_node(peer.node)
         node.destroy_node()
+
+
+def test_frames_without_stamps_and_from_best_effort_publishers(ros):
+    """input_qos 'both': a sensor-data (best-effort) publisher is heard too, and a stream that
+    never sets its stamps is still described frame by frame, each frame once."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import qos_profile_sensor_data
+
+    from layerscan.ros import LayerscanNode
+
+    peer, _ = ros
+    node = LayerscanNode(height=HEIGHT, pitch=PITCH)
+    from rclpy.event_handler import PublisherEventCallbacks
+
+    sensor = peer.node.create_publisher(
+        Image,
+        "/camera/depth/image_raw",
+        qos_profile_sensor_data,
+        event_callbacks=PublisherEventCallbacks(incompatible_qos=lambda event: None),
+    )
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.add_node(peer.node)
+    try:
+
+        def spin(seconds, until):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end and not until():
+                executor.spin_once(timeout_sec=0.05)
+            return until()
+
+        assert spin(20, lambda: peer.image.get_subscription_count() >= 2)
+        for _ in range(5):
+            peer.send_info(0)
+            spin(0.1, lambda: False)
+        depth = frames(1, seed=150)[0]
+        before = node.frames
+        for i in range(3):  # stamp 0 every time, from the reliable publisher
+            peer.send_depth(depth, 0)
+            assert spin(10, lambda i=i: node.frames >= before + i + 1), f"frame {i} not described"
+        spin(0.5, lambda: False)
+        assert node.frames == before + 3  # each frame once, not once per subscription
+        m = Image(
+            height=depth.shape[0], width=depth.shape[1], encoding="16UC1", step=depth.shape[1] * 2
+        )
+        m.data = depth.tobytes()
+        m.header.stamp.sec = 7
+        sensor.publish(m)  # best effort: the node's second subscription matches it
+        assert spin(10, lambda: node.frames >= before + 4)
+    finally:
+        executor.remove_node(node)
+        executor.remove_node(peer.node)
+        node.destroy_node()
