@@ -13,10 +13,9 @@ namespace layerscan {
 SlicedRanges slice_fused(const float* xyz, std::size_t n, std::size_t stride,
                          const ExtractorConfig& config) {
   const ScanBinner binner(config);
-  const int layers = config.num_layers();
   const int readings = binner.num_readings();
-  const std::size_t size = static_cast<std::size_t>(layers) * readings;
-  SlicedRanges out{std::vector<float>(size, ScanBinner::empty()), {}};
+  SlicedRanges out = empty_ranges(config);
+  const std::size_t size = out.nearest.size();
   // The bands as PassThrough cuts them: float limits, z in [h_i, h_(i+1)) (section III).
   std::vector<float> planes(config.layer_heights.begin(), config.layer_heights.end());
   const float lo = planes.front(), hi = planes.back();
@@ -48,7 +47,6 @@ SlicedRanges slice_fused(const float* xyz, std::size_t n, std::size_t stride,
   if (!robust) return out;
   // The robust nearest surface: the mean of the binned ranges within the window of each
   // reading's minimum, summed in point order as the reference path sums them.
-  out.robust.assign(size, ScanBinner::empty());
   std::vector<double> sum(size, 0.0);
   std::vector<int> count(size, 0);
   for (std::size_t k = 0; k < cell_of.size(); ++k) {

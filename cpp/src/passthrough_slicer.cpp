@@ -12,15 +12,21 @@
 
 namespace layerscan {
 
+SlicedRanges empty_ranges(const ExtractorConfig& config) {
+  const std::size_t size = static_cast<std::size_t>(config.num_layers()) *
+                           static_cast<std::size_t>(ScanBinner(config).num_readings());
+  SlicedRanges out{std::vector<float>(size, ScanBinner::empty()), {}};
+  if (config.robust_scan) out.robust.assign(size, ScanBinner::empty());
+  return out;
+}
+
 SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                     const ExtractorConfig& config) {
   const ScanBinner binner(config);
   const int layers = config.num_layers();
   const int readings = binner.num_readings();
-  const std::size_t size = static_cast<std::size_t>(layers) * readings;
-  SlicedRanges out{std::vector<float>(size, ScanBinner::empty()), {}};
+  SlicedRanges out = empty_ranges(config);
   auto& ranges = out.nearest;
-  if (config.robust_scan) out.robust.assign(size, ScanBinner::empty());
   if (cloud.empty()) return out;
 
   // PassThrough takes shared pointers; an aliasing pointer avoids copying the caller's cloud.

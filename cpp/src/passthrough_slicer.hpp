@@ -17,6 +17,9 @@ struct SlicedRanges {
   std::vector<float> nearest, robust;
 };
 
+/// Every reading of every layer empty (the robust ones too, with robust_scan).
+SlicedRanges empty_ranges(const ExtractorConfig& config);
+
 /// The cloud is in the base frame.
 SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                     const ExtractorConfig& config);

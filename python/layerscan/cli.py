@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from . import _core
+from .io import DEPTH_FORMATS
 
 # The camera pose without --height/--pitch/--roll, --floor auto or a config file's camera section.
 DEFAULT_POSE = {"height": 0.6, "pitch": 0.0, "roll": 0.0}
@@ -793,7 +794,7 @@ def add_run_options(p) -> None:
     )
     p.add_argument(
         "--depth-format",
-        choices=["raw", "tum", "sun", "nyu"],
+        choices=DEPTH_FORMATS,
         default="raw",
         help="depth images: the dataset's encoding",
     )
@@ -877,7 +878,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         help="metres per unit of the images (default 0.001; TUM's depth.txt 0.0002)",
     )
-    c.add_argument("--depth-format", choices=["raw", "tum", "sun", "nyu"], default="raw")
+    c.add_argument("--depth-format", choices=DEPTH_FORMATS, default="raw")
     c.add_argument("--fx", type=float, default=lens.fx)
     c.add_argument("--fy", type=float, default=lens.fy)
     c.add_argument("--cx", type=float, help="principal point (px; default the centre); bags only")

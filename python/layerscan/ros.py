@@ -14,7 +14,6 @@ thread behind a queue of one: the newest frame wins, and the drops are counted o
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 
@@ -41,8 +40,16 @@ except ImportError as e:  # pragma: no cover - depends on the environment
     ) from e
 
 from . import _core, ros_messages
-from .runner import ScanDescription, to_base
-from .sources import depth_of_image, intrinsics_of_info, points_of_cloud, record_of_scan
+from .cli import DEFAULT_POSE
+from .runner import describe_frame, floor_of_frames
+from .sources import (
+    Frame,
+    _stamp_of,
+    depth_of_image,
+    intrinsics_of_info,
+    points_of_cloud,
+    record_of_scan,
+)
 
 POSE_KEYS = ("height", "pitch", "roll")
 
@@ -102,9 +109,9 @@ class LayerscanNode(Node):
     def __init__(
         self,
         config: _core.ExtractorConfig | None = None,
-        height: float = 0.6,
-        pitch: float = 0.0,
-        roll: float = 0.0,
+        height: float = DEFAULT_POSE["height"],
+        pitch: float = DEFAULT_POSE["pitch"],
+        roll: float = DEFAULT_POSE["roll"],
         floor_frames: int = 0,
         node_name: str = "layerscan",
         **kwargs,
@@ -297,48 +304,24 @@ class LayerscanNode(Node):
         self.last_error = why
         self.get_logger().warning(f"frame skipped: {why}")
 
-    def _frame_of(self, kind: str, msg):
-        """(kind, stamp_ns, payload) of a message; ValueError when it is malformed."""
-        stamp = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+    def _frame_of(self, kind: str, msg) -> Frame:
+        """The sources.Frame of a message; ValueError when it is malformed."""
+        stamp = _stamp_of(msg, 0)
         if kind == "depth":
             if self._intrinsics is None:
                 raise ValueError("no camera_info received yet")
             depth, scale = depth_of_image(msg)
-            return kind, stamp, (depth, scale, self._intrinsics)
+            return Frame(0, stamp, depth=depth, depth_scale=scale, intrinsics=self._intrinsics)
         if kind == "points":
-            return kind, stamp, points_of_cloud(msg)
-        return kind, stamp, record_of_scan(msg)
-
-    def _describe(self, extractor, T, kind, payload):
-        if kind == "depth":
-            depth, scale, k = payload
-            return extractor.process_depth(depth, k, T, scale)
-        if kind == "points":
-            return extractor.process_points(to_base(payload, T))
-        r = payload
-        layer = extractor.process_scan(
-            r.ranges,
-            r.angle_min,
-            r.angle_increment,
-            r.max_range if math.isfinite(r.max_range) and r.max_range > 0 else None,
-        )
-        return ScanDescription([layer], {"total": layer.time_ms})
+            return Frame(0, stamp, points=points_of_cloud(msg))
+        return Frame(0, stamp, scan=record_of_scan(msg))
 
     def _floor_pose(self, frame):
         """Holds frames back until floor_frames are in, then the floor's pose (None before)."""
         self._held.append(frame)
         if len(self._held) < self._floor_frames:
             return None
-        depth = [f for f in self._held if f[0] == "depth"]
-        if depth:
-            self.floor = _core.estimate_floor(
-                [f[2][0] for f in depth], depth[0][2][2], depth[0][2][1]
-            )
-        else:
-            self.floor = _core.estimate_floor(
-                np.concatenate([f[2].reshape(-1, 3) for f in self._held if f[0] == "points"])
-            )
-        f = self.floor
+        self.floor = f = floor_of_frames([h for h in self._held if h.kind == self._held[0].kind])
         self.get_logger().info(
             f"floor: height {f.height:.3f} m, pitch {f.pitch:.4f} rad, roll {f.roll:.4f} rad"
         )
@@ -359,7 +342,7 @@ class LayerscanNode(Node):
                     self._extractor = _core.Extractor(self._config)
                 extractor, T = self._extractor, self._T
             frames = [frame]
-            if T is None and frame[0] != "scan":
+            if T is None and frame.kind != "scan":
                 try:
                     T = self._floor_pose(frame)
                 except ValueError as e:  # no floor in these frames: try the next ones
@@ -371,16 +354,17 @@ class LayerscanNode(Node):
                 with self._lock:
                     self._T = T
                 frames, self._held = self._held, []
-            for kind, stamp, payload in frames:
-                self._process(extractor, T, kind, stamp, payload)
+            for f in frames:
+                self._process(extractor, T, f)
 
-    def _process(self, extractor, T, kind, stamp, payload) -> None:
+    def _process(self, extractor, T, frame) -> None:
         t0 = time.perf_counter()
         try:
-            d = self._describe(extractor, T, kind, payload)
+            d = describe_frame(extractor, T, frame)
         except ValueError as e:
-            self._skip(f"{kind} message: {e}")
+            self._skip(f"{frame.kind} message: {e}")
             return
+        stamp = frame.stamp_ns
         frame_id = self.get_parameter("frame_id").value
         self._ensure_scan_publishers(len(d.layers))
         for k, layer in enumerate(d.layers, 1):
@@ -428,7 +412,14 @@ class LayerscanNode(Node):
         return super().destroy_node()
 
 
-def main(args=None, config=None, height=0.6, pitch=0.0, roll=0.0, floor_frames=0) -> int:
+def main(
+    args=None,
+    config=None,
+    height=DEFAULT_POSE["height"],
+    pitch=DEFAULT_POSE["pitch"],
+    roll=DEFAULT_POSE["roll"],
+    floor_frames=0,
+) -> int:
     """Runs the node until Ctrl-C (or the ROS context shuts down). args: the --ros-args part."""
     rclpy.init(args=args)
     node = None

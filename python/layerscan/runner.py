@@ -61,6 +61,21 @@ def floor_of_frames(frames: list) -> _core.FloorEstimate:
     return _core.estimate_floor(np.concatenate([c.reshape(-1, 3) for c in clouds]))
 
 
+def describe_frame(extractor, T_base_camera, frame):
+    """The description of one sources.Frame: a depth image with its intrinsics, points of the
+    sensor frame moved by T_base_camera, or a laser scan (no pose; its own range limit)."""
+    if frame.kind == "scan":
+        s = frame.scan
+        limit = s.max_range if np.isfinite(s.max_range) and s.max_range > 0 else None
+        layer = extractor.process_scan(s.ranges, s.angle_min, s.angle_increment, limit)
+        return ScanDescription([layer], {"segmentation": layer.time_ms, "total": layer.time_ms})
+    if frame.kind == "depth":
+        return extractor.process_depth(
+            frame.depth, frame.intrinsics, T_base_camera, frame.depth_scale
+        )
+    return extractor.process_points(to_base(frame.points, T_base_camera))
+
+
 class SourceDescriber:
     """Describes a Source's frames with one Extractor. The pose is T_base_camera, or, with
     floor_frames = N > 0, the floor of the first N frames (held back, then described: none is
@@ -76,20 +91,7 @@ class SourceDescriber:
         self.floor = None
 
     def describe_frame(self, frame):
-        if frame.kind == "scan":
-            s = frame.scan
-            layer = self.extractor.process_scan(
-                s.ranges,
-                s.angle_min,
-                s.angle_increment,
-                s.max_range if np.isfinite(s.max_range) else None,
-            )
-            return ScanDescription([layer], {"segmentation": layer.time_ms, "total": layer.time_ms})
-        if frame.kind == "depth":
-            return self.extractor.process_depth(
-                frame.depth, frame.intrinsics, self.T, frame.depth_scale
-            )
-        return self.extractor.process_points(to_base(frame.points, self.T))
+        return describe_frame(self.extractor, self.T, frame)
 
     def __iter__(self) -> Iterator[Described]:
         held = []

@@ -106,6 +106,18 @@ class Peer:
         return self.call(SetParameters, "/layerscan/set_parameters", req).results[0]
 
 
+def _spinner(executor):
+    """spin(seconds, until): spins executor until until() holds or the time is up."""
+
+    def spin(seconds, until):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not until():
+            executor.spin_once(timeout_sec=0.05)
+        return until()
+
+    return spin
+
+
 def _stamp(msg) -> int:
     return msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
 
@@ -267,12 +279,7 @@ def test_floor_auto_in_a_python_program(ros):
     executor.add_node(node)
     executor.add_node(peer.node)
     try:
-
-        def spin(seconds, until):
-            end = time.monotonic() + seconds
-            while time.monotonic() < end and not until():
-                executor.spin_once(timeout_sec=0.05)
-            return until()
+        spin = _spinner(executor)
 
         assert spin(20, lambda: peer.image.get_subscription_count() > 0)
         for _ in range(5):
@@ -322,12 +329,7 @@ def test_frames_without_stamps_and_from_best_effort_publishers(ros):
     executor.add_node(node)
     executor.add_node(peer.node)
     try:
-
-        def spin(seconds, until):
-            end = time.monotonic() + seconds
-            while time.monotonic() < end and not until():
-                executor.spin_once(timeout_sec=0.05)
-            return until()
+        spin = _spinner(executor)
 
         assert spin(20, lambda: peer.image.get_subscription_count() >= 2)
         for _ in range(5):
