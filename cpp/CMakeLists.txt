@@ -41,6 +41,10 @@ target_link_libraries(layerscan_core PUBLIC Eigen3::Eigen PRIVATE pcl_common pcl
 target_include_directories(layerscan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 layerscan_set_warnings(layerscan_core)
 layerscan_set_sanitizers(layerscan_core)
+# The depth kernels take a square root per pixel and a division per reading edge: without errno
+# and floating-point traps (neither is looked at), their loops vectorise.
+set_source_files_properties(src/depth_projection.cpp PROPERTIES COMPILE_OPTIONS
+                            "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno;-fno-trapping-math>")
 
 # layerscan::sim, the RGB-D scene simulator (ray casting, noise models) used to judge accuracy.
 add_library(layerscan_sim STATIC src/sim/raycast.cpp)

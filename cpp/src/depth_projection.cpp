@@ -59,12 +59,11 @@ struct RecordingSink {
 };
 
 /// One image row of the under-camera case, in blocks of pixels: each pixel's cell and range,
-/// then the sink.
+/// then the sink. Its distances per metre of depth come from the row's ray.
 template <typename Pixel, typename Sink>
 inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
-                                                        const std::int16_t* reading,
-                                                        const float* r_per_depth, int width,
-                                                        float z0, const RowConstants& k,
+                                                        const std::int16_t* reading, RowRay ray,
+                                                        int width, float z0, const RowConstants& k,
                                                         const Sink& sink) {
   constexpr int kBlock = kRowBlock;
   std::int32_t cell[kBlock];
@@ -72,6 +71,7 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
   // Locals, not k's members: the stores into work could otherwise alias them.
   const float scale = k.scale, d_min = k.d_min, d_max = k.d_max, r_min = k.r_min, r_max = k.r_max,
               tz = k.tz, z_du = k.z_du;
+  const float ax = ray.ax, ay = ray.ay, bx = ray.bx, by = ray.by;
   const int bands = k.bands, readings = k.readings, none = k.none;
   const float h_lo = k.heights[0], h_hi = k.heights[bands];
   for (int u0 = 0; u0 < width; u0 += kBlock) {
@@ -82,7 +82,8 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
       const int u = u0 + i;
       const float d = static_cast<float>(row[u]) * scale;
       const float z = tz + d * (z0 + static_cast<float>(u) * z_du);
-      const float r = d * r_per_depth[u];
+      const float x = ax + static_cast<float>(u) * bx, y = ay + static_cast<float>(u) * by;
+      const float r = d * std::sqrt(x * x + y * y);
       const int j = reading[u];
       // NaN depth fails every comparison, so it makes no point either.
       const bool ok = (d > d_min) & (d <= d_max) & (z >= h_lo) & (z < h_hi) & (r >= r_min) &
@@ -129,10 +130,9 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
 #if defined(__GNUC__) && defined(__x86_64__)
 #define LAYERSCAN_AVX512 __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
 template <typename Pixel, typename Sink>
-LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* reading,
-                                     const float* r_per_depth, int width, float z0,
-                                     const RowConstants& k, const Sink& sink) {
-  bin_row_impl(row, reading, r_per_depth, width, z0, k, sink);
+LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* reading, RowRay ray,
+                                     int width, float z0, const RowConstants& k, const Sink& sink) {
+  bin_row_impl(row, reading, ray, width, z0, k, sink);
 }
 
 /// LAYERSCAN_DISABLE_AVX512=1 in the environment keeps the baseline kernel (tests use it).
@@ -146,12 +146,53 @@ bool has_avx512() {
 #endif
 
 template <typename Pixel, typename Sink>
-void bin_row(const Pixel* row, const std::int16_t* reading, const float* r_per_depth, int width,
-             float z0, const RowConstants& k, const Sink& sink) {
+void bin_row(const Pixel* row, const std::int16_t* reading, RowRay ray, int width, float z0,
+             const RowConstants& k, const Sink& sink) {
 #if defined(__GNUC__) && defined(__x86_64__)
-  if (has_avx512()) return bin_row_avx512(row, reading, r_per_depth, width, z0, k, sink);
+  if (has_avx512()) return bin_row_avx512(row, reading, ray, width, z0, k, sink);
 #endif
-  bin_row_impl(row, reading, r_per_depth, width, z0, k, sink);
+  bin_row_impl(row, reading, ray, width, z0, k, sink);
+}
+
+/// Where a forward row (ray a + u b per metre of depth, see fill_row) crosses each reading edge:
+/// pixels u >= t[e] lie at or above edge e where up[e], pixels u < t[e] where not; t in
+/// [0, width]. Branch-free, so that it vectorises.
+inline __attribute__((always_inline)) void edge_crossings_impl(const double* cos_e,
+                                                               const double* sin_e, int edges,
+                                                               const double* ray, int width,
+                                                               std::int32_t* t, std::int32_t* up) {
+  const double ax = ray[0], ay = ray[1], bx = ray[2], by = ray[3];
+  const double hi = width;
+  for (int e = 0; e < edges; ++e) {
+    const double alpha = ay * cos_e[e] - ax * sin_e[e];
+    const double beta = by * cos_e[e] - bx * sin_e[e];
+    // At or above where alpha + u beta >= 0: from u = q = -alpha / beta on (beta > 0), up to
+    // it (beta < 0), everywhere or nowhere (beta = 0).
+    const bool upward = beta >= 0;
+    double q = -alpha / (beta == 0 ? 1.0 : beta);
+    q = beta == 0 ? (alpha >= 0 ? -1.0 : hi) : q;
+    q = std::min(std::max(q, -1.0), hi);
+    const int f = static_cast<int>(q + 1.0) - 1;  // floor(q), as q + 1 >= 0
+    const int first = upward ? f + (static_cast<double>(f) < q) : f + 1;
+    t[e] = std::min(std::max(first, 0), width);
+    up[e] = upward;
+  }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+LAYERSCAN_AVX512 void edge_crossings_avx512(const double* cos_e, const double* sin_e, int edges,
+                                            const double* ray, int width, std::int32_t* t,
+                                            std::int32_t* up) {
+  edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
+}
+#endif
+
+void edge_crossings(const double* cos_e, const double* sin_e, int edges, const double* ray,
+                    int width, std::int32_t* t, std::int32_t* up) {
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (has_avx512()) return edge_crossings_avx512(cos_e, sin_e, edges, ray, width, t, up);
+#endif
+  edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
 }
 
 }  // namespace
@@ -160,19 +201,11 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
                                const Eigen::Matrix4d& T, int width, int height, ThreadPool* pool)
     : binner_(c),
       heights_(c.layer_heights.begin(), c.layer_heights.end()),
-      intrinsics_(k),
-      T_(T),
-      width_(width),
-      height_(height),
       readings_(binner_.num_readings()),
       depth_min_(static_cast<float>(c.depth_min)),
       depth_max_(static_cast<float>(c.depth_max)),
       range_min_(static_cast<float>(c.range_min)),
-      range_max_(static_cast<float>(c.range_max)),
-      tx_(static_cast<float>(T(0, 3))),
-      ty_(static_cast<float>(T(1, 3))),
-      tz_(static_cast<float>(T(2, 3))),
-      under_camera_(std::abs(T(0, 3)) < 1e-9 && std::abs(T(1, 3)) < 1e-9) {
+      range_max_(static_cast<float>(c.range_max)) {
   if (readings_ > 32767)
     throw std::invalid_argument("angle_increment: too many readings for a depth image");
   cells_ = static_cast<std::size_t>(readings_) * (heights_.size() - 1);
@@ -183,93 +216,110 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
     even = std::abs((heights_[i] - heights_[i - 1]) - spacing) < 1e-4 * spacing;
   inv_spacing_ = even ? static_cast<float>(1.0 / spacing) : 0.0f;
   cells_per_lane_ = cells_ + 1;
-  const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  const double inv = 1.0 / c.angle_increment;
+  for (int e = 0; e <= readings_; ++e) {
+    const double theta = c.angle_min + (e - 0.5) / inv;
+    edge_cos_.push_back(std::cos(theta));
+    edge_sin_.push_back(std::sin(theta));
+  }
+  walkable_ = c.angle_min - 0.5 * c.angle_increment > -M_PI / 2 + 1e-6 &&
+              c.angle_min + (readings_ - 0.5) * c.angle_increment < M_PI / 2 - 1e-6;
+  set_camera(k, T, width, height, pool);
+}
+
+void DepthProjector::set_camera(const Intrinsics& k, const Eigen::Matrix4d& T, int width,
+                                int height, ThreadPool* pool) {
+  intrinsics_ = k;
+  T_ = T;
+  width_ = width;
+  height_ = height;
+  tx_ = static_cast<float>(T(0, 3));
+  ty_ = static_cast<float>(T(1, 3));
+  tz_ = static_cast<float>(T(2, 3));
+  under_camera_ = std::abs(T(0, 3)) < 1e-9 && std::abs(T(1, 3)) < 1e-9;
+  // Kept from pose to pose (resize does not reallocate a table of the same size).
+  reading_.resize(under_camera_ ? static_cast<std::size_t>(width) * static_cast<std::size_t>(height)
+                                : 0);
+  z_u0_.resize(static_cast<std::size_t>(height));
+  rays_.resize(static_cast<std::size_t>(height));
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   // z per metre of depth = R.row(2) . ((u - cx) / fx, (v - cy) / fy, 1).
   z_du_ = static_cast<float>(R(2, 0) / k.fx);
-  z_u0_.resize(static_cast<std::size_t>(height));
-  for (int v = 0; v < height; ++v)
-    z_u0_[v] = static_cast<float>(R(2, 0) * -k.cx / k.fx + R(2, 1) * (v - k.cy) / k.fy + R(2, 2));
-  if (under_camera_) {
-    reading_.resize(n);
-    r_per_depth_.resize(n);
-    const double inv = 1.0 / c.angle_increment;
-    for (int e = 0; e <= readings_; ++e) {
-      const double theta = c.angle_min + (e - 0.5) / inv;
-      edge_cos_.push_back(std::cos(theta));
-      edge_sin_.push_back(std::sin(theta));
-    }
-    walkable_ = c.angle_min - 0.5 * c.angle_increment > -M_PI / 2 + 1e-6 &&
-                c.angle_min + (readings_ - 0.5) * c.angle_increment < M_PI / 2 - 1e-6;
-    const auto rows = [&](int chunk, int chunks) {
-      for (int v = height * chunk / chunks; v < height * (chunk + 1) / chunks; ++v) fill_row(v, R);
-    };
-    const int chunks = pool ? std::min(pool->size(), height) : 1;
-    if (chunks > 1)
-      pool->parallel_for(chunks, [&](int i) { rows(i, chunks); });
-    else
-      rows(0, 1);
-    return;
-  }
-  x_per_depth_.resize(n);
-  y_per_depth_.resize(n);
-  for (int v = 0; v < height; ++v) {
-    for (int u = 0; u < width; ++u) {
-      const std::size_t p = static_cast<std::size_t>(v) * width + u;
-      // Ray of one metre of depth along the optical axis, in the base frame.
-      const Eigen::Vector3d ray = R * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
-      x_per_depth_[p] = static_cast<float>(ray.x());
-      y_per_depth_[p] = static_cast<float>(ray.y());
-    }
-  }
+  const int chunks = pool ? std::min(pool->size(), height) : 1;
+  scratch_.resize(static_cast<std::size_t>(chunks));
+  const auto rows = [&](int chunk) {
+    for (int v = height * chunk / chunks; v < height * (chunk + 1) / chunks; ++v)
+      fill_row(v, R, scratch_[static_cast<std::size_t>(chunk)]);
+  };
+  if (chunks > 1)
+    pool->parallel_for(chunks, rows);
+  else
+    rows(0);
 }
 
-/// Row v of the under-camera case: per pixel its horizontal distance per metre of depth and its
-/// reading. The ray of pixel u is a + u b (linear in u), so its bearing moves monotonically
-/// along the row; where every reading's edge lies within (-pi/2, pi/2) and the ray points
-/// forward, the reading follows from the previous pixel's by testing the edges next to it
-/// (which side of an edge the ray lies on: one cross product), instead of an atan2 per pixel.
-void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R) {
+/// Row v's constants: its height and ray per metre of depth, and (under the camera) its pixels'
+/// readings. The ray of pixel u is a + u b (linear in u), so its bearing moves monotonically
+/// along the row. Where every reading's edge lies within (-pi/2, pi/2) and the whole row points
+/// forward, pixel u lies at or above edge e (y cos e - x sin e >= 0) exactly when
+/// alpha_e + u beta_e >= 0: each edge is crossed at one pixel, found by one division, and a
+/// pixel's reading is the number of edges at or below it, minus one. Other rows take one atan2
+/// per pixel.
+void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::int32_t>& scratch) {
   const Intrinsics& k = intrinsics_;
   const Eigen::Vector3d a = R * Eigen::Vector3d(-k.cx / k.fx, (v - k.cy) / k.fy, 1.0);
   const Eigen::Vector3d b = R.col(0) / k.fx;
-  const std::size_t p0 = static_cast<std::size_t>(v) * static_cast<std::size_t>(width_);
-  constexpr int kUnknown = std::numeric_limits<int>::min();
-  // -1: below the field of view, readings_: above it (raw readings, kept while walking).
-  int j = kUnknown;
-  auto at_or_above = [&](int e, double x, double y) {  // bearing >= edge e
-    return y * edge_cos_[static_cast<std::size_t>(e)] -
-               x * edge_sin_[static_cast<std::size_t>(e)] >=
-           0;
-  };
-  // The horizontal distances first, in a loop that vectorises.
-  float* r = r_per_depth_.data() + p0;
-  const float ax = static_cast<float>(a.x()), ay = static_cast<float>(a.y());
-  const float bx = static_cast<float>(b.x()), by = static_cast<float>(b.y());
-  for (int u = 0; u < width_; ++u) {
-    const float x = ax + static_cast<float>(u) * bx, y = ay + static_cast<float>(u) * by;
-    r[u] = std::sqrt(x * x + y * y);
+  z_u0_[static_cast<std::size_t>(v)] = static_cast<float>(a.z());
+  rays_[static_cast<std::size_t>(v)] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
+                                        static_cast<float>(b.x()), static_cast<float>(b.y())};
+  if (!under_camera_) return;
+  std::int16_t* reading =
+      reading_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(width_);
+  const double last = width_ - 1;
+  constexpr double kForward = 1e-6;  // x per metre of depth: rays this flat take the atan2 path
+  if (!walkable_ || !(a.x() > kForward) || !(a.x() + last * b.x() > kForward)) {
+    fill_row_per_pixel(v, a.x(), a.y(), b.x(), b.y());
+    return;
   }
-  for (int u = 0; u < width_; ++u) {
-    const double x = a.x() + u * b.x(), y = a.y() + u * b.y();
-    if (!(r[u] > 0) || !(x * x + y * y > 0)) {
-      reading_[p0 + u] = -1;
-      j = kUnknown;
-      continue;
-    }
-    if (!walkable_ || !(x > 0)) {
-      reading_[p0 + u] = static_cast<std::int16_t>(binner_.bin(std::atan2(y, x)));
-      j = kUnknown;
-      continue;
-    }
-    if (j == kUnknown) {  // the row's first forward ray: its raw reading, one atan2
-      const int bin = binner_.bin(std::atan2(y, x));
-      j = bin >= 0 ? bin : (at_or_above(0, x, y) ? readings_ : -1);
-    }
-    while (j < readings_ && at_or_above(j + 1, x, y)) ++j;
-    while (j >= 0 && !at_or_above(j, x, y)) --j;
-    reading_[p0 + u] = static_cast<std::int16_t>(j < readings_ ? j : -1);
+  // A pixel's raw reading is the number of edges at or below its bearing, minus one: base at
+  // pixel 0, then a step at every crossing. Locals, not members: the stores could otherwise
+  // alias them.
+  const int width = width_, readings = readings_, edges = readings_ + 1;
+  scratch.resize(static_cast<std::size_t>(2 * edges + width + 1));
+  std::int32_t* t = scratch.data();
+  std::int32_t* up = t + edges;
+  std::int32_t* step = up + edges;
+  const double ray[4] = {a.x(), a.y(), b.x(), b.y()};
+  edge_crossings(edge_cos_.data(), edge_sin_.data(), edges, ray, width, t, up);
+  std::fill(step, step + width + 1, 0);
+  int j = -1;
+  for (int e = 0; e < edges; ++e) {
+    const bool inside = t[e] > 0 && t[e] < width;  // crossed within the row
+    j += up[e] ? t[e] == 0 : t[e] > 0;
+    step[t[e]] += inside ? (up[e] ? 1 : -1) : 0;
   }
+  for (int u = 0; u < width; ++u) {
+    j += step[u];
+    reading[u] = static_cast<std::int16_t>(
+        static_cast<unsigned>(j) < static_cast<unsigned>(readings) ? j : -1);
+  }
+}
+
+void DepthProjector::fill_row_per_pixel(int v, double ax, double ay, double bx, double by) {
+  std::int16_t* reading =
+      reading_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(width_);
+  const RowRay& ray = rays_[static_cast<std::size_t>(v)];
+  for (int u = 0; u < width_; ++u) {
+    const double x = ax + u * bx, y = ay + u * by;
+    // The kernel's distance per metre of depth, in float: no reading where it is 0.
+    const float xf = ray.ax + static_cast<float>(u) * ray.bx,
+                yf = ray.ay + static_cast<float>(u) * ray.by;
+    const bool flat = std::sqrt(xf * xf + yf * yf) > 0 && x * x + y * y > 0;
+    reading[u] = static_cast<std::int16_t>(flat ? binner_.bin(std::atan2(y, x)) : -1);
+  }
+}
+
+int DepthProjector::reading_of_pixel(std::size_t p) const {
+  return under_camera_ ? reading_[p] : -2;
 }
 
 bool DepthProjector::matches(const Intrinsics& k, const Eigen::Matrix4d& T, int width,
@@ -341,10 +391,11 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
                        cells_per_lane_};
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
-    const std::size_t p0 = static_cast<std::size_t>(v) * width_;
-    const float z0 = z_u0_[v];
+    const float z0 = z_u0_[static_cast<std::size_t>(v)];
+    const RowRay ray = rays_[static_cast<std::size_t>(v)];
     if (under_camera_) {
-      bin_row(row, reading_.data() + p0, r_per_depth_.data() + p0, width_, z0, k, sink);
+      bin_row(row, reading_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(width_),
+              ray, width_, z0, k, sink);
       continue;
     }
     // The scan origin is not under the camera: each point's bearing and range are its own.
@@ -356,9 +407,10 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
       if (!(d > depth_min_ && d <= depth_max_)) continue;  // 0, NaN, inf, out of range
       const int band = band_of(tz_ + d * (z0 + static_cast<float>(u) * z_du_), h, bands);
       if (band < 0) continue;
+      const float x = tx_ + d * (ray.ax + static_cast<float>(u) * ray.bx),
+                  y = ty_ + d * (ray.ay + static_cast<float>(u) * ray.by);
       double r;
-      const int j =
-          binner_.reading_of(tx_ + d * x_per_depth_[p0 + u], ty_ + d * y_per_depth_[p0 + u], r);
+      const int j = binner_.reading_of(x, y, r);
       if (j < 0) continue;
       cell[m] = band * readings_ + j;
       range[m] = static_cast<float>(r);

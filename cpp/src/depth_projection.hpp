@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The fused depth-image path of section III: back-projection, band cut, ground projection and
-// polar binning in one pass over the pixels, with every per-pixel constant precomputed.
+// polar binning in one pass over the pixels. The camera pose enters per row: a row's rays are
+// linear in the pixel, so its heights and distances per metre of depth are computed in the
+// kernel; the readings, steps along a row, are a table rebuilt from each edge's crossing.
 #pragma once
 
 #include <Eigen/Core>
@@ -52,15 +54,24 @@ struct WindowSums {
 /// Adds the packed ranges at or below their cell's limit into sums.
 void accumulate_window(const PackedPixels& pixels, const float* limits, WindowSums& sums);
 
+/// A row's ray per metre of depth, base x and y of its pixel u: (ax + u bx, ay + u by).
+struct RowRay {
+  float ax, ay, bx, by;
+};
+
 class DepthProjector {
  public:
-  /// The per-pixel constants of one camera pose, computed on pool's threads when given.
+  /// The per-row constants of one camera pose, computed on pool's threads when given.
   DepthProjector(const ExtractorConfig& config, const Intrinsics& intrinsics,
                  const Eigen::Matrix4d& T_base_camera, int width, int height,
                  ThreadPool* pool = nullptr);
 
+  /// The per-row constants of another camera pose (or camera), in this projector's memory.
+  void set_camera(const Intrinsics& intrinsics, const Eigen::Matrix4d& T_base_camera, int width,
+                  int height, ThreadPool* pool = nullptr);
+
   /// Pixel p's reading (-1: none), for tests.
-  int reading_of_pixel(std::size_t p) const { return under_camera_ ? reading_[p] : -2; }
+  int reading_of_pixel(std::size_t p) const;
 
   bool matches(const Intrinsics& intrinsics, const Eigen::Matrix4d& T_base_camera, int width,
                int height) const;
@@ -85,8 +96,10 @@ class DepthProjector {
  private:
   template <typename Pixel, typename Sink>
   void project_rows(const DepthImage& depth, int row_begin, int row_end, const Sink& sink) const;
-  /// Row v's constants of the under-camera case (see fill_row in the .cpp).
-  void fill_row(int v, const Eigen::Matrix3d& R);
+  /// Row v's constants (see the .cpp), with scratch space.
+  void fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::int32_t>& scratch);
+  /// Row v's readings of the under-camera case, one atan2 per pixel (rows the walk cannot take).
+  void fill_row_per_pixel(int v, double ax, double ay, double bx, double by);
 
   std::size_t cells_ = 0, cells_per_lane_ = 0;
 
@@ -95,23 +108,23 @@ class DepthProjector {
   float inv_spacing_ = 0;       ///< 1 / their spacing when evenly spaced, else 0
   Intrinsics intrinsics_;
   Eigen::Matrix4d T_;
-  int width_, height_, readings_;
+  int width_ = 0, height_ = 0, readings_;
   float depth_min_, depth_max_, range_min_, range_max_;
-  float tx_, ty_, tz_;
+  float tx_ = 0, ty_ = 0, tz_ = 0;
   // Base height per metre of depth is linear in the pixel: z_u0_[v] + u * z_du_.
   std::vector<float> z_u0_;
   float z_du_ = 0;
-  // The scan origin lies under the camera: a pixel's bearing, and so its reading, and its
-  // horizontal distance per metre of depth are constants of the pixel.
-  bool under_camera_;
-  std::vector<std::int16_t> reading_;             ///< per pixel, -1 outside the field of view
-  std::vector<float> r_per_depth_;                ///< horizontal distance per metre of depth
-  std::vector<float> x_per_depth_, y_per_depth_;  ///< general case: base x, y per metre of depth
+  std::vector<RowRay> rays_;  ///< per row
+  // The scan origin lies under the camera: a pixel's bearing, and so its reading, is a constant
+  // of the pixel.
+  bool under_camera_ = true;
+  std::vector<std::int16_t> reading_;  ///< per pixel, -1 outside the field of view
   // The readings' edges (bearing of the lower edge of reading k, k = 0 .. readings), as unit
-  // vectors: with every edge within (-pi/2, pi/2) (walkable_), a row's readings are found by
-  // walking over them instead of one atan2 per pixel.
+  // vectors: with every edge within (-pi/2, pi/2) (walkable_), the pixel where a forward row
+  // crosses an edge follows from one division per edge instead of one atan2 per pixel.
   bool walkable_ = false;
   std::vector<double> edge_cos_, edge_sin_;
+  std::vector<std::vector<std::int32_t>> scratch_;  ///< per chunk of rows, for fill_row
 };
 
 }  // namespace layerscan

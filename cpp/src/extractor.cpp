@@ -150,8 +150,10 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
     });
     if (hit != cache.end()) {
       cache.splice(cache.begin(), cache, hit);
+    } else if (cache.size() == Impl::kPoses) {  // the oldest pose's memory takes the new one
+      cache.splice(cache.begin(), cache, std::prev(cache.end()));
+      cache.front().set_camera(intrinsics, T_base_camera, depth.width, depth.height, &impl_->pool);
     } else {
-      if (cache.size() == Impl::kPoses) cache.pop_back();
       cache.emplace_front(config_, intrinsics, T_base_camera, depth.width, depth.height,
                           &impl_->pool);
     }

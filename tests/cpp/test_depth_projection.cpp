@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
+#include <vector>
 
 #include "depth_projection.hpp"
 #include "layerscan/camera_pose.hpp"
@@ -58,4 +61,43 @@ TEST(DepthProjection, WalkedReadingsEqualAtan2OnesOverManyPoses) {
   }
   // Only a pixel within rounding of an edge may differ (none is expected in practice).
   EXPECT_LE(mismatches, pixels / 1000000 + 2) << mismatches << " of " << pixels;
+}
+
+TEST(DepthProjection, AProjectorMovedToAnotherPoseEqualsANewOne) {
+  // The extractor gives the oldest cached pose's memory to a new pose: the result must not
+  // depend on what that memory held (other sizes, poses off the scan origin, other cameras).
+  ExtractorConfig c;
+  ThreadPool pool(2);
+  const Intrinsics kinect{525, 525, 319.5, 239.5}, small{130, 131, 79.0, 60.5};
+  DepthProjector reused(c, kinect, camera_pose(0.6, 0.1), 640, 480, &pool);
+  const struct {
+    Intrinsics k;
+    Eigen::Matrix4d T;
+    int w, h;
+    std::uint16_t wall_mm;  // every pixel's depth: a wall across the field of view
+  } cameras[] = {{small, camera_pose(0.9, 0.3, 0.05), 160, 120, 2000},
+                 {kinect, camera_pose(0.5, 0.2, 0.0, 0.15, -0.1), 640, 480, 2000},
+                 // steep: the lowest rows point backwards and take the atan2 path
+                 {kinect, camera_pose(0.7, 1.25, 0.1), 640, 480, 500},
+                 {small, camera_pose(0.4, -0.05, -0.2), 160, 120, 2000}};
+  for (const auto& cam : cameras) {
+    reused.set_camera(cam.k, cam.T, cam.w, cam.h, &pool);
+    const DepthProjector fresh(c, cam.k, cam.T, cam.w, cam.h);
+    ASSERT_TRUE(reused.matches(cam.k, cam.T, cam.w, cam.h));
+    for (std::size_t p = 0; p < static_cast<std::size_t>(cam.w * cam.h); ++p)
+      ASSERT_EQ(reused.reading_of_pixel(p), fresh.reading_of_pixel(p)) << p;
+    // A wall fills every reading it can: both bin it alike.
+    std::vector<std::uint16_t> mm(static_cast<std::size_t>(cam.w * cam.h), cam.wall_mm);
+    const DepthImage depth = DepthImage::uint16(mm.data(), cam.w, cam.h);
+    std::vector<float> wa(reused.work_size()), wb(fresh.work_size());
+    reused.reset(wa.data());
+    fresh.reset(wb.data());
+    reused.project(depth, 0, cam.h, wa.data());
+    fresh.project(depth, 0, cam.h, wb.data());
+    std::vector<float> ra(reused.cells(), ScanBinner::empty()), rb = ra;
+    reused.collect(wa.data(), ra.data());
+    fresh.collect(wb.data(), rb.data());
+    EXPECT_EQ(ra, rb);
+    EXPECT_LT(std::count(ra.begin(), ra.end(), ScanBinner::empty()), static_cast<long>(ra.size()));
+  }
 }
