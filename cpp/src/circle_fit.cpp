@@ -13,9 +13,8 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   if (n < 3) return std::nullopt;
   // Centred data for conditioning.
   const auto [mean, scatter] = spread_of(p, first, last);
-  const Eigen::Vector2d axes =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues();
-  if (!(axes(0) > 1e-12 * axes(1))) return std::nullopt;  // collinear: no circle
+  const Axes axes = axes_of(scatter);
+  if (!(axes.least > 1e-12 * axes.most)) return std::nullopt;  // collinear: no circle
   // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense, by its normal equations
   // (centred data keep them well conditioned; no allocation).
   Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();

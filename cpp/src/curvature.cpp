@@ -18,12 +18,14 @@ int adaptive_support(const std::vector<Eigen::Vector2d>& p, const std::vector<do
   const double s = std::abs(arc[i + step] - arc[i]);
   const double sigma = c.sigma_at(p[i].norm());
   const double noise_excess = std::sqrt(s * s + 2 * sigma * sigma) - s;
-  // Grow the window while the chord stays as long as the scan between its ends (eq. 1).
+  // Grow the window while the chord stays as long as the scan between its ends (eq. 1):
+  // chord > bound, compared squared where the bound is positive (no square root per step).
+  const double excess = noise_excess * c.noise_tolerance;
   while (k < k_max) {
     const int j = i + step * (k + 1);
-    const double chord = (p[j] - p[i]).norm();
-    const double length = std::abs(arc[j] - arc[i]);
-    if (!(chord > length - c.u_k - (k + 1) * noise_excess * c.noise_tolerance)) break;
+    const double chord2 = (p[j] - p[i]).squaredNorm();
+    const double bound = std::abs(arc[j] - arc[i]) - c.u_k - (k + 1) * excess;
+    if (!(bound < 0 ? chord2 >= 0 : chord2 > bound * bound)) break;
     ++k;
   }
   return k;

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "layerscan/landmarks.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -116,9 +115,7 @@ class Moments {
     const double mx = s(0) / n, my = s(1) / n;
     Eigen::Matrix2d scatter;
     scatter << s(2) - n * mx * mx, s(3) - n * mx * my, s(3) - n * mx * my, s(4) - n * my * my;
-    return std::max(0.0,
-                    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter, Eigen::EigenvaluesOnly)
-                        .eigenvalues()(0));
+    return std::max(0.0, axes_of(scatter).least);
   }
 
  private:

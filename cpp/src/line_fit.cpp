@@ -14,14 +14,21 @@ Spread spread_of(const std::vector<Eigen::Vector2d>& p, int first, int last) {
   return s;
 }
 
+Axes axes_of(const Eigen::Matrix2d& m) {
+  const double a = m(0, 0), b = 0.5 * (m(0, 1) + m(1, 0)), c = m(1, 1);
+  const double centre = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
+  // The most-spread direction lies at 0.5 atan2(2 b, a - c); the least at right angles to it.
+  const double theta = 0.5 * std::atan2(2 * b, a - c);
+  return {centre - radius, centre + radius, Eigen::Vector2d(-std::sin(theta), std::cos(theta))};
+}
+
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int first, int last,
                                     double sigma) {
   const int n = last - first + 1;
   if (n < 2) return std::nullopt;
   const auto [mean, scatter] = spread_of(p, first, last);
   // Total least squares: the normal is the direction of least spread.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
-  Eigen::Vector2d normal = eig.eigenvectors().col(0);
+  Eigen::Vector2d normal = axes_of(scatter).least_direction;
   double d = normal.dot(mean);
   if (d < 0) {
     normal = -normal;

@@ -18,6 +18,14 @@ struct Spread {
 };
 Spread spread_of(const std::vector<Eigen::Vector2d>& points, int first, int last);
 
+/// The principal axes of a 2 x 2 scatter matrix, in closed form: its eigenvalues (least first)
+/// and the unit direction of least spread (a line's normal).
+struct Axes {
+  double least, most;
+  Eigen::Vector2d least_direction;
+};
+Axes axes_of(const Eigen::Matrix2d& scatter);
+
 /// Fits points[first..last]; end points are the projections of the first and last point.
 /// sigma (m) is the noise of one point. Empty when fewer than 2 distinct points.
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& points, int first, int last,
