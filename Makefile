@@ -115,6 +115,7 @@ soak: install
 	$(PY) tests/soak/soak_grabber.py
 
 bench: install
+	$(PY) tests/bench/bench_table.py
 	$(PY) tests/bench/bench_extractor.py
 
 clean:
