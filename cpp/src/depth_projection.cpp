@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "depth_projection.hpp"
 
+#include "cpu_features.hpp"
 #include "thread_pool.hpp"
 
 #include <algorithm>
@@ -124,31 +125,21 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
   }
 }
 
-// Besides the baseline build, the row kernel is compiled for AVX-512 and picked at run time
-// where the processor has it: the conversions and masks of pass 1 then run 16 pixels wide
-// (about twice as fast here, measured by tests/bench/bench_extractor.py).
-#if defined(__GNUC__) && defined(__x86_64__)
-#define LAYERSCAN_AVX512 __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
+// Besides the baseline build, the row kernel is compiled for AVX-512 (cpu_features.hpp): the
+// conversions and masks of pass 1 then run 16 pixels wide.
+#if LAYERSCAN_HAS_AVX512_CLONES
 template <typename Pixel, typename Sink>
 LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* reading, RowRay ray,
                                      int width, float z0, const RowConstants& k, const Sink& sink) {
   bin_row_impl(row, reading, ray, width, z0, k, sink);
 }
 
-/// LAYERSCAN_DISABLE_AVX512=1 in the environment keeps the baseline kernel (tests use it).
-bool has_avx512() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512dq") &&
-                          !std::getenv("LAYERSCAN_DISABLE_AVX512");
-  return yes;
-}
 #endif
 
 template <typename Pixel, typename Sink>
 void bin_row(const Pixel* row, const std::int16_t* reading, RowRay ray, int width, float z0,
              const RowConstants& k, const Sink& sink) {
-#if defined(__GNUC__) && defined(__x86_64__)
+#if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return bin_row_avx512(row, reading, ray, width, z0, k, sink);
 #endif
   bin_row_impl(row, reading, ray, width, z0, k, sink);
@@ -179,7 +170,7 @@ inline __attribute__((always_inline)) void edge_crossings_impl(const double* cos
   }
 }
 
-#if defined(__GNUC__) && defined(__x86_64__)
+#if LAYERSCAN_HAS_AVX512_CLONES
 LAYERSCAN_AVX512 void edge_crossings_avx512(const double* cos_e, const double* sin_e, int edges,
                                             const double* ray, int width, std::int32_t* t,
                                             std::int32_t* up) {
@@ -189,7 +180,7 @@ LAYERSCAN_AVX512 void edge_crossings_avx512(const double* cos_e, const double* s
 
 void edge_crossings(const double* cos_e, const double* sin_e, int edges, const double* ray,
                     int width, std::int32_t* t, std::int32_t* up) {
-#if defined(__GNUC__) && defined(__x86_64__)
+#if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return edge_crossings_avx512(cos_e, sin_e, edges, ray, width, t, up);
 #endif
   edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
@@ -314,7 +305,7 @@ void DepthProjector::fill_row_per_pixel(int v, double ax, double ay, double bx, 
     const float xf = ray.ax + static_cast<float>(u) * ray.bx,
                 yf = ray.ay + static_cast<float>(u) * ray.by;
     const bool flat = std::sqrt(xf * xf + yf * yf) > 0 && x * x + y * y > 0;
-    reading[u] = static_cast<std::int16_t>(flat ? binner_.bin(std::atan2(y, x)) : -1);
+    reading[u] = static_cast<std::int16_t>(flat ? binner_.bin_of(x, y) : -1);
   }
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 
 #include "layerscan/extractor.hpp"
 #include "layerscan/virtual_laser.hpp"
@@ -15,6 +16,7 @@ using layerscan::DepthImage;
 using layerscan::Extractor;
 using layerscan::ExtractorConfig;
 using layerscan::Intrinsics;
+using layerscan::ScanBinner;
 
 namespace {
 
@@ -268,4 +270,43 @@ TEST(VirtualLaser, RealScanInvalidReadingsAreNoReturn) {
   EXPECT_EQ(s.no_return, expected);
   EXPECT_FLOAT_EQ(s.ranges[2], 20.0f);
   EXPECT_THROW(layerscan::make_scan(r, 0.0, 0.0, 0.2, 20.0), std::invalid_argument);
+}
+
+TEST(ScanBinner, PolynomialBearingsGiveAtan2sReadings) {
+  // bin_of() must equal bin(atan2()) everywhere: random points, points within a hair of every
+  // reading edge, both signs of zero, fields of view beyond +-pi (reached a turn around).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coord(-20, 20), unit(0, 1);
+  double worst = 0;
+  for (const auto& [a0, a1, inc] :
+       {std::tuple{-0.55, 0.55, 0.005}, std::tuple{-M_PI, M_PI, 0.0043},
+        std::tuple{-4.0, 2.0, 0.01}, std::tuple{0.3, 5.9, 0.0017}, std::tuple{-2.0, 2.0, 0.25}}) {
+    ExtractorConfig c;
+    c.angle_min = a0;
+    c.angle_max = a1;
+    c.angle_increment = inc;
+    const ScanBinner binner(c);
+    long checked = 0;
+    for (int i = 0; i < 400000; ++i) {
+      double x = coord(rng), y = coord(rng);
+      if (i % 2) {  // onto an edge, then off it by up to ~1e-6 rad
+        const int e = static_cast<int>(unit(rng) * (binner.num_readings() + 1));
+        const double phi =
+            a0 + (e - 0.5) * inc + (unit(rng) - 0.5) * std::pow(10, -6 - 10 * unit(rng));
+        const double r = std::hypot(x, y);
+        x = r * std::cos(phi);
+        y = r * std::sin(phi);
+      }
+      worst =
+          std::max(worst, std::abs(std::remainder(
+                              ScanBinner::bearing_estimate(x, y) - std::atan2(y, x), 2 * M_PI)));
+      ASSERT_EQ(binner.bin_of(x, y), binner.bin(std::atan2(y, x))) << x << " " << y;
+      ++checked;
+    }
+    for (const double x : {0.0, -0.0, 1.0, -1.0})
+      for (const double y : {0.0, -0.0, 2.0, -2.0})
+        EXPECT_EQ(binner.bin_of(x, y), binner.bin(std::atan2(y, x))) << x << " " << y;
+    EXPECT_EQ(checked, 400000);
+  }
+  EXPECT_LT(worst, ScanBinner::kBearingMargin / 4);
 }

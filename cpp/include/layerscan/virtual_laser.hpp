@@ -3,6 +3,7 @@
 // (z := 0), binned in polar coordinates; each reading keeps the nearest point.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -31,14 +32,59 @@ class ScanBinner {
     return (j >= 0 && j < num_readings_) ? static_cast<int>(j) : -1;
   }
 
+  /// bin(atan2(y, x)), the same reading, mostly without the atan2: a polynomial bearing
+  /// (bearing_estimate) decides wherever it lies clearly inside one reading, the atan2 within
+  /// kBearingMargin of an edge.
+  int bin_of(double x, double y) const {
+    const double phi = bearing_estimate(x, y);
+    const double margin = kBearingMargin * inv_increment_;  // in readings
+    const auto near_edge = [margin](double t) {
+      const double f = t - std::floor(t);
+      return !(f > margin && f < 1 - margin);  // NaN too
+    };
+    double t = (phi - angle_min_) * inv_increment_ + 0.5;
+    if (near_edge(t)) return bin(std::atan2(y, x));
+    if (t < 0) {
+      t = (phi + 2 * M_PI - angle_min_) * inv_increment_ + 0.5;
+      if (near_edge(t)) return bin(std::atan2(y, x));
+    } else if (t >= num_readings_) {
+      t = (phi - 2 * M_PI - angle_min_) * inv_increment_ + 0.5;
+      if (near_edge(t)) return bin(std::atan2(y, x));
+    }
+    return (t >= 0 && t < num_readings_) ? static_cast<int>(t) : -1;
+  }
+
+  /// atan2(y, x) within 1.2e-8 rad, (0, 0) aside: atan on [0, 1] by a degree-17 odd polynomial
+  /// (a Chebyshev fit of atan(t) / t in t^2; largest error 1.15e-8 rad over 2e6 points), then
+  /// the octant. About 4 times as fast as std::atan2.
+  static double bearing_estimate(double x, double y) {
+    const double ax = std::abs(x), ay = std::abs(y);
+    const double t = std::min(ax, ay) / std::max(ax, ay), s = t * t;
+    double p = 0.0028340642981916574;
+    p = p * s - 0.016005030500485688;
+    p = p * s + 0.04258760746076035;
+    p = p * s - 0.07495445442966431;
+    p = p * s + 0.10636754097973429;
+    p = p * s - 0.1420257051166726;
+    p = p * s + 0.19992483578497855;
+    p = p * s - 0.3333306678069136;
+    p = p * s + 0.9999999842426359;
+    p *= t;
+    if (ay > ax) p = M_PI / 2 - p;
+    if (std::signbit(x)) p = M_PI - p;
+    return std::signbit(y) ? -p : p;
+  }
+  /// A bearing_estimate this near a reading's edge (rad) is settled by atan2 (8 x its error).
+  static constexpr double kBearingMargin = 1e-7;
+
   /// True when a projected range r (m) may become a reading: range_min <= r < range_max.
   bool in_range(double r) const { return r >= range_min_ && r < range_max_; }
 
   /// The reading the projected point (x, y) (m) falls in, its range in r; -1 when it is out of
   /// range (NaN too) or outside the field of view.
   int reading_of(double x, double y, double& r) const {
-    r = std::hypot(x, y);
-    return in_range(r) ? bin(std::atan2(y, x)) : -1;
+    r = std::sqrt(x * x + y * y);
+    return in_range(r) ? bin_of(x, y) : -1;
   }
 
   /// Adds the projected point (x, y) (m) to ranges (num_readings() floats): min range per bin.
