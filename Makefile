@@ -8,7 +8,7 @@ SOURCES := $(shell git ls-files -co --exclude-standard cpp bindings python CMake
 CPP_BUILD := build/cpp
 CMAKE := $(VENV)/bin/cmake
 
-.PHONY: demo test test-cpp test-python test-no-openni2 check-format format stubs recording test-fuzz fuzz fuzz-build test-sanitize test-properties soak deps install bench clean
+.PHONY: demo test cpp-build test-cpp test-python test-no-openni2 check-format format stubs recording test-fuzz fuzz fuzz-build test-sanitize test-properties soak deps install bench clean
 
 demo: install
 	$(VENV)/bin/layerscan demo --output demo.png
@@ -34,12 +34,15 @@ $(VENV)/.installed: $(VENV)/.deps $(SOURCES)
 	$(VENV)/bin/pip install -q --no-build-isolation .
 	touch $@
 
-test-cpp: $(VENV)/.deps
+# The C++ library, its tests and benchmarks (build/cpp).
+cpp-build: $(VENV)/.deps
 	mkdir -p build
 	$(CMAKE) -S . -B $(CPP_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAYERSCAN_BUILD_TESTS=ON -DLAYERSCAN_WERROR=ON \
 	  -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > $(CPP_BUILD).configure.log 2>&1 \
 	  || (cat $(CPP_BUILD).configure.log; exit 1)
 	$(CMAKE) --build $(CPP_BUILD)
+
+test-cpp: cpp-build
 	cd $(CPP_BUILD) && ../../$(VENV)/bin/ctest --output-on-failure --no-tests=error
 
 test-python: install
@@ -114,8 +117,9 @@ test-properties: install
 soak: install
 	$(PY) tests/soak/soak_grabber.py
 
-bench: install
+bench: install cpp-build
 	$(PY) tests/bench/bench_table.py
+	$(CPP_BUILD)/tests/bench/cpp/bench_baselines
 	$(PY) tests/bench/bench_extractor.py
 
 clean:
