@@ -16,41 +16,35 @@ namespace layerscan::bindings {
 
 namespace {
 
+/// call() with the GIL released, then the description's warnings raised as PoseWarnings.
+template <typename Call>
+Description without_gil(const Call& call) {
+  Description d;
+  {
+    py::gil_scoped_release release;
+    d = call();
+  }
+  return with_warnings(std::move(d));
+}
+
 Description process_points(const Extractor& ex, const py::array& points) {
   if (points.ndim() != 2 || points.shape(1) != 3)
     throw py::value_error("points: expected shape (N, 3), got " + shape_of(points));
-  if (points.dtype().is(py::dtype::of<float>()) && points.strides(1) == 4 &&
-      points.strides(0) % 4 == 0 && points.strides(0) >= 12) {
-    // Rows of x, y, z with any row stride (e.g. the xyz columns of an x y z pad array): no copy.
-    const auto* xyz = static_cast<const float*>(points.data());
-    const auto n = static_cast<std::size_t>(points.shape(0));
-    const auto stride = static_cast<std::size_t>(points.strides(0) / 4);
-    Description d;
-    {
-      py::gil_scoped_release release;
-      d = ex.process_points(xyz, n, stride);
-    }
-    return with_warnings(std::move(d));
-  }
   if (points.dtype().is(py::dtype::of<float>())) {
-    const auto p = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(points);
-    Eigen::Map<const PointsXYZf> map(p.data(), p.shape(0), 3);
-    Description d;
-    {
-      py::gil_scoped_release release;
-      d = ex.process_points(map);
-    }
-    return with_warnings(std::move(d));
+    // Rows of x, y, z with any row stride (e.g. the xyz columns of an x y z pad array) are read
+    // in place; other layouts are copied into rows first.
+    const bool rows =
+        points.strides(1) == 4 && points.strides(0) % 4 == 0 && points.strides(0) >= 12;
+    const auto p = rows ? points : py::array_t<float, py::array::c_style>::ensure(points);
+    const auto* xyz = static_cast<const float*>(p.data());
+    const auto n = static_cast<std::size_t>(p.shape(0));
+    const auto stride = rows ? static_cast<std::size_t>(p.strides(0) / 4) : std::size_t{3};
+    return without_gil([&] { return ex.process_points(xyz, n, stride); });
   }
   if (points.dtype().is(py::dtype::of<double>())) {
-    const auto p = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(points);
+    const auto p = py::array_t<double, py::array::c_style>::ensure(points);
     Eigen::Map<const PointsXYZd> map(p.data(), p.shape(0), 3);
-    Description d;
-    {
-      py::gil_scoped_release release;
-      d = ex.process_points(map);
-    }
-    return with_warnings(std::move(d));
+    return without_gil([&] { return ex.process_points(map); });
   }
   throw py::value_error("points: expected dtype float32 or float64, got " + dtype_of(points));
 }
@@ -66,12 +60,7 @@ Description process_depth(const Extractor& ex, const py::array& depth, const Int
   const Eigen::Matrix4d T_base_camera = extrinsic(T);
   py::array keep;
   const DepthImage view = depth_view(depth, depth_scale, keep);
-  Description d;
-  {
-    py::gil_scoped_release release;
-    d = ex.process(view, k, T_base_camera);
-  }
-  return with_warnings(std::move(d));
+  return without_gil([&] { return ex.process(view, k, T_base_camera); });
 }
 
 Layer process_scan(const Extractor& ex, const py::array& ranges, double angle_min,

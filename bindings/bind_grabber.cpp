@@ -77,6 +77,11 @@ FramePtr next_frame(OpenNI2Grabber& g) {
 
 void bind_grabber(py::module_& m) {
   m.attr("with_openni2") = true;
+  // Entering a with block and starting an iteration both start the capture.
+  const auto start = [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
+    g.start();
+    return g;
+  };
   py::class_<OpenNI2Grabber>(m, "OpenNI2Grabber",
                              "Depth frames from a Kinect (OpenNI2) or an .oni recording, described "
                              "by the C++ extractor on the grabber's own thread.")
@@ -102,14 +107,8 @@ void bind_grabber(py::module_& m) {
           },
           py::arg("timeout") = 1.0,
           "The next frame, or None after timeout [s] or at the end of the stream.")
-      .def(
-          "__enter__",
-          [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
-            py::gil_scoped_release release;
-            g.start();
-            return g;
-          },
-          py::return_value_policy::reference)
+      .def("__enter__", start, py::return_value_policy::reference,
+           py::call_guard<py::gil_scoped_release>())
       .def(
           "__exit__",
           [](OpenNI2Grabber& g, const py::args&) {
@@ -120,14 +119,8 @@ void bind_grabber(py::module_& m) {
       .def("close", &OpenNI2Grabber::close, py::call_guard<py::gil_scoped_release>(),
            "Stop and release the device or recording; queued frames can still be taken.")
       .def_property_readonly("closed", &OpenNI2Grabber::closed)
-      .def(
-          "__iter__",
-          [](OpenNI2Grabber& g) -> OpenNI2Grabber& {
-            py::gil_scoped_release release;
-            g.start();
-            return g;
-          },
-          py::return_value_policy::reference)
+      .def("__iter__", start, py::return_value_policy::reference,
+           py::call_guard<py::gil_scoped_release>())
       .def("__next__", &next_frame)
       .def(
           "run",

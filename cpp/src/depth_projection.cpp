@@ -64,7 +64,7 @@ struct RecordingSink {
 template <typename Pixel, typename Sink>
 inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
                                                         const std::int16_t* reading, RowRay ray,
-                                                        int width, float z0, const RowConstants& k,
+                                                        int width, const RowConstants& k,
                                                         const Sink& sink) {
   constexpr int kBlock = kRowBlock;
   std::int32_t cell[kBlock];
@@ -72,7 +72,7 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
   // Locals, not k's members: the stores into work could otherwise alias them.
   const float scale = k.scale, d_min = k.d_min, d_max = k.d_max, r_min = k.r_min, r_max = k.r_max,
               tz = k.tz, z_du = k.z_du;
-  const float ax = ray.ax, ay = ray.ay, bx = ray.bx, by = ray.by;
+  const float ax = ray.ax, ay = ray.ay, z0 = ray.az, bx = ray.bx, by = ray.by;
   const int bands = k.bands, readings = k.readings, none = k.none;
   const float h_lo = k.heights[0], h_hi = k.heights[bands];
   for (int u0 = 0; u0 < width; u0 += kBlock) {
@@ -130,19 +130,19 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
 #if LAYERSCAN_HAS_AVX512_CLONES
 template <typename Pixel, typename Sink>
 LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* reading, RowRay ray,
-                                     int width, float z0, const RowConstants& k, const Sink& sink) {
-  bin_row_impl(row, reading, ray, width, z0, k, sink);
+                                     int width, const RowConstants& k, const Sink& sink) {
+  bin_row_impl(row, reading, ray, width, k, sink);
 }
 
 #endif
 
 template <typename Pixel, typename Sink>
-void bin_row(const Pixel* row, const std::int16_t* reading, RowRay ray, int width, float z0,
+void bin_row(const Pixel* row, const std::int16_t* reading, RowRay ray, int width,
              const RowConstants& k, const Sink& sink) {
 #if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) return bin_row_avx512(row, reading, ray, width, z0, k, sink);
+  if (has_avx512()) return bin_row_avx512(row, reading, ray, width, k, sink);
 #endif
-  bin_row_impl(row, reading, ray, width, z0, k, sink);
+  bin_row_impl(row, reading, ray, width, k, sink);
 }
 
 /// Where a forward row (ray a + u b per metre of depth, see fill_row) crosses each reading edge:
@@ -213,8 +213,8 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
     edge_cos_.push_back(std::cos(theta));
     edge_sin_.push_back(std::sin(theta));
   }
-  walkable_ = c.angle_min - 0.5 * c.angle_increment > -M_PI / 2 + 1e-6 &&
-              c.angle_min + (readings_ - 0.5) * c.angle_increment < M_PI / 2 - 1e-6;
+  edges_ahead_ = c.angle_min - 0.5 * c.angle_increment > -M_PI / 2 + 1e-6 &&
+                 c.angle_min + (readings_ - 0.5) * c.angle_increment < M_PI / 2 - 1e-6;
   set_camera(k, T, width, height, pool);
 }
 
@@ -231,7 +231,6 @@ void DepthProjector::set_camera(const Intrinsics& k, const Eigen::Matrix4d& T, i
   // Kept from pose to pose (resize does not reallocate a table of the same size).
   reading_.resize(under_camera_ ? static_cast<std::size_t>(width) * static_cast<std::size_t>(height)
                                 : 0);
-  z_u0_.resize(static_cast<std::size_t>(height));
   rays_.resize(static_cast<std::size_t>(height));
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   // z per metre of depth = R.row(2) . ((u - cx) / fx, (v - cy) / fy, 1).
@@ -259,15 +258,15 @@ void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::
   const Intrinsics& k = intrinsics_;
   const Eigen::Vector3d a = R * Eigen::Vector3d(-k.cx / k.fx, (v - k.cy) / k.fy, 1.0);
   const Eigen::Vector3d b = R.col(0) / k.fx;
-  z_u0_[static_cast<std::size_t>(v)] = static_cast<float>(a.z());
   rays_[static_cast<std::size_t>(v)] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
-                                        static_cast<float>(b.x()), static_cast<float>(b.y())};
+                                        static_cast<float>(a.z()), static_cast<float>(b.x()),
+                                        static_cast<float>(b.y())};
   if (!under_camera_) return;
   std::int16_t* reading =
       reading_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(width_);
   const double last = width_ - 1;
   constexpr double kForward = 1e-6;  // x per metre of depth: rays this flat take the atan2 path
-  if (!walkable_ || !(a.x() > kForward) || !(a.x() + last * b.x() > kForward)) {
+  if (!edges_ahead_ || !(a.x() > kForward) || !(a.x() + last * b.x() > kForward)) {
     fill_row_per_pixel(v, a.x(), a.y(), b.x(), b.y());
     return;
   }
@@ -382,11 +381,10 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
                        cells_per_lane_};
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
-    const float z0 = z_u0_[static_cast<std::size_t>(v)];
     const RowRay ray = rays_[static_cast<std::size_t>(v)];
     if (under_camera_) {
       bin_row(row, reading_.data() + static_cast<std::size_t>(v) * static_cast<std::size_t>(width_),
-              ray, width_, z0, k, sink);
+              ray, width_, k, sink);
       continue;
     }
     // The scan origin is not under the camera: each point's bearing and range are its own.
@@ -396,7 +394,7 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
     for (int u = 0; u < width_; ++u) {
       const float d = static_cast<float>(row[u]) * scale;
       if (!(d > depth_min_ && d <= depth_max_)) continue;  // 0, NaN, inf, out of range
-      const int band = band_of(tz_ + d * (z0 + static_cast<float>(u) * z_du_), h, bands);
+      const int band = band_of(tz_ + d * (ray.az + static_cast<float>(u) * z_du_), h, bands);
       if (band < 0) continue;
       const float x = tx_ + d * (ray.ax + static_cast<float>(u) * ray.bx),
                   y = ty_ + d * (ray.ay + static_cast<float>(u) * ray.by);

@@ -54,9 +54,10 @@ struct WindowSums {
 /// Adds the packed ranges at or below their cell's limit into sums.
 void accumulate_window(const PackedPixels& pixels, const float* limits, WindowSums& sums);
 
-/// A row's ray per metre of depth, base x and y of its pixel u: (ax + u bx, ay + u by).
+/// A row's ray per metre of depth in the base frame, of its pixel u: (ax + u bx, ay + u by,
+/// az + u bz), bz being the same for every row (DepthProjector::z_du_).
 struct RowRay {
-  float ax, ay, bx, by;
+  float ax, ay, az, bx, by;
 };
 
 class DepthProjector {
@@ -98,7 +99,8 @@ class DepthProjector {
   void project_rows(const DepthImage& depth, int row_begin, int row_end, const Sink& sink) const;
   /// Row v's constants (see the .cpp), with scratch space.
   void fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::int32_t>& scratch);
-  /// Row v's readings of the under-camera case, one atan2 per pixel (rows the walk cannot take).
+  /// Row v's readings of the under-camera case, one atan2 per pixel (rows the edge crossings cannot
+  /// take).
   void fill_row_per_pixel(int v, double ax, double ay, double bx, double by);
 
   std::size_t cells_ = 0, cells_per_lane_ = 0;
@@ -111,18 +113,16 @@ class DepthProjector {
   int width_ = 0, height_ = 0, readings_;
   float depth_min_, depth_max_, range_min_, range_max_;
   float tx_ = 0, ty_ = 0, tz_ = 0;
-  // Base height per metre of depth is linear in the pixel: z_u0_[v] + u * z_du_.
-  std::vector<float> z_u0_;
-  float z_du_ = 0;
   std::vector<RowRay> rays_;  ///< per row
+  float z_du_ = 0;            ///< the rays' bz
   // The scan origin lies under the camera: a pixel's bearing, and so its reading, is a constant
   // of the pixel.
   bool under_camera_ = true;
   std::vector<std::int16_t> reading_;  ///< per pixel, -1 outside the field of view
   // The readings' edges (bearing of the lower edge of reading k, k = 0 .. readings), as unit
-  // vectors: with every edge within (-pi/2, pi/2) (walkable_), the pixel where a forward row
+  // vectors: with every edge within (-pi/2, pi/2) (edges_ahead_), the pixel where a forward row
   // crosses an edge follows from one division per edge instead of one atan2 per pixel.
-  bool walkable_ = false;
+  bool edges_ahead_ = false;
   std::vector<double> edge_cos_, edge_sin_;
   std::vector<std::vector<std::int32_t>> scratch_;  ///< per chunk of rows, for fill_row
 };

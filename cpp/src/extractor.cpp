@@ -45,6 +45,14 @@ struct Extractor::Impl {
   bool all_warned(unsigned kinds) const { return (warned.load() & kinds) == kinds; }
   /// Appends the warnings of a frame: sampled valid points, of which below lie under the ground.
   void frame_warnings(const ExtractorConfig& c, int valid, int below, Description& out);
+  /// The same for n points in the base frame (xyz as in process_points), until each kind of
+  /// warning has been raised once.
+  void cloud_warnings(const ExtractorConfig& c, const float* xyz, std::size_t n, std::size_t stride,
+                      Description& out) {
+    if (all_warned(kNoReadings | kBelowGround)) return;
+    const FrameCheck check = check_frame(xyz, n, stride, kCheckStep);
+    frame_warnings(c, check.valid, check.below, out);
+  }
 
   std::atomic<unsigned> warned{0};
   ScanBinner binner;
@@ -118,16 +126,14 @@ Description Extractor::segment(const std::vector<float>& nearest, const std::vec
 }
 
 Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) const {
+  constexpr std::size_t kStride = sizeof(pcl::PointXYZ) / sizeof(float);
+  if (!config_.passthrough && !cloud.empty())
+    return process_points(&cloud[0].x, cloud.size(), kStride);
+  // The design's reference path: a PassThrough filter per band.
   const auto t0 = Clock::now();
-  const auto sliced =
-      config_.passthrough || cloud.empty()
-          ? slice_with_passthrough(cloud, config_)
-          : slice_fused(&cloud[0].x, cloud.size(), sizeof(pcl::PointXYZ) / sizeof(float), config_);
+  const auto sliced = slice_with_passthrough(cloud, config_);
   auto out = segment(sliced.nearest, sliced.robust, ms_since(t0));
-  if (!impl_->all_warned(kNoReadings | kBelowGround)) {
-    const FrameCheck check = check_frame(cloud, kCheckStep);
-    impl_->frame_warnings(config_, check.valid, check.below, out);
-  }
+  impl_->cloud_warnings(config_, cloud.empty() ? nullptr : &cloud[0].x, cloud.size(), kStride, out);
   return out;
 }
 
@@ -213,27 +219,8 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
   return out;
 }
 
-namespace {
-
-template <typename Points>
-pcl::PointCloud<pcl::PointXYZ> to_cloud(const Points& points) {
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  cloud.resize(static_cast<std::size_t>(points.rows()));
-  for (Eigen::Index i = 0; i < points.rows(); ++i) {
-    auto& p = cloud[static_cast<std::size_t>(i)];
-    p.x = static_cast<float>(points(i, 0));
-    p.y = static_cast<float>(points(i, 1));
-    p.z = static_cast<float>(points(i, 2));
-  }
-  cloud.is_dense = false;  // PassThrough then drops non-finite points
-  return cloud;
-}
-
-}  // namespace
-
 Description Extractor::process_points(const Eigen::Ref<const PointsXYZf>& points) const {
-  if (config_.passthrough) return process(to_cloud(points));
-  if (points.rows() > 0 && points.colStride() == 1)
+  if (points.rows() > 0 && points.colStride() == 1)  // read in place, whatever the row stride
     return process_points(points.data(), static_cast<std::size_t>(points.rows()),
                           static_cast<std::size_t>(points.rowStride()));
   const PointsXYZf copy = points;
@@ -241,7 +228,6 @@ Description Extractor::process_points(const Eigen::Ref<const PointsXYZf>& points
 }
 
 Description Extractor::process_points(const Eigen::Ref<const PointsXYZd>& points) const {
-  if (config_.passthrough) return process(to_cloud(points));
   const PointsXYZf rounded = points.cast<float>();
   return process_points(rounded.data(), static_cast<std::size_t>(rounded.rows()), 3);
 }
@@ -253,16 +239,13 @@ Description Extractor::process_points(const float* xyz, std::size_t n, std::size
     cloud.resize(n);
     for (std::size_t i = 0; i < n; ++i)
       cloud[i] = pcl::PointXYZ(xyz[i * stride], xyz[i * stride + 1], xyz[i * stride + 2]);
-    cloud.is_dense = false;
+    cloud.is_dense = false;  // PassThrough then drops non-finite points
     return process(cloud);
   }
   const auto t0 = Clock::now();
   const auto sliced = slice_fused(xyz, n, stride, config_);
   auto out = segment(sliced.nearest, sliced.robust, ms_since(t0));
-  if (!impl_->all_warned(kNoReadings | kBelowGround)) {
-    const FrameCheck check = check_frame(xyz, n, stride, kCheckStep);
-    impl_->frame_warnings(config_, check.valid, check.below, out);
-  }
+  impl_->cloud_warnings(config_, xyz, n, stride, out);
   return out;
 }
 

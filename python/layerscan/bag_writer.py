@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from . import ros_messages
+from .outputs import folder_of
 
 #: The message definitions written into the bag (those of ROS 2 Jazzy, Kilted and Rolling).
 TYPESTORE = "ros2_jazzy"
@@ -26,9 +27,7 @@ def check_bag_output(path) -> Path:
     out = Path(path)
     if out.exists():
         raise ValueError(f"--bag-out: '{out}' exists; a bag is written to a new folder")
-    parent = out.parent if str(out.parent) else Path(".")
-    if not parent.is_dir():
-        raise FileNotFoundError(f"--bag-out: no such folder '{parent}'")
+    folder_of(out, "--bag-out")
     return out
 
 

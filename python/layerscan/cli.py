@@ -22,10 +22,15 @@ def _require(ok: bool, message: str) -> None:
         raise ValueError(message)
 
 
+def _preset_config(preset=None):
+    """The --preset's config; the defaults without one."""
+    return _core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()
+
+
 def _config(path, preset=None):
     """(ExtractorConfig, camera section or None): the --preset's config (the defaults without
     one) with the --config file's fields on top."""
-    base = _core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()
+    base = _preset_config(preset)
     if not path:
         return base, None
     from .config_file import load_config
@@ -609,7 +614,7 @@ def _bounds(field) -> str:
 def parameter_table(preset=None) -> str:
     """The Markdown table of ExtractorConfig's fields, from the C++ field table: the defaults,
     or a preset's values."""
-    values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
+    values = _preset_config(preset).to_dict()
     head = "default" if preset is None else f"{preset}"
     rows = [
         f"| field | {head} | range | unit | meaning |",
@@ -639,7 +644,7 @@ def _yaml_float(v: float) -> str:
 def config_yaml(preset=None) -> str:
     """The config (defaults, or a preset's values) as a YAML file `--config` reads, each field
     with its unit and meaning as a comment."""
-    values = (_core.ExtractorConfig.preset(preset) if preset else _core.ExtractorConfig()).to_dict()
+    values = _preset_config(preset).to_dict()
     doc = _core.ExtractorConfig.layer_heights_doc
     out = [
         f"# layerscan ExtractorConfig ({preset or 'defaults'}); pass it to --config",

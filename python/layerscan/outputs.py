@@ -10,15 +10,21 @@ import tempfile
 from pathlib import Path
 
 
+def folder_of(out: Path, what: str = "output") -> Path:
+    """The folder out goes in; FileNotFoundError naming what when there is no such folder."""
+    folder = out.parent  # "." for a bare file name
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{what}: no such folder '{folder}'")
+    return folder
+
+
 def check_output(path, inputs=(), what: str = "output") -> Path:
     """Raises ValueError (OSError for the file system's reasons) unless path can be written and
     is none of inputs; creates nothing."""
     out = Path(path)
     if out.is_dir():
         raise ValueError(f"{what}: '{out}' is a folder")
-    folder = out.parent if str(out.parent) else Path(".")
-    if not folder.is_dir():
-        raise FileNotFoundError(f"{what}: no such folder '{folder}'")
+    folder = folder_of(out, what)
     resolved = out.resolve()
     for i in inputs:
         if i is not None and Path(i).exists() and Path(i).resolve() == resolved:
@@ -34,9 +40,7 @@ def atomic_path(path, inputs=(), what: str = "output"):
     """A temporary path (same folder, same suffix) that becomes path when the block succeeds:
     for writers that open the file themselves (pictures, .oni writers)."""
     out = check_output(path, inputs, what)
-    fd, tmp = tempfile.mkstemp(
-        dir=out.parent if str(out.parent) else ".", prefix=f".{out.stem}.", suffix=out.suffix
-    )
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=out.suffix)
     os.close(fd)
     try:
         yield tmp

@@ -11,12 +11,17 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 import layerscan
 from layerscan import sim
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from numpy_binning import bin_points  # noqa: E402
 
 
 def median_ms(fn, repeat):
@@ -92,19 +97,11 @@ def main() -> None:
     reference = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1, passthrough=1))
     slicing = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1, robust_scan=0))
     heights = cfg.layer_heights
-    m = int(round((cfg.angle_max - cfg.angle_min) / cfg.angle_increment)) + 1
+
+    columns = [np.ascontiguousarray(cloud[:, i]) for i in range(3)]
 
     def numpy_bands():
-        out = np.full((len(heights) - 1, m), np.inf, np.float32)
-        for i in range(len(heights) - 1):
-            band = cloud[(cloud[:, 2] >= heights[i]) & (cloud[:, 2] < heights[i + 1])]
-            r = np.hypot(band[:, 0], band[:, 1])
-            j = np.floor(
-                (np.arctan2(band[:, 1], band[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5
-            )
-            keep = (r >= cfg.range_min) & (r < cfg.range_max) & (j >= 0) & (j < m)
-            np.minimum.at(out[i], j[keep].astype(np.int64), r[keep])
-        return out
+        return bin_points(*columns, cfg)
 
     rep = max(args.repeat // 10, 5)
     fused_ms, pass_ms, np_ms = [], [], []
@@ -143,8 +140,6 @@ def main() -> None:
         f"estimate_floor, VGA frame: median {statistics.median(floors):.1f} ms, "
         f"max {max(floors):.1f} ms over 10 simulated rooms"
     )
-    from pathlib import Path
-
     from layerscan.io import read_depth_image, read_pcd
 
     real = Path(__file__).resolve().parents[1] / "data" / "real"

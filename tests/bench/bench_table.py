@@ -21,6 +21,7 @@ import argparse
 import math
 import platform
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -29,35 +30,9 @@ import numpy as np
 import layerscan
 from layerscan import sim
 
-HERE = Path(__file__).resolve().parent
-
-
-def numpy_binning(depth_mm, K, T, cfg):
-    """The depth path's virtual lasers (plain minimum per reading) in numpy."""
-    h, w = depth_mm.shape
-    d = depth_mm.astype(np.float32) * np.float32(1e-3)
-    u = (np.arange(w, dtype=np.float32) - np.float32(K.cx)) / np.float32(K.fx)
-    v = (np.arange(h, dtype=np.float32) - np.float32(K.cy)) / np.float32(K.fy)
-    ok = (d > cfg.depth_min) & (d <= cfg.depth_max)
-    z = d[ok]
-    x = (u[None, :] * d)[ok]
-    y = (v[:, None] * d)[ok]
-    R = T[:3, :3].astype(np.float32)
-    t = T[:3, 3].astype(np.float32)
-    bx = R[0, 0] * x + R[0, 1] * y + R[0, 2] * z + t[0]
-    by = R[1, 0] * x + R[1, 1] * y + R[1, 2] * z + t[1]
-    bz = R[2, 0] * x + R[2, 1] * y + R[2, 2] * z + t[2]
-    heights = cfg.layer_heights
-    m = cfg.num_readings
-    out = np.full((len(heights) - 1, m), np.inf, np.float32)
-    for i in range(len(heights) - 1):
-        band = (bz >= heights[i]) & (bz < heights[i + 1])
-        px, py = bx[band], by[band]
-        r = np.hypot(px, py)
-        j = np.floor((np.arctan2(py, px) - cfg.angle_min) / cfg.angle_increment + 0.5)
-        keep = (r >= cfg.range_min) & (r < cfg.range_max) & (j >= 0) & (j < m)
-        np.minimum.at(out[i], j[keep].astype(np.int64), r[keep])
-    return out
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from numpy_binning import bin_depth  # noqa: E402
+from split_and_merge import SplitAndMerge  # noqa: E402
 
 
 def scaled_camera(base, factor):
@@ -95,11 +70,6 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--rounds", type=int, default=40)
     args = p.parse_args()
-    import sys
-
-    sys.path.insert(0, str(HERE))
-    from split_and_merge import SplitAndMerge
-
     spec = sim.load_scene("paper_room")
     base = spec.camera()
     rng = np.random.default_rng(0)
@@ -110,12 +80,13 @@ def main() -> None:
         cam = scaled_camera(base, factor) if factor != 1.0 else base
         depth_m, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
         mm = sim.to_millimetres(depth_m)
-        span = 1.1
+        base_cfg = layerscan.ExtractorConfig()  # its field of view, other reading counts
+        span = base_cfg.angle_max - base_cfg.angle_min
         cfg = layerscan.ExtractorConfig(
             num_threads=1,
             layer_heights=list(np.linspace(0.1, 1.1, layers + 1)),
-            angle_min=-span / 2,
-            angle_max=span / 2,
+            angle_min=base_cfg.angle_min,
+            angle_max=base_cfg.angle_max,
             angle_increment=span / (readings - 1),
         )
         ex = layerscan.Extractor(cfg)
@@ -127,7 +98,7 @@ def main() -> None:
             tm = ex.process_depth(mm, K, T).timing_ms
             return tm["virtual_laser"], tm["segmentation"], (time.perf_counter() - t0) * 1e3
 
-        cases.append((label, ours, lambda: numpy_binning(mm, K, T, ex.config), "vl"))
+        cases.append((label, ours, lambda: bin_depth(mm, K, T, ex.config), "vl"))
 
     for layers in (1, 5, 20, 50):
         depth_case(f"depth VGA, {layers} layer{'s' * (layers > 1)}", layers=layers)

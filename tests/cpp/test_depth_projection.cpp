@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The fused depth path's per-pose constants: the readings found by walking the reading edges
-// along each row equal one atan2 per pixel (ScanBinner::bin), over many poses, cameras and
+// The fused depth path's per-pose constants: the readings found from where each row crosses the
+// reading edges equal one atan2 per pixel (ScanBinner::bin), over many poses, cameras and
 // fields of view, on one thread and on several.
 #include <gtest/gtest.h>
 
@@ -29,7 +29,7 @@ int atan2_reading(const ScanBinner& binner, const Intrinsics& k, const Eigen::Ma
 
 }  // namespace
 
-TEST(DepthProjection, WalkedReadingsEqualAtan2OnesOverManyPoses) {
+TEST(DepthProjection, RowReadingsEqualAtan2OnesOverManyPoses) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> pitch(-0.6, 0.9), roll(-0.4, 0.4), yaw(-0.8, 0.8);
   ThreadPool pool(2);

@@ -106,23 +106,29 @@ def _clutter(rng, K, T, cfg, eps=1e-4):
     return depth
 
 
+def _depth_and_cloud_paths_agree(extractor, T, seed):
+    """Checks that a cluttered frame's scans are the same by the depth path and by the cloud
+    path of its back-projected points; returns each layer's number of readings with a return."""
+    K = layerscan.Intrinsics(**KINECT)
+    depth = _clutter(np.random.default_rng(seed), KINECT, T, extractor.config)
+    fused = extractor.process_depth(depth, K, T)
+    sliced = extractor.process_points(back_project(depth, KINECT, T))
+    hits = []
+    for a, b in zip(fused.layers, sliced.layers):
+        np.testing.assert_array_equal(a.scan.no_return, b.scan.no_return)
+        np.testing.assert_allclose(a.scan.ranges, b.scan.ranges, atol=1e-4)
+        hits.append(int((~a.scan.no_return).sum()))
+    return hits
+
+
 @pytest.mark.filterwarnings("ignore::layerscan.PoseWarning")  # the fixture's wall runs underground
 @pytest.mark.parametrize(
     "T",
     [pitched_camera(0.8, 0.2), pitched_camera(0.8, 0.15, x=0.2, y=-0.1)],
     ids=["under-camera", "off-origin"],
 )
-def test_fused_depth_path_agrees_with_passthrough(extractor, config, T):
-    K = layerscan.Intrinsics(**KINECT)
-    depth = _clutter(np.random.default_rng(5), KINECT, T, config)
-    fused = extractor.process_depth(depth, K, T)
-    sliced = extractor.process_points(back_project(depth, KINECT, T))
-    hits = 0
-    for a, b in zip(fused.layers, sliced.layers):
-        np.testing.assert_array_equal(a.scan.no_return, b.scan.no_return)
-        np.testing.assert_allclose(a.scan.ranges, b.scan.ranges, atol=1e-4)
-        hits += int((~a.scan.no_return).sum())
-    assert hits > 500
+def test_fused_depth_path_agrees_with_passthrough(extractor, T):
+    assert sum(_depth_and_cloud_paths_agree(extractor, T, 5)) > 500
 
 
 @pytest.mark.filterwarnings("ignore::layerscan.PoseWarning")
@@ -131,18 +137,8 @@ def test_many_even_layers_agree_with_passthrough(n):
     """More than a few evenly spaced bands take the kernel's direct band estimate: the same
     scans as the cloud path, in every band."""
     config = layerscan.ExtractorConfig(layer_heights=list(np.linspace(0.05, 1.45, n + 1)))
-    extractor = layerscan.Extractor(config)
-    T = pitched_camera(0.8, 0.2)
-    K = layerscan.Intrinsics(**KINECT)
-    depth = _clutter(np.random.default_rng(11), KINECT, T, config)
-    fused = extractor.process_depth(depth, K, T)
-    sliced = extractor.process_points(back_project(depth, KINECT, T))
-    seen = 0
-    for a, b in zip(fused.layers, sliced.layers):
-        np.testing.assert_array_equal(a.scan.no_return, b.scan.no_return)
-        np.testing.assert_allclose(a.scan.ranges, b.scan.ranges, atol=1e-4)
-        seen += (~a.scan.no_return).any()
-    assert seen >= n // 2
+    hits = _depth_and_cloud_paths_agree(layerscan.Extractor(config), pitched_camera(0.8, 0.2), 11)
+    assert sum(h > 0 for h in hits) >= n // 2
 
 
 def test_non_contiguous_depth_is_accepted(extractor):

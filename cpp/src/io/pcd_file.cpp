@@ -22,48 +22,33 @@ namespace layerscan {
 
 namespace {
 
+template <typename T>
+double load(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return static_cast<double>(v);
+}
+
+/// The number stored at p in a field value of the given datatype.
 double read_value(const std::uint8_t* p, std::uint8_t datatype) {
+  using F = pcl::PCLPointField;
   switch (datatype) {
-    case pcl::PCLPointField::INT8: {
-      std::int8_t v;
-      std::memcpy(&v, p, 1);
-      return v;
-    }
-    case pcl::PCLPointField::UINT8: {
-      std::uint8_t v;
-      std::memcpy(&v, p, 1);
-      return v;
-    }
-    case pcl::PCLPointField::INT16: {
-      std::int16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::UINT16: {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::INT32: {
-      std::int32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::UINT32: {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT32: {
-      float v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT64: {
-      double v;
-      std::memcpy(&v, p, 8);
-      return v;
-    }
+    case F::INT8:
+      return load<std::int8_t>(p);
+    case F::UINT8:
+      return load<std::uint8_t>(p);
+    case F::INT16:
+      return load<std::int16_t>(p);
+    case F::UINT16:
+      return load<std::uint16_t>(p);
+    case F::INT32:
+      return load<std::int32_t>(p);
+    case F::UINT32:
+      return load<std::uint32_t>(p);
+    case F::FLOAT32:
+      return load<float>(p);
+    case F::FLOAT64:
+      return load<double>(p);
     default:
       return std::numeric_limits<double>::quiet_NaN();
   }
@@ -103,9 +88,6 @@ std::uint8_t datatype_of(const std::string& type, std::size_t size) {
   return size == 1 ? F::UINT8 : size == 2 ? F::UINT16 : F::UINT32;
 }
 
-/// Checks the header (and the data's size) and returns the layout it declares. The file is
-/// read by this module alone: PCL's reader crashed (segfaults, use-after-free) on headers that
-/// are a little off, which the fuzzer found one after the other.
 using Keys = std::map<std::string, std::vector<std::string>>;
 
 /// The header's lines up to DATA (f is left after it), each key known to the format, once.
@@ -147,6 +129,9 @@ Keys header_keys(const std::string& path, std::ifstream& f) {
 
 void check_data_size(const std::string& path, std::ifstream& f, const Layout& layout);
 
+/// Checks the header (and the data's size) and returns the layout it declares. The file is
+/// read by this module alone: PCL's reader crashed (segfaults, use-after-free) on headers that
+/// are a little off, which the fuzzer found one after the other.
 Layout check_header(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   Keys keys = header_keys(path, f);

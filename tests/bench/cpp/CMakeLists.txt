@@ -4,5 +4,6 @@ find_package(PCL 1.10 REQUIRED CONFIG COMPONENTS common)
 add_executable(bench_baselines bench_baselines.cpp)
 target_link_libraries(bench_baselines PRIVATE layerscan::core layerscan::sim pcl_common)
 target_include_directories(bench_baselines SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_include_directories(bench_baselines PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)  # scans.hpp
 layerscan_set_warnings(bench_baselines)
 layerscan_set_sanitizers(bench_baselines)

@@ -25,6 +25,7 @@
 #include "layerscan/extractor.hpp"
 #include "layerscan/presets.hpp"
 #include "layerscan/sim/camera.hpp"
+#include "scans.hpp"
 #include "split_and_merge.hpp"
 
 using namespace layerscan;
@@ -60,35 +61,22 @@ sim::Scene room() {
   return s;
 }
 
-/// The scene's footprint seen by a laser at the origin: first hit of each ray, 1 cm noise.
+/// The scene's footprint seen by a laser at the origin (scans::cast), 1 cm noise.
 std::vector<float> laser_scan(const sim::Scene& s, int readings, double angle_min, double inc,
                               std::mt19937& rng) {
-  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> segments;
+  std::vector<scans::Segment> segments;
   for (const auto& w : s.walls) segments.emplace_back(w.start, w.end);
   for (const auto& b : s.boxes) {
     const auto k = b.corners();
     for (std::size_t i = 0; i < k.size(); ++i) segments.emplace_back(k[i], k[(i + 1) % k.size()]);
   }
+  std::vector<scans::Circle> circles;
+  for (const auto& c : s.cylinders) circles.push_back({c.center, c.radius});
+  const Scan scan =
+      scans::cast(angle_min, angle_min + (readings - 1) * inc, inc, segments, circles, 80.0);
   std::normal_distribution<double> noise(0, 0.01);
-  std::vector<float> out(static_cast<std::size_t>(readings));
-  for (int j = 0; j < readings; ++j) {
-    const Eigen::Vector2d d(std::cos(angle_min + j * inc), std::sin(angle_min + j * inc));
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& [a, b] : segments) {
-      const Eigen::Vector2d e = b - a;
-      const double den = d.x() * e.y() - d.y() * e.x();
-      if (std::abs(den) < 1e-12) continue;
-      const double t = (a.x() * e.y() - a.y() * e.x()) / den;
-      const double u = (a.x() * d.y() - a.y() * d.x()) / den;
-      if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
-    }
-    for (const auto& c : s.cylinders) {
-      const double bq = d.dot(c.center),
-                   disc = bq * bq - c.center.squaredNorm() + c.radius * c.radius;
-      if (disc > 0 && bq > 0) best = std::min(best, bq - std::sqrt(disc));
-    }
-    out[static_cast<std::size_t>(j)] = static_cast<float>(best + noise(rng));
-  }
+  std::vector<float> out = scan.ranges;
+  for (float& r : out) r = static_cast<float>(r + noise(rng));
   return out;
 }
 
@@ -135,10 +123,7 @@ int main(int argc, char** argv) {
   config.num_threads = 1;
   config.robust_scan = 0;  // the plain minimum per reading, as pointcloud_to_laserscan's
   const Extractor extractor(config);
-  const int bands = config.num_layers(),
-            readings = static_cast<int>(std::lround((config.angle_max - config.angle_min) /
-                                                    config.angle_increment)) +
-                       1;
+  const int bands = config.num_layers(), readings = config.num_readings();
   std::vector<std::vector<float>> p2l(static_cast<std::size_t>(bands),
                                       std::vector<float>(static_cast<std::size_t>(readings)));
   std::vector<double> ours_ms, ours_binning_ms, p2l_ms;

@@ -9,6 +9,8 @@
 #include <cmath>
 #include <vector>
 
+#include "layerscan/line_fit.hpp"
+
 namespace baseline {
 
 struct SplitAndMergeParams {  // laser_line_extraction's defaults
@@ -115,8 +117,7 @@ class SplitAndMerge {
     c /= static_cast<double>(run.size());
     Eigen::Matrix2d s = Eigen::Matrix2d::Zero();
     for (int i : run) s += (xy(i) - c) * (xy(i) - c).transpose();
-    const double theta = 0.5 * std::atan2(2 * s(0, 1), s(0, 0) - s(1, 1));
-    Eigen::Vector2d normal(-std::sin(theta), std::cos(theta));
+    Eigen::Vector2d normal = layerscan::axes_of(s).least_direction;  // total least squares
     double d = normal.dot(c);
     if (d < 0) normal = -normal, d = -d;
     const Eigen::Vector2d t(-normal.y(), normal.x());
