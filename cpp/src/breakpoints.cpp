@@ -14,6 +14,13 @@ double breakpoint_threshold(double previous_range, double delta_phi, const Extra
 std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
                                      const ExtractorConfig& config) {
   std::vector<Cluster> clusters;
+  detect_clusters(scan, points, config, clusters);
+  return clusters;
+}
+
+void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
+                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
+  clusters.clear();
   const double dphi = std::abs(scan.angle_increment);
   // breakpoint_threshold() with its sines taken once per scan.
   const double reach = std::sin(dphi) / std::sin(config.lambda - dphi);
@@ -36,7 +43,6 @@ std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::
   }
   if (!clusters.empty() && clusters.back().last < scan.size() - 1)
     clusters.back().last_end = ClusterEnd::Rupture;
-  return clusters;
 }
 
 }  // namespace layerscan

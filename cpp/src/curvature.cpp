@@ -19,26 +19,49 @@ int adaptive_support(const std::vector<Eigen::Vector2d>& p, const std::vector<do
   const double sigma = c.sigma_at(p[i].norm());
   const double noise_excess = std::sqrt(s * s + 2 * sigma * sigma) - s;
   // Grow the window while the chord stays as long as the scan between its ends (eq. 1):
-  // chord > bound, compared squared where the bound is positive (no square root per step).
+  // chord > bound, compared squared where the bound is positive (no square root per window).
   const double excess = noise_excess * c.noise_tolerance;
+  // The scan's excess over the chord, arc - chord, never shrinks as the window grows (triangle
+  // inequality), while the tolerance U_k + k excess grows: when the excess at the end of a block
+  // of windows stays below the tolerance at its start, every window of the block passes, and
+  // the block is skipped (a nanometre of margin for rounding leaves borderline blocks to the
+  // window-by-window test).
+  constexpr int kBlock = 8;
   while (k < k_max) {
-    const int j = i + step * (k + 1);
-    const double chord2 = (p[j] - p[i]).squaredNorm();
-    const double bound = std::abs(arc[j] - arc[i]) - c.u_k - (k + 1) * excess;
-    if (!(bound < 0 ? chord2 >= 0 : chord2 > bound * bound)) break;
-    ++k;
+    const int block_end = std::min(k + kBlock, k_max);
+    if (block_end - k > 2) {
+      const int j = i + step * block_end;
+      const double excess_at_end = std::abs(arc[j] - arc[i]) - (p[j] - p[i]).norm();
+      if (excess_at_end < c.u_k + (k + 1) * excess - 1e-9) {
+        k = block_end;
+        continue;
+      }
+    }
+    for (; k < block_end; ++k) {
+      const int j = i + step * (k + 1);
+      const double chord2 = (p[j] - p[i]).squaredNorm();
+      const double bound = std::abs(arc[j] - arc[i]) - c.u_k - (k + 1) * excess;
+      if (!(bound < 0 ? chord2 >= 0 : chord2 > bound * bound)) return k;
+    }
   }
   return k;
 }
 
 Curvature adaptive_curvature(const std::vector<Eigen::Vector2d>& p,
                              const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
-  const std::size_t n = p.size();
   Curvature out;
+  adaptive_curvature(p, clusters, c, out);
+  return out;
+}
+
+void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector<Cluster>& clusters,
+                        const ExtractorConfig& c, Curvature& out) {
+  const std::size_t n = p.size();
   out.kappa.assign(n, std::numeric_limits<double>::quiet_NaN());
   out.k_forward.assign(n, 0);
   out.k_backward.assign(n, 0);
-  std::vector<double> arc(n, 0.0);
+  thread_local std::vector<double> arc;  // per-thread scratch, its capacity kept
+  arc.assign(n, 0.0);
   for (const auto& cl : clusters) {
     if (cl.size() < c.min_cluster_size) continue;
     arc[cl.first] = 0;
@@ -61,7 +84,6 @@ Curvature adaptive_curvature(const std::vector<Eigen::Vector2d>& p,
       out.kappa[i] = (cross >= 0 ? 1.0 : -1.0) * (M_PI - std::acos(cosine));
     }
   }
-  return out;
 }
 
 }  // namespace layerscan

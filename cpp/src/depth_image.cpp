@@ -47,7 +47,8 @@ void check_units(const DepthImage& d) {
   const bool mm = d.encoding == DepthEncoding::UInt16 && d.scale == 0.001;
   const bool metres = d.encoding == DepthEncoding::Float32 && d.scale == 1.0;
   if (!mm && !metres) return;
-  std::vector<double> values;
+  thread_local std::vector<double> values;  // per frame: its capacity is kept
+  values.clear();
   const auto* bytes = static_cast<const std::uint8_t*>(d.data);
   for (int v = 8; v < d.height; v += 16)
     for (int u = 8; u < d.width; u += 16) {

@@ -54,6 +54,24 @@ struct Extractor::Impl {
     frame_warnings(c, check.valid, check.below, out);
   }
 
+  /// The per-pixel constants of this camera and pose: cached, else computed in the memory of
+  /// the oldest cached pose once kPoses are cached. Called under projector_mutex.
+  DepthProjector& projector_for(const ExtractorConfig& c, const Intrinsics& intrinsics,
+                                const Eigen::Matrix4d& T, int width, int height) {
+    auto hit = std::find_if(projectors.begin(), projectors.end(), [&](const DepthProjector& p) {
+      return p.matches(intrinsics, T, width, height);
+    });
+    if (hit != projectors.end()) {
+      projectors.splice(projectors.begin(), projectors, hit);
+    } else if (projectors.size() == kPoses) {
+      projectors.splice(projectors.begin(), projectors, std::prev(projectors.end()));
+      projectors.front().set_camera(intrinsics, T, width, height, &pool);
+    } else {
+      projectors.emplace_front(c, intrinsics, T, width, height, &pool);
+    }
+    return projectors.front();
+  }
+
   std::atomic<unsigned> warned{0};
   ScanBinner binner;
   ThreadPool pool;
@@ -71,18 +89,18 @@ void Extractor::Impl::frame_warnings(const ExtractorConfig& c, int valid, int be
                                      Description& out) {
   if (valid == 0) return;
   const PoseLimits limits;
-  std::ostringstream s;
   if (below > limits.below_share * valid && first(kBelowGround)) {
+    std::ostringstream s;
     s << 100 * below / valid << "% of the points lie more than " << limits.below_margin
       << " m below the ground: check the pitch sign, roll and height of the pose "
          "(estimate_floor finds them)";
     out.warnings.push_back(s.str());
-    s.str("");
   }
   bool any = false;
   for (const auto& layer : out.layers)
     for (const auto nr : layer.scan.no_return) any |= nr == 0;
   if (!any && first(kNoReadings)) {
+    std::ostringstream s;
     s << "no point falls in any layer (" << c.layer_heights.front() << " to "
       << c.layer_heights.back() << " m above the ground, " << c.range_min << " to " << c.range_max
       << " m away): is the pose right (metres, radians, z up)?";
@@ -101,20 +119,27 @@ Extractor& Extractor::operator=(Extractor&&) noexcept = default;
 
 Description Extractor::segment(const std::vector<float>& nearest, const std::vector<float>& robust,
                                double slicing_ms) const {
+  Description out;
+  segment(nearest, robust, slicing_ms, out);
+  return out;
+}
+
+void Extractor::segment(const std::vector<float>& nearest, const std::vector<float>& robust,
+                        double slicing_ms, Description& out) const {
   const auto t0 = Clock::now();
   const int layers = config_.num_layers();
   const int readings = impl_->binner.num_readings();
-  Description out;
   out.layers.resize(static_cast<std::size_t>(layers));
+  out.warnings.clear();
   impl_->pool.parallel_for(layers, [&](int i) {
     const auto t_layer = Clock::now();
     Layer& layer = out.layers[static_cast<std::size_t>(i)];
     layer.z_min = config_.layer_heights[static_cast<std::size_t>(i)];
     layer.z_max = config_.layer_heights[static_cast<std::size_t>(i) + 1];
     const std::ptrdiff_t offset = static_cast<std::ptrdiff_t>(i) * readings;
-    layer.scan = impl_->binner.make_scan(nearest.data() + offset);
+    impl_->binner.make_scan(nearest.data() + offset, layer.scan);
     layer.nearest = layer.scan.ranges;
-    if (!robust.empty()) layer.scan = impl_->binner.make_scan(robust.data() + offset);
+    if (!robust.empty()) impl_->binner.make_scan(robust.data() + offset, layer.scan);
     describe_layer(layer, config_);
     layer.time_ms = ms_since(t_layer);
   });
@@ -122,7 +147,6 @@ Description Extractor::segment(const std::vector<float>& nearest, const std::vec
   out.timing_ms["virtual_laser"] = slicing_ms;
   out.timing_ms["segmentation"] = segmentation_ms;
   out.timing_ms["total"] = slicing_ms + segmentation_ms;
-  return out;
 }
 
 Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) const {
@@ -139,6 +163,13 @@ Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) cons
 
 Description Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
                                const Eigen::Matrix4d& T_base_camera) const {
+  Description out;
+  process(depth, intrinsics, T_base_camera, out);
+  return out;
+}
+
+void Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
+                        const Eigen::Matrix4d& T_base_camera, Description& out) const {
   validate(depth);
   validate(intrinsics);
   validate_rigid(T_base_camera);
@@ -146,24 +177,14 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
   const auto t0 = Clock::now();
   const std::size_t size = static_cast<std::size_t>(config_.num_layers()) *
                            static_cast<std::size_t>(impl_->binner.num_readings());
-  std::vector<float> ranges, robust;
+  // Per calling thread (concurrent frames each have their own), their capacity kept.
+  thread_local std::vector<float> ranges, robust;
+  robust.clear();
   {
     // One frame at a time owns the cached per-pixel constants and the per-worker buffers.
     std::lock_guard<std::mutex> lock(impl_->projector_mutex);
-    auto& cache = impl_->projectors;
-    auto hit = std::find_if(cache.begin(), cache.end(), [&](const DepthProjector& p) {
-      return p.matches(intrinsics, T_base_camera, depth.width, depth.height);
-    });
-    if (hit != cache.end()) {
-      cache.splice(cache.begin(), cache, hit);
-    } else if (cache.size() == Impl::kPoses) {  // the oldest pose's memory takes the new one
-      cache.splice(cache.begin(), cache, std::prev(cache.end()));
-      cache.front().set_camera(intrinsics, T_base_camera, depth.width, depth.height, &impl_->pool);
-    } else {
-      cache.emplace_front(config_, intrinsics, T_base_camera, depth.width, depth.height,
-                          &impl_->pool);
-    }
-    DepthProjector* projector = &cache.front();
+    DepthProjector* projector =
+        &impl_->projector_for(config_, intrinsics, T_base_camera, depth.width, depth.height);
     const int chunks = std::min(impl_->pool.size(), depth.height);
     auto& partial = impl_->partial;
     partial.resize(static_cast<std::size_t>(chunks));
@@ -205,7 +226,7 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
       }
     }
   }
-  auto out = segment(ranges, robust, ms_since(t0));
+  segment(ranges, robust, ms_since(t0), out);
   // Pose sanity, until each kind has been reported once: a sparse sample of the frame.
   if (!impl_->all_warned(kPose)) {
     const auto pose = pose_warnings(T_base_camera);
@@ -216,7 +237,6 @@ Description Extractor::process(const DepthImage& depth, const Intrinsics& intrin
     const FrameCheck check = check_frame(depth, intrinsics, T_base_camera, kCheckStep);
     impl_->frame_warnings(config_, check.valid, check.below, out);
   }
-  return out;
 }
 
 Description Extractor::process_points(const Eigen::Ref<const PointsXYZf>& points) const {
@@ -233,6 +253,13 @@ Description Extractor::process_points(const Eigen::Ref<const PointsXYZd>& points
 }
 
 Description Extractor::process_points(const float* xyz, std::size_t n, std::size_t stride) const {
+  Description out;
+  process_points(xyz, n, stride, out);
+  return out;
+}
+
+void Extractor::process_points(const float* xyz, std::size_t n, std::size_t stride,
+                               Description& out) const {
   if (stride < 3) throw std::invalid_argument("points: stride must be at least 3 floats");
   if (config_.passthrough) {
     pcl::PointCloud<pcl::PointXYZ> cloud;
@@ -240,23 +267,29 @@ Description Extractor::process_points(const float* xyz, std::size_t n, std::size
     for (std::size_t i = 0; i < n; ++i)
       cloud[i] = pcl::PointXYZ(xyz[i * stride], xyz[i * stride + 1], xyz[i * stride + 2]);
     cloud.is_dense = false;  // PassThrough then drops non-finite points
-    return process(cloud);
+    out = process(cloud);
+    return;
   }
   const auto t0 = Clock::now();
-  const auto sliced = slice_fused(xyz, n, stride, config_);
-  auto out = segment(sliced.nearest, sliced.robust, ms_since(t0));
+  thread_local SlicedRanges sliced;  // per calling thread, its capacity kept
+  slice_fused(xyz, n, stride, config_, sliced);
+  segment(sliced.nearest, sliced.robust, ms_since(t0), out);
   impl_->cloud_warnings(config_, xyz, n, stride, out);
-  return out;
 }
 
 Layer Extractor::process_scan(const Scan& scan) const {
-  const auto t0 = Clock::now();
   Layer layer;
-  layer.scan = scan;
-  layer.nearest = scan.ranges;
-  describe_layer(layer, config_);
-  layer.time_ms = ms_since(t0);
+  process_scan(scan, layer);
   return layer;
+}
+
+void Extractor::process_scan(const Scan& scan, Layer& out) const {
+  const auto t0 = Clock::now();
+  out.z_min = out.z_max = 0;
+  out.scan = scan;
+  out.nearest = scan.ranges;
+  describe_layer(out, config_);
+  out.time_ms = ms_since(t0);
 }
 
 }  // namespace layerscan

@@ -7,6 +7,7 @@
 
 #include "layerscan/circle_fit.hpp"
 #include "layerscan/line_fit.hpp"
+#include "scratch.hpp"
 
 namespace layerscan {
 
@@ -20,8 +21,8 @@ struct Run {
 
 /// Maximal runs of readings in [first, last] for which pred holds.
 template <typename Pred>
-std::vector<Run> runs(int first, int last, Pred pred) {
-  std::vector<Run> out;
+scratch_vector<Run> runs(int first, int last, Pred pred) {
+  scratch_vector<Run> out;
   for (int j = first; j <= last; ++j) {
     if (!pred(j)) continue;
     if (!out.empty() && out.back().last == j - 1)
@@ -33,8 +34,8 @@ std::vector<Run> runs(int first, int last, Pred pred) {
 }
 
 /// Runs whose gaps are at most max_gap readings joined into one (a noise dip inside a curve).
-std::vector<Run> bridged(const std::vector<Run>& in, int max_gap) {
-  std::vector<Run> out;
+scratch_vector<Run> bridged(const scratch_vector<Run>& in, int max_gap) {
+  scratch_vector<Run> out;
   for (const Run& r : in) {
     if (!out.empty() && r.first - out.back().last - 1 <= max_gap)
       out.back().last = r.last;
@@ -120,7 +121,7 @@ class Moments {
 
  private:
   int first_;
-  std::vector<Eigen::Matrix<double, 5, 1>> sums_;
+  scratch_vector<Eigen::Matrix<double, 5, 1>> sums_;
 };
 
 /// Two straight pieces that meet, rather than a curve (section IV.C: real corners are due to a
@@ -191,10 +192,10 @@ struct Piece {
 /// The gaps between line runs hold curves and corners.
 struct Gap {
   Run run;
-  std::vector<Run> curved;           ///< curved runs: no corner peak inside
-  std::vector<CurveSegment> curves;  ///< their circles that the readings support
-  std::vector<int> peaks;            ///< real corners
-  std::vector<int> two_line_peaks;   ///< peaks of curved runs that two lines explain better
+  scratch_vector<Run> curved;           ///< curved runs: no corner peak inside
+  scratch_vector<CurveSegment> curves;  ///< their circles that the readings support
+  scratch_vector<int> peaks;            ///< real corners
+  scratch_vector<int> two_line_peaks;   ///< peaks of curved runs that two lines explain better
   bool empty() const { return curved.empty() && peaks.empty(); }
 };
 
@@ -203,14 +204,14 @@ struct Gap {
 /// shorter straight run (half of l_min) seeds a line that grows over the neighbouring readings
 /// lying on it (within 3 sigma(r)), up to a curvature peak: near a corner the adaptive window
 /// bends kappa for a few readings that still belong to the face. The grown line needs l_min.
-std::vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run defined,
-                              const Curvature& k, const ExtractorConfig& c) {
-  std::vector<Piece> lines;
+scratch_vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
+                                 Run defined, const Curvature& k, const ExtractorConfig& c) {
+  scratch_vector<Piece> lines;
   const int seed_size = std::max(c.k_min, c.l_min / 2);
   int floor_index = cl.first;  // lines do not overlap: growth stops at the previous line
   // Nor does a line grow into an arc: the readings of a curve candidate (a long same-sign run
   // of curvature with a high cornerity index, eq. 4) stay for the curve or corner tests.
-  std::vector<Run> arcs;
+  scratch_vector<Run> arcs;
   for (int sign : {+1, -1})
     for (const Run& r : bridged(runs(defined.first, defined.last,
                                      [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
@@ -246,8 +247,8 @@ std::vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Clust
   return lines;
 }
 
-std::vector<Gap> gaps_between(const std::vector<Piece>& lines, Run defined) {
-  std::vector<Gap> gaps;
+scratch_vector<Gap> gaps_between(const scratch_vector<Piece>& lines, Run defined) {
+  scratch_vector<Gap> gaps;
   int cursor = defined.first;
   for (const auto& piece : lines) {
     if (piece.run.first > cursor)
@@ -291,7 +292,7 @@ bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
 /// the largest within their own support [i - K_b, i + K_f] and lie outside every curve.
 void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, const Curvature& k,
                        Gap& gap, const ExtractorConfig& c) {
-  std::vector<int> candidates;
+  scratch_vector<int> candidates;
   for (int i = gap.run.first; i <= gap.run.last; ++i) {
     const double v = std::abs(k.kappa[i]);
     if (!(v > c.corner_threshold)) continue;
@@ -343,7 +344,7 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
   std::sort(gap.peaks.begin(), gap.peaks.end());
   // Peaks of one sign with no face between them (fewer than l_min readings apart) are one
   // corner, rounded by noise: the sharper one stays.
-  std::vector<int> kept;
+  scratch_vector<int> kept;
   for (int i : gap.peaks) {
     if (!kept.empty() && i - kept.back() < c.l_min && k.kappa[i] * k.kappa[kept.back()] > 0) {
       if (std::abs(k.kappa[i]) > std::abs(k.kappa[kept.back()])) kept.back() = i;
@@ -387,7 +388,7 @@ void classify_gap(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run 
 /// (over them and the gap between) stays within the noise are refitted as one, and what the
 /// noise made of the gap (spurious peaks, curves) goes with it.
 void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfig& c,
-                     std::vector<Piece>& lines, std::vector<Gap>& gaps) {
+                     scratch_vector<Piece>& lines, scratch_vector<Gap>& gaps) {
   for (std::size_t i = 0; i + 1 < lines.size();) {
     const auto gap = std::find_if(gaps.begin(), gaps.end(), [&](const Gap& g) {
       return g.run.first > lines[i].run.last && g.run.last < lines[i + 1].run.first;
@@ -423,7 +424,7 @@ void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfi
 
 /// IV.C.3: real corners; a lone corner between two lines sits where the lines cross.
 void place_corners(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, const Curvature& k,
-                   const std::vector<Piece>& lines, const std::vector<Gap>& gaps,
+                   const scratch_vector<Piece>& lines, const scratch_vector<Gap>& gaps,
                    const ExtractorConfig& c, Layer& layer) {
   for (const Gap& gap : gaps) {
     const LineSegment* before = nullptr;
@@ -471,7 +472,8 @@ void place_corners(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, con
 /// fits within the noise: their readings refitted as one.
 void merge_across_clusters(const std::vector<Eigen::Vector2d>& p, const ExtractorConfig& c,
                            std::vector<LineSegment>& lines) {
-  std::vector<Eigen::Vector2d> both;
+  // Per-thread: fit_line reads a std::vector, whose capacity is kept from scan to scan.
+  thread_local std::vector<Eigen::Vector2d> both;
   for (std::size_t i = 0; i + 1 < lines.size();) {
     const LineSegment& a = lines[i];
     const LineSegment& b = lines[i + 1];
@@ -514,6 +516,7 @@ double cornerity_index(const std::vector<double>& kappa, int first, int last) {
 void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
                                const std::vector<Cluster>& clusters, const Curvature& k,
                                const ExtractorConfig& c, Layer& layer) {
+  const ScratchScope scratch;  // the temporaries below come from this thread's scratch memory
   for (const auto& cl : clusters) {
     // kappa is defined on readings with k_min neighbours on both sides in the cluster.
     const Run defined{cl.first + c.k_min, cl.last - c.k_min};
@@ -532,13 +535,12 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
       layer.lines.end());
 }
 
-std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
-                                         const std::vector<Corner>& real_corners, double angle_min,
-                                         double angle_max, const ExtractorConfig& c) {
-  std::vector<Corner> out;
+void add_virtual_corners(const std::vector<LineSegment>& lines, double angle_min, double angle_max,
+                         const ExtractorConfig& c, std::vector<Corner>& corners) {
+  const std::size_t real = corners.size();  // by index: appending may move the list
   auto meet_in_real_corner = [&](const LineSegment& a, const LineSegment& b) {
-    for (const auto& rc : real_corners)
-      if (rc.index >= a.last && rc.index <= b.first) return true;
+    for (std::size_t r = 0; r < real; ++r)
+      if (corners[r].index >= a.last && corners[r].index <= b.first) return true;
     return false;
   };
   auto try_pair = [&](std::size_t ia, std::size_t ib) {
@@ -563,7 +565,7 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
     v.angle = crossing;
     v.line_a = static_cast<int>(ia);
     v.line_b = static_cast<int>(ib);
-    out.push_back(v);
+    corners.push_back(v);
   };
   auto mean_range = [](const LineSegment& s) { return 0.5 * (s.start.norm() + s.end.norm()); };
   for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
@@ -575,7 +577,16 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
         try_pair(i, i + 2);
     }
   }
-  return out;
+}
+
+std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
+                                         const std::vector<Corner>& real_corners, double angle_min,
+                                         double angle_max, const ExtractorConfig& c) {
+  std::vector<Corner> corners = real_corners;
+  add_virtual_corners(lines, angle_min, angle_max, c, corners);
+  corners.erase(corners.begin(),
+                corners.begin() + static_cast<std::ptrdiff_t>(real_corners.size()));
+  return corners;
 }
 
 }  // namespace layerscan

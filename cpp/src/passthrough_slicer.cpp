@@ -13,11 +13,19 @@
 namespace layerscan {
 
 SlicedRanges empty_ranges(const ExtractorConfig& config) {
+  SlicedRanges out;
+  empty_ranges(config, out);
+  return out;
+}
+
+void empty_ranges(const ExtractorConfig& config, SlicedRanges& ranges) {
   const std::size_t size = static_cast<std::size_t>(config.num_layers()) *
                            static_cast<std::size_t>(ScanBinner(config).num_readings());
-  SlicedRanges out{std::vector<float>(size, ScanBinner::empty()), {}};
-  if (config.robust_scan) out.robust.assign(size, ScanBinner::empty());
-  return out;
+  ranges.nearest.assign(size, ScanBinner::empty());
+  if (config.robust_scan)
+    ranges.robust.assign(size, ScanBinner::empty());
+  else
+    ranges.robust.clear();
 }
 
 SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,

@@ -19,6 +19,8 @@ struct SlicedRanges {
 
 /// Every reading of every layer empty (the robust ones too, with robust_scan).
 SlicedRanges empty_ranges(const ExtractorConfig& config);
+/// The same, written into ranges (its memory reused).
+void empty_ranges(const ExtractorConfig& config, SlicedRanges& ranges);
 
 /// The cloud is in the base frame.
 SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,

@@ -4,7 +4,6 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <optional>
 
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/curvature.hpp"
@@ -15,33 +14,57 @@ namespace layerscan {
 
 namespace {
 
+/// The median of r[0..n) (the upper one of an even count), in closed form for up to 3 values.
+float median_of(const float* r, int n, std::vector<float>& window) {
+  if (n == 1) return r[0];
+  if (n == 2) return std::max(r[0], r[1]);
+  if (n == 3) return std::max(std::min(r[0], r[1]), std::min(std::max(r[0], r[1]), r[2]));
+  window.assign(r, r + n);
+  std::nth_element(window.begin(), window.begin() + n / 2, window.end());
+  return window[static_cast<std::size_t>(n / 2)];
+}
+
 /// Points of the scan with each range replaced by the median of the readings within half_width
 /// of it in its cluster: it damps range noise and keeps the corners. dirs: the readings' unit
 /// bearing vectors.
-std::vector<Eigen::Vector2d> median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
-                                             const std::vector<Eigen::Vector2d>& dirs,
-                                             int half_width) {
-  std::vector<Eigen::Vector2d> points(scan.ranges.size(), Eigen::Vector2d::Zero());
-  std::vector<float> window;
+void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
+                     const std::vector<Eigen::Vector2d>& dirs, int half_width,
+                     std::vector<float>& window, std::vector<Eigen::Vector2d>& points) {
+  points.assign(scan.ranges.size(), Eigen::Vector2d::Zero());
   for (const auto& cl : clusters)
     for (int j = cl.first; j <= cl.last; ++j) {
       const int lo = std::max(cl.first, j - half_width), hi = std::min(cl.last, j + half_width);
-      window.assign(scan.ranges.begin() + lo, scan.ranges.begin() + hi + 1);
-      std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
-      points[j] =
-          static_cast<double>(window[window.size() / 2]) * dirs[static_cast<std::size_t>(j)];
+      points[j] = static_cast<double>(median_of(scan.ranges.data() + lo, hi - lo + 1, window)) *
+                  dirs[static_cast<std::size_t>(j)];
     }
-  return points;
 }
+
+/// What describe_layer works with, per thread: its memory is kept from one scan to the next.
+struct Workspace {
+  std::vector<Eigen::Vector2d> dirs, points, filtered;
+  std::vector<float> window;
+  std::vector<Cluster> clusters;
+  Curvature curvature;
+  ExtractorConfig measured;  // the config with the scan's own noise
+};
 
 }  // namespace
 
 void describe_layer(Layer& layer, const ExtractorConfig& given) {
+  thread_local Workspace ws;
   const Scan& scan = layer.scan;
-  // Unit bearings by rotation from reading to reading (one sin/cos per scan, not per reading),
-  // renormalised so that rounding does not build up.
-  std::vector<Eigen::Vector2d> dirs(scan.ranges.size()), points(scan.ranges.size());
-  const Eigen::Rotation2Dd step(scan.angle_increment);
+  layer.breakpoints.clear();
+  layer.rupture_points.clear();
+  layer.lines.clear();
+  layer.curves.clear();
+  layer.corners.clear();
+  // Unit bearings by rotation from reading to reading (one sin/cos per 64 readings, not per
+  // reading), renormalised so that rounding does not build up.
+  auto& dirs = ws.dirs;
+  auto& points = ws.points;
+  dirs.resize(scan.ranges.size());
+  points.resize(scan.ranges.size());
+  const Eigen::Matrix2d step = Eigen::Rotation2Dd(scan.angle_increment).toRotationMatrix();
   for (int j = 0; j < scan.size(); ++j) {
     dirs[j] = j % 64 == 0 ? Eigen::Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j)))
                           : Eigen::Vector2d(step * dirs[j - 1]);
@@ -50,22 +73,24 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
 
   // The range noise (section III's statistical error) is measured on the scan, on clusters cut
   // with the config's model; the thresholds that follow use the measured one.
-  // Only then is the config copied (it holds the layer heights: a heap copy per layer).
-  std::optional<ExtractorConfig> measured;
+  auto& clusters = ws.clusters;
+  const ExtractorConfig* config_used = &given;
   if (given.estimate_noise) {
-    const RangeNoise noise = estimate_noise(points, detect_clusters(scan, points, given), given);
-    measured = given;
-    measured->sigma_r = noise.s0;
-    measured->sigma_r2 = noise.s2;
-    measured->measured_sigma = noise.per_metre;
-    measured->noise_measured = noise.samples > 0;
+    detect_clusters(scan, points, given, clusters);
+    const RangeNoise noise = estimate_noise(points, clusters, given);
+    ws.measured = given;  // the layer heights' memory is reused
+    ws.measured.sigma_r = noise.s0;
+    ws.measured.sigma_r2 = noise.s2;
+    ws.measured.measured_sigma = noise.per_metre;
+    ws.measured.noise_measured = noise.samples > 0;
+    config_used = &ws.measured;
   }
-  const ExtractorConfig& config = measured ? *measured : given;
+  const ExtractorConfig& config = *config_used;
   layer.noise_s0 = config.sigma_r;
   layer.noise_s2 = config.sigma_r2;
 
   // IV.A: clusters; their ends are breakpoints or rupture points.
-  const auto clusters = detect_clusters(scan, points, config);
+  detect_clusters(scan, points, config, clusters);
   auto add_end = [&](ClusterEnd kind, int j) {
     const ScanPoint sp{points[j].x(), points[j].y(), j};
     if (kind == ClusterEnd::Breakpoint) layer.breakpoints.push_back(sp);
@@ -79,14 +104,13 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
 
   // IV.B: adaptive curvature, on median-filtered ranges; IV.C: landmarks, fitted to the raw
   // readings.
-  const auto curvature =
-      adaptive_curvature(median_filtered(scan, clusters, dirs, config.smoothing), clusters, config);
-  layer.curvature = curvature.kappa;
-  find_segments_and_corners(points, clusters, curvature, config, layer);
+  median_filtered(scan, clusters, dirs, config.smoothing, ws.window, ws.filtered);
+  adaptive_curvature(ws.filtered, clusters, config, ws.curvature);
+  layer.curvature = ws.curvature.kappa;
+  find_segments_and_corners(points, clusters, ws.curvature, config, layer);
   const double span_end = scan.angle_min + (scan.size() - 1) * scan.angle_increment;
-  auto virtual_corners = find_virtual_corners(layer.lines, layer.corners, scan.angle_min,
-                                              std::max(span_end, scan.angle_min), config);
-  layer.corners.insert(layer.corners.end(), virtual_corners.begin(), virtual_corners.end());
+  add_virtual_corners(layer.lines, scan.angle_min, std::max(span_end, scan.angle_min), config,
+                      layer.corners);
 }
 
 }  // namespace layerscan

@@ -69,7 +69,7 @@ void ThreadPool::work() {
   }
 }
 
-void ThreadPool::parallel_for(int count, const std::function<void(int)>& task) {
+void ThreadPool::parallel_for(int count, TaskRef task) {
   if (count <= 0) return;
   std::lock_guard<std::mutex> call(call_mutex_);
   if (workers_.empty() || count == 1) {

@@ -4,12 +4,28 @@
 
 #include <condition_variable>
 #include <exception>
-#include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace layerscan {
+
+/// A reference to a callable taking a task index: unlike std::function it owns nothing and
+/// takes no heap memory; the callable must outlive the call it is passed to.
+class TaskRef {
+ public:
+  template <typename F, typename = std::enable_if_t<!std::is_same_v<std::decay_t<F>, TaskRef>>>
+  TaskRef(F&& f) noexcept  // NOLINT: converts from any callable, like std::function
+      : object_(const_cast<void*>(static_cast<const void*>(std::addressof(f)))),
+        call_([](void* o, int i) { (*static_cast<std::remove_reference_t<F>*>(o))(i); }) {}
+  void operator()(int i) const { call_(object_, i); }
+
+ private:
+  void* object_;
+  void (*call_)(void*, int);
+};
 
 class ThreadPool {
  public:
@@ -23,7 +39,7 @@ class ThreadPool {
 
   /// Runs task(i) for i in [0, count), the caller taking part; returns when all are done.
   /// Concurrent callers are served one after the other. The first exception is rethrown.
-  void parallel_for(int count, const std::function<void(int)>& task);
+  void parallel_for(int count, TaskRef task);
 
  private:
   void work();
@@ -34,7 +50,7 @@ class ThreadPool {
   std::mutex call_mutex_;  // one parallel_for at a time
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  const std::function<void(int)>* task_ = nullptr;
+  const TaskRef* task_ = nullptr;
   int count_ = 0, next_ = 0, finished_ = 0;
   unsigned generation_ = 0;
   bool stop_ = false;

@@ -13,10 +13,37 @@ ScanBinner::ScanBinner(const ExtractorConfig& c)
       range_max_(c.range_max),
       num_readings_(c.num_readings()) {}
 
+namespace {
+
+/// NaN, inf, values <= 0, below range_min or at or beyond range_max are no return and read
+/// range_max.
+void mark_no_return(Scan& s) {
+  s.no_return.resize(s.ranges.size());
+  for (std::size_t j = 0; j < s.ranges.size(); ++j) {
+    const float r = s.ranges[j];
+    const bool ok = std::isfinite(r) && r > 0 && r >= s.range_min && r < s.range_max;
+    s.no_return[j] = ok ? 0 : 1;
+    if (!ok) s.ranges[j] = static_cast<float>(s.range_max);
+  }
+}
+
+}  // namespace
+
 Scan ScanBinner::make_scan(const float* ranges) const {
-  // Empty readings hold +inf, which the rule of a real scan's no-return readings covers.
-  return layerscan::make_scan(std::vector<float>(ranges, ranges + num_readings_), angle_min_,
-                              angle_increment_, range_min_, range_max_);
+  Scan s;
+  make_scan(ranges, s);
+  return s;
+}
+
+void ScanBinner::make_scan(const float* ranges, Scan& s) const {
+  // Empty readings hold +inf, which the rule of a real scan's no-return readings covers (the
+  // limits were validated with the config).
+  s.angle_min = angle_min_;
+  s.angle_increment = angle_increment_;
+  s.range_min = range_min_;
+  s.range_max = range_max_;
+  s.ranges.assign(ranges, ranges + num_readings_);
+  mark_no_return(s);
 }
 
 Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_increment,
@@ -34,13 +61,7 @@ Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_
   s.range_min = range_min;
   s.range_max = range_max;
   s.ranges = ranges;
-  s.no_return.resize(ranges.size());
-  for (std::size_t j = 0; j < ranges.size(); ++j) {
-    const float r = ranges[j];
-    const bool ok = std::isfinite(r) && r > 0 && r >= range_min && r < range_max;
-    s.no_return[j] = ok ? 0 : 1;
-    if (!ok) s.ranges[j] = static_cast<float>(range_max);
-  }
+  mark_no_return(s);
   return s;
 }
 

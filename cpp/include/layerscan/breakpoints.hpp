@@ -28,5 +28,8 @@ double breakpoint_threshold(double previous_range, double delta_phi, const Extra
 /// Clusters of the scan in reading order (points[j] is reading j in Cartesian coordinates).
 std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
                                      const ExtractorConfig& config);
+/// The same, written into clusters (its memory reused).
+void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
+                     const ExtractorConfig& config, std::vector<Cluster>& clusters);
 
 }  // namespace layerscan

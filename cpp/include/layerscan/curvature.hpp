@@ -27,5 +27,9 @@ int adaptive_support(const std::vector<Eigen::Vector2d>& points, const std::vect
 /// Eqs. 1-3 on every cluster of at least min_cluster_size readings.
 Curvature adaptive_curvature(const std::vector<Eigen::Vector2d>& points,
                              const std::vector<Cluster>& clusters, const ExtractorConfig& config);
+/// The same, written into out (its memory reused).
+void adaptive_curvature(const std::vector<Eigen::Vector2d>& points,
+                        const std::vector<Cluster>& clusters, const ExtractorConfig& config,
+                        Curvature& out);
 
 }  // namespace layerscan

@@ -37,6 +37,12 @@ class Extractor {
   Description process(const DepthImage& depth, const Intrinsics& intrinsics,
                       const Eigen::Matrix4d& T_base_camera) const;
 
+  /// The same, written into out: its memory (layers, scans, landmark lists) is reused, so that
+  /// in steady state (the same config and image size, one frame after another) a frame takes
+  /// nothing from the heap. out may be a Description of an earlier frame or an empty one.
+  void process(const DepthImage& depth, const Intrinsics& intrinsics,
+               const Eigen::Matrix4d& T_base_camera, Description& out) const;
+
   /// The same under the Python name (process() stays for existing callers).
   Description process_depth(const DepthImage& depth, const Intrinsics& intrinsics,
                             const Eigen::Matrix4d& T_base_camera) const {
@@ -50,9 +56,14 @@ class Extractor {
   /// n points whose x, y, z are xyz[i * stride + 0, 1, 2] (stride >= 3 floats: padding
   /// skipped, e.g. PointCloud2's x y z pad), in the base frame.
   Description process_points(const float* xyz, std::size_t n, std::size_t stride) const;
+  /// The same, written into out (its memory reused: with the fused path, passthrough = 0, no
+  /// heap in steady state).
+  void process_points(const float* xyz, std::size_t n, std::size_t stride, Description& out) const;
 
   /// Segmentation and landmarks of one real 2-D laser scan (section IV).
   Layer process_scan(const Scan& scan) const;
+  /// The same, written into out (its memory reused: no heap in steady state).
+  void process_scan(const Scan& scan, Layer& out) const;
 
  private:
   struct Impl;
@@ -60,6 +71,8 @@ class Extractor {
   /// or nothing), then their landmarks, layers in parallel.
   Description segment(const std::vector<float>& nearest, const std::vector<float>& robust,
                       double slicing_ms) const;
+  void segment(const std::vector<float>& nearest, const std::vector<float>& robust,
+               double slicing_ms, Description& out) const;
 
   ExtractorConfig config_;
   std::unique_ptr<Impl> impl_;

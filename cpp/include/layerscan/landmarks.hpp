@@ -30,4 +30,9 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
                                          const std::vector<Corner>& real_corners, double angle_min,
                                          double angle_max, const ExtractorConfig& config);
 
+/// The same, appended to corners, whose entries on the call are the real corners (the layer's
+/// own list: its memory is reused from scan to scan).
+void add_virtual_corners(const std::vector<LineSegment>& lines, double angle_min, double angle_max,
+                         const ExtractorConfig& config, std::vector<Corner>& corners);
+
 }  // namespace layerscan

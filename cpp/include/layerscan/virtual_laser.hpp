@@ -98,6 +98,8 @@ class ScanBinner {
   static constexpr float empty() { return std::numeric_limits<float>::infinity(); }
   /// The scan of an accumulated buffer: empty readings become range_max with no_return set.
   Scan make_scan(const float* ranges) const;
+  /// The same, written into scan (its memory reused).
+  void make_scan(const float* ranges, Scan& scan) const;
 
  private:
   double angle_min_, angle_increment_, inv_increment_, range_min_, range_max_;

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Scratch memory for the temporaries of segmentation (runs, gaps, fits of one layer): a
+// per-thread bump allocator whose memory is kept from one scan to the next, so that in steady
+// state a frame takes nothing from the heap (tests/cpp/test_allocations.cpp counts it).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <memory>
+#include <new>
+#include <vector>
+
+namespace layerscan {
+
+/// One thread's scratch memory. Allocations are bumped off one block; everything is given
+/// back at once when the outermost ScratchScope ends. A scan that needs more than the block
+/// holds takes another block from the heap; the next rewind merges them into one big enough
+/// block, so that the same work fits without the heap from then on.
+class ScratchArena {
+ public:
+  static ScratchArena& local() {
+    thread_local ScratchArena arena;
+    return arena;
+  }
+
+  void* allocate(std::size_t bytes, std::size_t align) {
+    for (;;) {
+      if (!blocks_.empty()) {
+        Block& b = blocks_.back();
+        const std::size_t at = (b.used + align - 1) / align * align;
+        if (at + bytes <= b.size) {
+          b.used = at + bytes;
+          return b.data.get() + at;
+        }
+      }
+      const std::size_t last = blocks_.empty() ? 0 : blocks_.back().size;
+      add_block(std::max({bytes + align, 2 * last, kFirstBlock}));
+    }
+  }
+
+  /// Gives back the latest allocation if p is it (a vector that grows leaves its old storage
+  /// behind otherwise); any other pointer stays allocated until the rewind.
+  void deallocate(void* p, std::size_t bytes) {
+    if (blocks_.empty()) return;
+    Block& b = blocks_.back();
+    if (static_cast<std::byte*>(p) + bytes == b.data.get() + b.used)
+      b.used = static_cast<std::size_t>(static_cast<std::byte*>(p) - b.data.get());
+  }
+
+  /// Called when the outermost scope ends: nothing allocated is in use any more.
+  void rewind() {
+    if (blocks_.size() > 1) {  // grown during this scope: one block of the total from now on
+      std::size_t total = 0;
+      for (const Block& b : blocks_) total += b.size;
+      blocks_.clear();
+      add_block(total);
+    }
+    if (!blocks_.empty()) blocks_.back().used = 0;
+  }
+
+  int depth = 0;  ///< open ScratchScopes on this thread
+
+ private:
+  static constexpr std::size_t kFirstBlock = 64 * 1024;
+  struct Block {
+    std::unique_ptr<std::byte[]> data;
+    std::size_t size = 0, used = 0;
+  };
+  void add_block(std::size_t size) {
+    blocks_.push_back({std::unique_ptr<std::byte[]>(new std::byte[size]), size, 0});
+  }
+  std::vector<Block> blocks_;
+};
+
+/// Marks the span in which scratch memory is used: the entry points of segmentation open one;
+/// memory is given back when the outermost one on the thread closes.
+class ScratchScope {
+ public:
+  ScratchScope() { ++ScratchArena::local().depth; }
+  ~ScratchScope() {
+    ScratchArena& arena = ScratchArena::local();
+    if (--arena.depth == 0) arena.rewind();
+  }
+  ScratchScope(const ScratchScope&) = delete;
+  ScratchScope& operator=(const ScratchScope&) = delete;
+};
+
+/// A std::allocator stand-in drawing from this thread's ScratchArena; only for temporaries
+/// that die within the ScratchScope they were made in.
+template <typename T>
+struct ScratchAllocator {
+  using value_type = T;
+  ScratchAllocator() noexcept = default;
+  template <typename U>
+  ScratchAllocator(const ScratchAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_array_new_length();
+    return static_cast<T*>(ScratchArena::local().allocate(n * sizeof(T), alignof(T)));
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    ScratchArena::local().deallocate(p, n * sizeof(T));
+  }
+  template <typename U>
+  bool operator==(const ScratchAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <typename U>
+  bool operator!=(const ScratchAllocator<U>&) const noexcept {
+    return false;
+  }
+};
+
+template <typename T>
+using scratch_vector = std::vector<T, ScratchAllocator<T>>;
+
+}  // namespace layerscan
