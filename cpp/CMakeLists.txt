@@ -41,10 +41,15 @@ target_link_libraries(layerscan_core PUBLIC Eigen3::Eigen PRIVATE pcl_common pcl
 target_include_directories(layerscan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 layerscan_set_warnings(layerscan_core)
 layerscan_set_sanitizers(layerscan_core)
-# The depth kernels take a square root per pixel and a division per reading edge: without errno
+# The depth and cloud kernels take a square root per pixel (point) and a division per reading
+# edge (point): without errno
 # and floating-point traps (neither is looked at), their loops vectorise.
-set_source_files_properties(src/depth_projection.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(src/depth_projection.cpp src/cloud_projection.cpp PROPERTIES COMPILE_OPTIONS
                             "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno;-fno-trapping-math>")
+# The cloud kernel's AVX-512 build must compute the ranges as the scalar ScanBinner does (the
+# reference path compares them bit for bit): no fused multiply-adds there.
+set_property(SOURCE src/cloud_projection.cpp APPEND PROPERTY COMPILE_OPTIONS
+             "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 
 # layerscan::sim, the RGB-D scene simulator (ray casting, noise models) used to judge accuracy.
 add_library(layerscan_sim STATIC src/sim/raycast.cpp)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "cloud_projection.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -8,7 +9,92 @@
 
 #include "layerscan/virtual_laser.hpp"
 
+#include "cpu_features.hpp"
+
 namespace layerscan {
+
+namespace {
+
+constexpr int kBlock = 256;  // points per block: a block's cells are found in one vector pass
+
+constexpr std::int32_t kNoReading = -1;  // out of the bands, of range or not finite
+constexpr std::int32_t kUndecided = -2;  // near a reading's edge or off the grid: scalar rule
+
+/// What the block pass needs of the grid: ScanBinner's, from the same config fields.
+struct BlockGrid {
+  double angle_min, inv_increment, margin, range_min, range_max;
+  float lo, hi;
+  const float* planes;  // the bands' heights, as PassThrough cuts them (floats), bands + 1
+  int bands, readings;
+};
+
+/// The cell (band * readings + reading) of every point of a block whose bearing lies clearly
+/// inside one reading, kNoReading for the points no reading takes, kUndecided for the others
+/// (ScanBinner::bin_of settles them with atan2); r is the ground range. The same operations in
+/// the same order as ScanBinner::reading_of (the same values), with no branch, so that the
+/// loops vectorise.
+/// x, y (as doubles) and z of m points read with the given stride (kStride when not 0).
+template <int kStride>
+inline __attribute__((always_inline)) void gather_block(const float* xyz, std::size_t stride, int m,
+                                                        double* x, double* y, float* z) {
+  const std::size_t s = kStride ? static_cast<std::size_t>(kStride) : stride;
+  for (int k = 0; k < m; ++k) {
+    const float* p = xyz + static_cast<std::size_t>(k) * s;
+    x[k] = p[0];
+    y[k] = p[1];
+    z[k] = p[2];
+  }
+}
+
+inline __attribute__((always_inline)) void cells_of_block_impl(const float* xyz, std::size_t stride,
+                                                               int m, const BlockGrid& g, double* x,
+                                                               double* y, float* z, double* r,
+                                                               std::int32_t* cell) {
+  if (stride == 4)  // PointXYZ and PointCloud2's x y z pad: a constant stride vectorises
+    gather_block<4>(xyz, stride, m, x, y, z);
+  else if (stride == 3)
+    gather_block<3>(xyz, stride, m, x, y, z);
+  else
+    gather_block<0>(xyz, stride, m, x, y, z);
+  constexpr double kMax = std::numeric_limits<double>::max();
+  for (int k = 0; k < m; ++k) {
+    const double ground = std::sqrt(x[k] * x[k] + y[k] * y[k]);
+    const double t =
+        (ScanBinner::bearing_estimate(x[k], y[k]) - g.angle_min) * g.inv_increment + 0.5;
+    const double f = t - std::floor(t);
+    const bool clear = f > g.margin && f < 1 - g.margin && t >= 0 && t < g.readings;
+    const bool kept = z[k] >= g.lo && z[k] < g.hi && std::abs(x[k]) <= kMax &&
+                      std::abs(y[k]) <= kMax && ground >= g.range_min && ground < g.range_max;
+    const auto j = static_cast<std::int32_t>(clear ? t : 0.0);
+    cell[k] = kept ? (clear ? j : kUndecided) : kNoReading;
+    r[k] = ground;
+  }
+  const int bands = g.bands, readings = g.readings;  // locals: cell cannot alias them
+  for (int b = 1; b < bands; ++b) {  // band_of(), the planes outside the loop over points
+    const float plane = g.planes[b];
+    for (int k = 0; k < m; ++k) cell[k] += (cell[k] >= 0 && z[k] >= plane) ? readings : 0;
+  }
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512 void cells_of_block_avx512(const float* xyz, std::size_t stride, int m,
+                                            const BlockGrid& g, double* x, double* y, float* z,
+                                            double* r, std::int32_t* cell) {
+  cells_of_block_impl(xyz, stride, m, g, x, y, z, r, cell);
+}
+#endif
+
+/// The points xyz[0 .. m * stride) of a block: their x, y, z, ground range r and cell (see
+/// cells_of_block_impl).
+void cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid& g, double* x,
+                    double* y, float* z, double* r, std::int32_t* cell) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return cells_of_block_avx512(xyz, stride, m, g, x, y, z, r, cell);
+#endif
+  cells_of_block_impl(xyz, stride, m, g, x, y, z, r, cell);
+}
+
+}  // namespace
 
 SlicedRanges slice_fused(const float* xyz, std::size_t n, std::size_t stride,
                          const ExtractorConfig& config) {
@@ -40,21 +126,40 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
     range_of.reserve(n);
   }
   float* nearest = out.nearest.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* p = xyz + i * stride;
-    const float z = p[2];
-    if (!(z >= lo && z < hi) || !std::isfinite(p[0]) || !std::isfinite(p[1])) continue;
-    int band = 0;
-    while (z >= planes[static_cast<std::size_t>(band) + 1]) ++band;
-    double exact;
-    const int j = binner.reading_of(p[0], p[1], exact);  // projection to the ground
-    if (j < 0) continue;
-    const std::int32_t cell = band * readings + j;
-    const float r = static_cast<float>(exact);
-    if (r < nearest[cell]) nearest[cell] = r;
-    if (robust) {
-      cell_of.push_back(cell);
-      range_of.push_back(r);
+  const double inv_increment = 1.0 / config.angle_increment;  // as ScanBinner computes them
+  const BlockGrid grid{config.angle_min,
+                       inv_increment,
+                       ScanBinner::kBearingMargin * inv_increment,
+                       config.range_min,
+                       config.range_max,
+                       lo,
+                       hi,
+                       planes.data(),
+                       config.num_layers(),
+                       readings};
+  alignas(64) double x[kBlock], y[kBlock], ground[kBlock];
+  alignas(64) float z[kBlock];
+  alignas(64) std::int32_t cell[kBlock];
+  for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
+    const int m = static_cast<int>(std::min<std::size_t>(kBlock, n - i0));
+    // The projection to the ground.
+    cells_of_block(xyz + i0 * stride, stride, m, grid, x, y, z, ground, cell);
+    for (int k = 0; k < m; ++k) {
+      std::int32_t c = cell[k];
+      if (c == kNoReading) continue;
+      if (c == kUndecided) {  // ScanBinner::bin_of's atan2 near an edge, or off the grid
+        const int j = binner.bin_of(x[k], y[k]);
+        if (j < 0) continue;
+        int band = 0;
+        while (z[k] >= planes[static_cast<std::size_t>(band) + 1]) ++band;
+        c = band * readings + j;
+      }
+      const float r = static_cast<float>(ground[k]);
+      if (r < nearest[c]) nearest[c] = r;
+      if (robust) {
+        cell_of.push_back(c);
+        range_of.push_back(r);
+      }
     }
   }
   if (!robust) return;

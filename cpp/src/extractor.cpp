@@ -27,7 +27,8 @@ namespace layerscan {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr int kCheckStep = 16;  // pixels (or points) between the samples of the pose checks
+constexpr int kCheckStep = 16;  // pixels between the samples of the pose checks, both ways
+constexpr std::size_t kCloudSamples = 4096;  // points a cloud's pose check samples
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -50,7 +51,9 @@ struct Extractor::Impl {
   void cloud_warnings(const ExtractorConfig& c, const float* xyz, std::size_t n, std::size_t stride,
                       Description& out) {
     if (all_warned(kNoReadings | kBelowGround)) return;
-    const FrameCheck check = check_frame(xyz, n, stride, kCheckStep);
+    // About kCloudSamples points, spread over the cloud (all of a small one).
+    const auto step = static_cast<int>(std::clamp<std::size_t>(n / kCloudSamples, 1, 256));
+    const FrameCheck check = check_frame(xyz, n, stride, step);
     frame_warnings(c, check.valid, check.below, out);
   }
 

@@ -35,8 +35,9 @@ class ScanBinner {
   /// bin(atan2(y, x)), the same reading, mostly without the atan2: a polynomial bearing
   /// (bearing_estimate) decides wherever it lies clearly inside one reading, the atan2 within
   /// kBearingMargin of an edge.
-  int bin_of(double x, double y) const {
-    const double phi = bearing_estimate(x, y);
+  int bin_of(double x, double y) const { return bin_of(x, y, bearing_estimate(x, y)); }
+  /// The same with phi = bearing_estimate(x, y) given (computed many points at a time).
+  int bin_of(double x, double y, double phi) const {
     const double margin = kBearingMargin * inv_increment_;  // in readings
     const auto near_edge = [margin](double t) {
       const double f = t - std::floor(t);
@@ -71,8 +72,10 @@ class ScanBinner {
     p = p * s + 0.9999999842426359;
     p *= t;
     if (ay > ax) p = M_PI / 2 - p;
-    if (std::signbit(x)) p = M_PI - p;
-    return std::signbit(y) ? -p : p;
+    // The signs by copysign, not signbit (the same bits, -0 too; p >= 0 here): double-only
+    // code, which vectorises over many points.
+    if (std::copysign(1.0, x) < 0) p = M_PI - p;
+    return std::copysign(p, y);
   }
   /// A bearing_estimate this near a reading's edge (rad) is settled by atan2 (8 x its error).
   static constexpr double kBearingMargin = 1e-7;
