@@ -25,6 +25,7 @@ add_library(layerscan_core STATIC
   src/pose_sanity.cpp
   src/presets.cpp
   src/range_noise.cpp
+  src/scratch.cpp
   src/segmentation.cpp
   src/thread_pool.cpp
   src/virtual_laser.cpp)

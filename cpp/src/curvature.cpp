@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "scratch.hpp"
+
 namespace layerscan {
 
 int adaptive_support(const std::vector<Eigen::Vector2d>& p, const std::vector<double>& arc, int i,
@@ -60,7 +62,7 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
   out.kappa.assign(n, std::numeric_limits<double>::quiet_NaN());
   out.k_forward.assign(n, 0);
   out.k_backward.assign(n, 0);
-  thread_local std::vector<double> arc;  // per-thread scratch, its capacity kept
+  std::vector<double>& arc = segmentation_scratch().arc;  // its capacity kept
   arc.assign(n, 0.0);
   for (const auto& cl : clusters) {
     if (cl.size() < c.min_cluster_size) continue;

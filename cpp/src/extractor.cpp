@@ -20,6 +20,7 @@
 #include "layerscan/segmentation.hpp"
 #include "layerscan/virtual_laser.hpp"
 #include "passthrough_slicer.hpp"
+#include "scratch.hpp"
 #include "thread_pool.hpp"
 
 namespace layerscan {
@@ -114,6 +115,9 @@ void Extractor::Impl::frame_warnings(const ExtractorConfig& c, int valid, int be
 Extractor::Extractor(ExtractorConfig config) : config_(std::move(config)) {
   validate(config_);
   impl_ = std::make_unique<Impl>(config_);
+  // Every thread that describes layers gets its segmentation memory now, not in a frame.
+  const int readings = impl_->binner.num_readings();
+  impl_->pool.on_each_thread([&](int) { reserve_segmentation_scratch(config_, readings); });
 }
 
 Extractor::~Extractor() = default;

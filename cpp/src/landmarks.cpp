@@ -472,8 +472,8 @@ void place_corners(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, con
 /// fits within the noise: their readings refitted as one.
 void merge_across_clusters(const std::vector<Eigen::Vector2d>& p, const ExtractorConfig& c,
                            std::vector<LineSegment>& lines) {
-  // Per-thread: fit_line reads a std::vector, whose capacity is kept from scan to scan.
-  thread_local std::vector<Eigen::Vector2d> both;
+  // fit_line reads a std::vector: this thread's, whose capacity is kept from scan to scan.
+  std::vector<Eigen::Vector2d>& both = segmentation_scratch().both;
   for (std::size_t i = 0; i + 1 < lines.size();) {
     const LineSegment& a = lines[i];
     const LineSegment& b = lines[i + 1];

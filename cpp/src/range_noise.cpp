@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 
+#include "scratch.hpp"
+
 namespace layerscan {
 
 namespace {
@@ -20,7 +22,7 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
                           const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
   const RangeNoise model{c.sigma_r, c.sigma_r2, 0};
   // Per-thread scratch: this runs for every layer of every frame, the bins keep their capacity.
-  thread_local std::array<std::vector<double>, kBins> deviation;
+  auto& deviation = segmentation_scratch().deviation;
   for (auto& d : deviation) d.clear();
   std::array<double, kBins> r2_sum{};
   for (const auto& cl : clusters)

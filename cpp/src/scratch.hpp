@@ -1,14 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Scratch memory for the temporaries of segmentation (runs, gaps, fits of one layer): a
-// per-thread bump allocator whose memory is kept from one scan to the next, so that in steady
+// Per-thread memory of segmentation: a bump allocator for the temporaries of one layer (runs,
+// gaps, fits) and the per-frame buffers, all kept from one scan to the next, so that in steady
 // state a frame takes nothing from the heap (tests/cpp/test_allocations.cpp counts it).
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <new>
 #include <vector>
+
+#include "layerscan/breakpoints.hpp"
+#include "layerscan/config.hpp"
+#include "layerscan/curvature.hpp"
 
 namespace layerscan {
 
@@ -45,6 +51,15 @@ class ScratchArena {
     Block& b = blocks_.back();
     if (static_cast<std::byte*>(p) + bytes == b.data.get() + b.used)
       b.used = static_cast<std::size_t>(static_cast<std::byte*>(p) - b.data.get());
+  }
+
+  /// At least bytes in one block from now on (called outside any scope, before the first scan).
+  void reserve(std::size_t bytes) {
+    std::size_t total = 0;
+    for (const Block& b : blocks_) total += b.size;
+    if (depth > 0 || total >= bytes) return;
+    blocks_.clear();
+    add_block(bytes);
   }
 
   /// Called when the outermost scope ends: nothing allocated is in use any more.
@@ -112,5 +127,25 @@ struct ScratchAllocator {
 
 template <typename T>
 using scratch_vector = std::vector<T, ScratchAllocator<T>>;
+
+/// The per-frame buffers of one thread's segmentation, their capacity kept from scan to scan.
+struct SegmentationScratch {
+  std::vector<Eigen::Vector2d> dirs, points, filtered;  ///< describe_layer
+  std::vector<float> window;                            ///< its median filter
+  std::vector<Cluster> clusters;
+  Curvature curvature;
+  ExtractorConfig measured;  ///< the config with the scan's own noise
+  std::vector<double> arc;   ///< adaptive_curvature: length along the scan
+  std::array<std::vector<double>, ExtractorConfig::kNoiseBins> deviation;  ///< estimate_noise
+  std::vector<Eigen::Vector2d> both;  ///< merge_across_clusters: two lines' readings
+};
+
+/// This thread's segmentation buffers.
+SegmentationScratch& segmentation_scratch();
+
+/// Reserves this thread's segmentation memory (buffers and scratch arena) for scans of
+/// `readings` readings under config, to the most such a scan can need, so that no scan takes
+/// heap memory afterwards, whatever it holds. The Extractor calls it on each of its threads.
+void reserve_segmentation_scratch(const ExtractorConfig& config, int readings);
 
 }  // namespace layerscan

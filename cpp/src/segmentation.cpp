@@ -9,6 +9,7 @@
 #include "layerscan/curvature.hpp"
 #include "layerscan/landmarks.hpp"
 #include "layerscan/range_noise.hpp"
+#include "scratch.hpp"
 
 namespace layerscan {
 
@@ -39,25 +40,31 @@ void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
     }
 }
 
-/// What describe_layer works with, per thread: its memory is kept from one scan to the next.
-struct Workspace {
-  std::vector<Eigen::Vector2d> dirs, points, filtered;
-  std::vector<float> window;
-  std::vector<Cluster> clusters;
-  Curvature curvature;
-  ExtractorConfig measured;  // the config with the scan's own noise
-};
+/// Clears the layer's landmark lists and reserves them, and the clusters, to the most a scan of
+/// n readings can give, once: from then on no scan needs more memory, whatever it holds.
+void reserve_lists(Layer& layer, int n, int l_min, SegmentationScratch& ws) {
+  const auto readings = static_cast<std::size_t>(std::max(n, 0));
+  const std::size_t segments = readings / static_cast<std::size_t>(std::max(l_min, 1)) + 1;
+  auto reset = [](auto& list, std::size_t most) {
+    list.clear();
+    if (list.capacity() < most) list.reserve(most);
+  };
+  reset(layer.breakpoints, readings);  // cluster ends
+  reset(layer.rupture_points, readings);
+  reset(layer.lines, segments);  // disjoint runs of l_min readings at least
+  reset(layer.curves, segments);
+  reset(layer.corners, readings + 2 * segments);  // curvature peaks, then virtual corners
+  reset(ws.clusters, readings);
+}
 
 }  // namespace
 
 void describe_layer(Layer& layer, const ExtractorConfig& given) {
-  thread_local Workspace ws;
+  SegmentationScratch& ws = segmentation_scratch();
   const Scan& scan = layer.scan;
-  layer.breakpoints.clear();
-  layer.rupture_points.clear();
-  layer.lines.clear();
-  layer.curves.clear();
-  layer.corners.clear();
+  // A thread's first scan of this length sets up its memory for any scan of that length.
+  if (ws.points.capacity() < scan.ranges.size()) reserve_segmentation_scratch(given, scan.size());
+  reserve_lists(layer, scan.size(), given.l_min, ws);
   // Unit bearings by rotation from reading to reading (one sin/cos per 64 readings, not per
   // reading), renormalised so that rounding does not build up.
   auto& dirs = ws.dirs;

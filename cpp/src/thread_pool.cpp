@@ -56,17 +56,65 @@ void ThreadPool::run_tasks() {
   }
 }
 
+void ThreadPool::run_once() {
+  try {
+    (*task_)(0);
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_) error_ = std::current_exception();
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (++finished_ == count_) done_.notify_all();
+}
+
 void ThreadPool::work() {
   unsigned seen = 0;
   for (;;) {
+    bool each;
     {
       std::unique_lock<std::mutex> lock(mutex_);
       wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
       if (stop_) return;
       seen = generation_;
+      each = each_;
     }
-    run_tasks();
+    if (each)
+      run_once();
+    else
+      run_tasks();
   }
+}
+
+void ThreadPool::run(const TaskRef& task, int count, bool each) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    task_ = &task;
+    count_ = count;
+    next_ = each ? count : 0;  // on_each_thread: no index to take, one share per thread
+    finished_ = 0;
+    error_ = nullptr;
+    each_ = each;
+    ++generation_;
+  }
+  wake_.notify_all();
+  if (each)
+    run_once();
+  else
+    run_tasks();
+  std::unique_lock<std::mutex> lock(mutex_);
+  done_.wait(lock, [&] { return finished_ == count_; });
+  task_ = nullptr;
+  each_ = false;
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+void ThreadPool::on_each_thread(TaskRef task) {
+  std::lock_guard<std::mutex> call(call_mutex_);
+  if (workers_.empty()) {
+    task(0);
+    return;
+  }
+  run(task, size(), true);  // every worker runs it once, and the caller
 }
 
 void ThreadPool::parallel_for(int count, TaskRef task) {
@@ -76,21 +124,7 @@ void ThreadPool::parallel_for(int count, TaskRef task) {
     for (int i = 0; i < count; ++i) task(i);
     return;
   }
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    task_ = &task;
-    count_ = count;
-    next_ = 0;
-    finished_ = 0;
-    error_ = nullptr;
-    ++generation_;
-  }
-  wake_.notify_all();
-  run_tasks();
-  std::unique_lock<std::mutex> lock(mutex_);
-  done_.wait(lock, [&] { return finished_ == count_; });
-  task_ = nullptr;
-  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+  run(task, count, false);
 }
 
 }  // namespace layerscan

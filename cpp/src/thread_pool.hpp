@@ -41,9 +41,17 @@ class ThreadPool {
   /// Concurrent callers are served one after the other. The first exception is rethrown.
   void parallel_for(int count, TaskRef task);
 
+  /// Runs task(0) once on every thread of the pool, the caller's included (to set up each
+  /// thread's own memory); returns when all are done. The first exception is rethrown.
+  void on_each_thread(TaskRef task);
+
  private:
   void work();
   void run_tasks();
+  void run_once();  ///< on_each_thread's share of one thread
+  /// Hands task to the workers (count indices, or with each one share per thread), takes part,
+  /// waits for all and rethrows the first exception. Called with call_mutex_ held.
+  void run(const TaskRef& task, int count, bool each);
   void shut_down();  ///< stops and joins the workers
 
   std::vector<std::thread> workers_;
@@ -54,6 +62,7 @@ class ThreadPool {
   int count_ = 0, next_ = 0, finished_ = 0;
   unsigned generation_ = 0;
   bool stop_ = false;
+  bool each_ = false;  ///< the current call is on_each_thread's
   std::exception_ptr error_;
 };
 

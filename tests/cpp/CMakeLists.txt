@@ -17,6 +17,8 @@ layerscan_add_test(test_segmentation)
 layerscan_add_test(test_floor)
 layerscan_add_test(test_depth_projection)  # the core's private depth_projection.hpp
 target_include_directories(test_depth_projection PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+layerscan_add_test(test_thread_pool)  # the core's private thread_pool.hpp
+target_include_directories(test_thread_pool PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(test_floor PRIVATE layerscan::sim)
 layerscan_add_test(test_allocations)  # replaces operator new: a binary of its own
 target_link_libraries(test_allocations PRIVATE layerscan::sim)

@@ -17,6 +17,7 @@
 #include "layerscan/presets.hpp"
 #include "layerscan/sim/camera.hpp"
 #include "scans.hpp"
+#include "sim_rooms.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -85,26 +86,12 @@ long allocations_of(F&& fn) {
   return g_allocations.load() - before;
 }
 
-sim::Scene room() {
-  sim::Scene s;
-  const Eigen::Vector2d c[] = {{-0.5, -3}, {6, -3}, {6, 3}, {-0.5, 3}};
-  for (int i = 0; i < 4; ++i) s.walls.push_back({c[i], c[(i + 1) % 4], 2.5});
-  sim::Box box;
-  box.center = {2.2, -0.8};
-  box.size = {0.6, 0.5};
-  box.yaw = 0.4;
-  box.height = 0.8;
-  s.boxes.push_back(box);
-  s.cylinders.push_back({{3.0, 0.6}, 0.25, 1.1});
-  return s;
-}
-
 /// Frames of the room with structured-light noise, a new noise draw each.
 std::vector<sim::Rendering> noisy_frames(const sim::Camera& cam, int count) {
   std::vector<sim::Rendering> frames;
   for (int i = 0; i < count; ++i)
-    frames.push_back(
-        render(room(), cam, {sim::NoiseModel::Kinect, 0.0, static_cast<std::uint64_t>(i + 1)}));
+    frames.push_back(render(sim_rooms::furnished_room(), cam,
+                            {sim::NoiseModel::Kinect, 0.0, static_cast<std::uint64_t>(i + 1)}));
   return frames;
 }
 

@@ -26,6 +26,7 @@
 #include "layerscan/presets.hpp"
 #include "layerscan/sim/camera.hpp"
 #include "scans.hpp"
+#include "sim_rooms.hpp"
 #include "split_and_merge.hpp"
 
 using namespace layerscan;
@@ -41,24 +42,6 @@ double ms_of(const std::function<void()>& fn) {
 double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
   return v[v.size() / 2];
-}
-
-sim::Scene room() {
-  sim::Scene s;
-  const Eigen::Vector2d c[] = {{-0.5, -3}, {7, -3}, {7, 3}, {-0.5, 3}};
-  for (int i = 0; i < 4; ++i) s.walls.push_back({c[i], c[(i + 1) % 4], 2.5});
-  sim::Box box;
-  box.center = {2.2, -0.8};
-  box.size = {0.6, 0.5};
-  box.yaw = 0.4;
-  box.height = 0.8;
-  s.boxes.push_back(box);
-  box.center = {4.0, 1.2};
-  box.yaw = -0.2;
-  box.height = 1.3;
-  s.boxes.push_back(box);
-  s.cylinders.push_back({{3.0, 0.3}, 0.25, 1.1});
-  return s;
 }
 
 /// The scene's footprint seen by a laser at the origin (scans::cast), 1 cm noise.
@@ -104,7 +87,7 @@ void p2l_band(const pcl::PointCloud<pcl::PointXYZ>& cloud, double min_height, do
 
 int main(int argc, char** argv) {
   const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 40;
-  const sim::Scene scene = room();
+  const sim::Scene scene = sim_rooms::furnished_room();
   const sim::Camera cam = sim::Camera::kinect(0.6, 0.12);
   const sim::Rendering frame = render(scene, cam, {sim::NoiseModel::Kinect, 0.0, 1});
   pcl::PointCloud<pcl::PointXYZ> cloud;

@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "scratch.hpp"
+
+#include <algorithm>
+
+namespace layerscan {
+
+SegmentationScratch& segmentation_scratch() {
+  thread_local SegmentationScratch scratch;
+  return scratch;
+}
+
+void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
+  const auto n = static_cast<std::size_t>(std::max(readings, 1));
+  SegmentationScratch& s = segmentation_scratch();
+  for (auto* v : {&s.dirs, &s.points, &s.filtered, &s.both}) v->reserve(n);
+  s.window.reserve(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1);
+  s.clusters.reserve(n);
+  s.curvature.kappa.reserve(n);
+  s.curvature.k_forward.reserve(n);
+  s.curvature.k_backward.reserve(n);
+  s.measured = config;
+  s.arc.reserve(n);
+  for (auto& d : s.deviation) d.reserve(n);  // a bin may hold every reading
+  // The temporaries of one scan: a few runs, gaps and fits per reading at most, with room to
+  // spare (a scan that needs more grows the arena once).
+  ScratchArena::local().reserve(std::max<std::size_t>(64 * 1024, 512 * n));
+}
+
+}  // namespace layerscan
