@@ -21,9 +21,13 @@ constexpr double kChordFactor = 0.6745 * 1.224744871391589;  // median |N(0,1)| 
 RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
                           const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
   const RangeNoise model{c.sigma_r, c.sigma_r2, 0};
-  // Per-thread scratch: this runs for every layer of every frame, the bins keep their capacity.
-  auto& deviation = segmentation_scratch().deviation;
-  for (auto& d : deviation) d.clear();
+  // Per-thread scratch (this runs for every layer of every frame): each deviation with its bin,
+  // then grouped by bin, in at most as many values as the scan has readings.
+  SegmentationScratch& scratch = segmentation_scratch();
+  auto& values = scratch.deviation;
+  auto& bins = scratch.deviation_bin;
+  values.clear();
+  bins.clear();
   std::array<double, kBins> r2_sum{};
   for (const auto& cl : clusters)
     for (int i = cl.first + 1; i < cl.last; ++i) {
@@ -38,20 +42,30 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
       // the ray meets the surface head on, so the deviation is divided by that share (the sine
       // between ray and surface, at least kMinIncidence: grazing views say little).
       const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x()) / (len * r);
-      deviation[bin].push_back(std::abs(chord.x() * w.y() - chord.y() * w.x()) / len /
-                               std::max(across, kMinIncidence));
+      values.push_back(std::abs(chord.x() * w.y() - chord.y() * w.x()) / len /
+                       std::max(across, kMinIncidence));
+      bins.push_back(static_cast<std::uint8_t>(bin));
       r2_sum[bin] += r * r;
     }
+  // Grouped by bin (a counting sort): bin b's values are grouped[start[b] .. start[b + 1]).
+  std::array<std::size_t, kBins + 1> start{};
+  for (const auto b : bins) ++start[b + 1u];
+  for (int b = 0; b < kBins; ++b) start[b + 1] += start[b];
+  auto& grouped = scratch.deviation_grouped;
+  grouped.resize(values.size());
+  std::array<std::size_t, kBins> next{};
+  for (int b = 0; b < kBins; ++b) next[b] = start[b];
+  for (std::size_t k = 0; k < values.size(); ++k) grouped[next[bins[k]]++] = values[k];
   // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.
   std::array<float, kBins> per_metre{};
   double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
   int samples = 0;
   for (int b = 0; b < kBins; ++b) {
-    auto& d = deviation[b];
-    const int n = static_cast<int>(d.size());
+    const auto first = grouped.begin() + static_cast<std::ptrdiff_t>(start[b]);
+    const int n = static_cast<int>(start[b + 1] - start[b]);
     if (n < kMinPerBin) continue;
-    std::nth_element(d.begin(), d.begin() + n / 2, d.end());
-    const double sigma = d[n / 2] / kChordFactor, x = r2_sum[b] / n, w = n;
+    std::nth_element(first, first + n / 2, first + n);  // the median, whatever the order
+    const double sigma = first[n / 2] / kChordFactor, x = r2_sum[b] / n, w = n;
     per_metre[static_cast<std::size_t>(b)] = static_cast<float>(std::max(sigma, c.sigma_r));
     sw += w, sx += w * x, sy += w * sigma, sxx += w * x * x, sxy += w * x * sigma;
     samples += n;

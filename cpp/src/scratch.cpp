@@ -11,20 +11,25 @@ SegmentationScratch& segmentation_scratch() {
 }
 
 void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
-  const auto n = static_cast<std::size_t>(std::max(readings, 1));
+  // Scans of up to kReserved readings are set up in full; longer ones (a config may ask for up
+  // to a million) grow the buffers at their first scans instead of taking memory for nothing.
+  constexpr std::size_t kReserved = 16384;
+  const auto n = std::min(static_cast<std::size_t>(std::max(readings, 1)), kReserved);
   SegmentationScratch& s = segmentation_scratch();
   for (auto* v : {&s.dirs, &s.points, &s.filtered, &s.both}) v->reserve(n);
-  s.window.reserve(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1);
+  s.window.reserve(std::min(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1, n));
   s.clusters.reserve(n);
   s.curvature.kappa.reserve(n);
   s.curvature.k_forward.reserve(n);
   s.curvature.k_backward.reserve(n);
   s.measured = config;
   s.arc.reserve(n);
-  for (auto& d : s.deviation) d.reserve(n);  // a bin may hold every reading
+  s.deviation.reserve(n);
+  s.deviation_grouped.reserve(n);
+  s.deviation_bin.reserve(n);
   // The temporaries of one scan: a few runs, gaps and fits per reading at most, with room to
   // spare (a scan that needs more grows the arena once).
-  ScratchArena::local().reserve(std::max<std::size_t>(64 * 1024, 512 * n));
+  ScratchArena::local().reserve(std::clamp<std::size_t>(256 * n, 64 * 1024, 4 << 20));
 }
 
 }  // namespace layerscan

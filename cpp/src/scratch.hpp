@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <new>
 #include <vector>
@@ -134,9 +135,10 @@ struct SegmentationScratch {
   std::vector<float> window;                            ///< its median filter
   std::vector<Cluster> clusters;
   Curvature curvature;
-  ExtractorConfig measured;  ///< the config with the scan's own noise
-  std::vector<double> arc;   ///< adaptive_curvature: length along the scan
-  std::array<std::vector<double>, ExtractorConfig::kNoiseBins> deviation;  ///< estimate_noise
+  ExtractorConfig measured;                          ///< the config with the scan's own noise
+  std::vector<double> arc;                           ///< adaptive_curvature: length along the scan
+  std::vector<double> deviation, deviation_grouped;  ///< estimate_noise: per reading at most
+  std::vector<std::uint8_t> deviation_bin;
   std::vector<Eigen::Vector2d> both;  ///< merge_across_clusters: two lines' readings
 };
 

@@ -43,7 +43,8 @@ void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
 /// Clears the layer's landmark lists and reserves them, and the clusters, to the most a scan of
 /// n readings can give, once: from then on no scan needs more memory, whatever it holds.
 void reserve_lists(Layer& layer, int n, int l_min, SegmentationScratch& ws) {
-  const auto readings = static_cast<std::size_t>(std::max(n, 0));
+  // Beyond 16,384 readings (a config may ask for a million) the lists grow as scans need.
+  const auto readings = std::min<std::size_t>(static_cast<std::size_t>(std::max(n, 0)), 16384);
   const std::size_t segments = readings / static_cast<std::size_t>(std::max(l_min, 1)) + 1;
   auto reset = [](auto& list, std::size_t most) {
     list.clear();
