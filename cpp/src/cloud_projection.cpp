@@ -28,15 +28,33 @@ struct BlockGrid {
   int bands, readings;
 };
 
-/// The cell (band * readings + reading) of every point of a block whose bearing lies clearly
-/// inside one reading, kNoReading for the points no reading takes, kUndecided for the others
-/// (ScanBinner::bin_of settles them with atan2); r is the ground range. The same operations in
-/// the same order as ScanBinner::reading_of (the same values), with no branch, so that the
-/// loops vectorise.
-/// x, y (as doubles) and z of m points read with the given stride (kStride when not 0).
+/// ScanBinner::bearing_estimate in float arithmetic, twice as many lanes wide: within 2.8e-7
+/// rad of atan2 (measured on 22 million points: the float rounding, of pi too), so that with
+/// kFloatBearingMargin it decides every bearing clearly inside a reading, as atan2 would.
+inline __attribute__((always_inline)) float bearing_float(float x, float y) {
+  const float ax = std::abs(x), ay = std::abs(y);
+  const float t = std::min(ax, ay) / std::max(ax, ay), s = t * t;
+  float p = 0.0028340642981916574f;
+  p = p * s - 0.016005030500485688f;
+  p = p * s + 0.04258760746076035f;
+  p = p * s - 0.07495445442966431f;
+  p = p * s + 0.10636754097973429f;
+  p = p * s - 0.1420257051166726f;
+  p = p * s + 0.19992483578497855f;
+  p = p * s - 0.3333306678069136f;
+  p = p * s + 0.9999999842426359f;
+  p *= t;
+  if (ay > ax) p = static_cast<float>(M_PI / 2) - p;
+  if (std::copysign(1.0f, x) < 0) p = static_cast<float>(M_PI) - p;
+  return std::copysign(p, y);
+}
+/// A float bearing this near a reading's edge (rad) is settled by atan2 (14 x its error).
+constexpr double kFloatBearingMargin = 4e-6;
+
+/// x, y and z of m points read with the given stride (kStride when not 0).
 template <int kStride>
 inline __attribute__((always_inline)) void gather_block(const float* xyz, std::size_t stride, int m,
-                                                        double* x, double* y, float* z) {
+                                                        float* x, float* y, float* z) {
   const std::size_t s = kStride ? static_cast<std::size_t>(kStride) : stride;
   for (int k = 0; k < m; ++k) {
     const float* p = xyz + static_cast<std::size_t>(k) * s;
@@ -46,25 +64,33 @@ inline __attribute__((always_inline)) void gather_block(const float* xyz, std::s
   }
 }
 
+/// The cell (band * readings + reading) of every point of a block whose float bearing lies
+/// clearly inside one reading (kFloatBearingMargin), kNoReading for the points no reading takes,
+/// kUndecided for the others (ScanBinner::bin_of settles them with atan2); r is the ground range,
+/// computed as ScanBinner::reading_of computes it (the same values). No branch, so that the loops
+/// vectorise.
 inline __attribute__((always_inline)) void cells_of_block_impl(const float* xyz, std::size_t stride,
-                                                               int m, const BlockGrid& g, double* x,
-                                                               double* y, float* z, double* r,
-                                                               std::int32_t* cell) {
+                                                               int m, const BlockGrid& g, float* x,
+                                                               float* y, float* z, float* phi,
+                                                               double* r, std::int32_t* cell) {
   if (stride == 4)  // PointXYZ and PointCloud2's x y z pad: a constant stride vectorises
     gather_block<4>(xyz, stride, m, x, y, z);
   else if (stride == 3)
     gather_block<3>(xyz, stride, m, x, y, z);
   else
     gather_block<0>(xyz, stride, m, x, y, z);
-  constexpr double kMax = std::numeric_limits<double>::max();
+  for (int k = 0; k < m; ++k) phi[k] = bearing_float(x[k], y[k]);
+  constexpr float kMax = std::numeric_limits<float>::max();
   for (int k = 0; k < m; ++k) {
-    const double ground = std::sqrt(x[k] * x[k] + y[k] * y[k]);
-    const double t =
-        (ScanBinner::bearing_estimate(x[k], y[k]) - g.angle_min) * g.inv_increment + 0.5;
+    // ScanBinner::reading_of's range, in double as there (the same value).
+    const double dx = x[k], dy = y[k];
+    const double ground = std::sqrt(dx * dx + dy * dy);
+    const double t = (static_cast<double>(phi[k]) - g.angle_min) * g.inv_increment + 0.5;
     const double f = t - std::floor(t);
-    const bool clear = f > g.margin && f < 1 - g.margin && t >= 0 && t < g.readings;
-    const bool kept = z[k] >= g.lo && z[k] < g.hi && std::abs(x[k]) <= kMax &&
-                      std::abs(y[k]) <= kMax && ground >= g.range_min && ground < g.range_max;
+    // & rather than &&: no branch, so that float and double lanes mix in one loop.
+    const bool clear = (f > g.margin) & (f < 1 - g.margin) & (t >= 0) & (t < g.readings);
+    const bool kept = (z[k] >= g.lo) & (z[k] < g.hi) & (std::abs(x[k]) <= kMax) &
+                      (std::abs(y[k]) <= kMax) & (ground >= g.range_min) & (ground < g.range_max);
     const auto j = static_cast<std::int32_t>(clear ? t : 0.0);
     cell[k] = kept ? (clear ? j : kUndecided) : kNoReading;
     r[k] = ground;
@@ -78,20 +104,20 @@ inline __attribute__((always_inline)) void cells_of_block_impl(const float* xyz,
 
 #if LAYERSCAN_HAS_AVX512_CLONES
 LAYERSCAN_AVX512 void cells_of_block_avx512(const float* xyz, std::size_t stride, int m,
-                                            const BlockGrid& g, double* x, double* y, float* z,
-                                            double* r, std::int32_t* cell) {
-  cells_of_block_impl(xyz, stride, m, g, x, y, z, r, cell);
+                                            const BlockGrid& g, float* x, float* y, float* z,
+                                            float* phi, double* r, std::int32_t* cell) {
+  cells_of_block_impl(xyz, stride, m, g, x, y, z, phi, r, cell);
 }
 #endif
 
 /// The points xyz[0 .. m * stride) of a block: their x, y, z, ground range r and cell (see
 /// cells_of_block_impl).
-void cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid& g, double* x,
-                    double* y, float* z, double* r, std::int32_t* cell) {
+void cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid& g, float* x,
+                    float* y, float* z, float* phi, double* r, std::int32_t* cell) {
 #if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) return cells_of_block_avx512(xyz, stride, m, g, x, y, z, r, cell);
+  if (has_avx512()) return cells_of_block_avx512(xyz, stride, m, g, x, y, z, phi, r, cell);
 #endif
-  cells_of_block_impl(xyz, stride, m, g, x, y, z, r, cell);
+  cells_of_block_impl(xyz, stride, m, g, x, y, z, phi, r, cell);
 }
 
 }  // namespace
@@ -129,7 +155,7 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
   const double inv_increment = 1.0 / config.angle_increment;  // as ScanBinner computes them
   const BlockGrid grid{config.angle_min,
                        inv_increment,
-                       ScanBinner::kBearingMargin * inv_increment,
+                       kFloatBearingMargin * inv_increment,
                        config.range_min,
                        config.range_max,
                        lo,
@@ -137,13 +163,13 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
                        planes.data(),
                        config.num_layers(),
                        readings};
-  alignas(64) double x[kBlock], y[kBlock], ground[kBlock];
-  alignas(64) float z[kBlock];
+  alignas(64) double ground[kBlock];
+  alignas(64) float x[kBlock], y[kBlock], z[kBlock], phi[kBlock];
   alignas(64) std::int32_t cell[kBlock];
   for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
     const int m = static_cast<int>(std::min<std::size_t>(kBlock, n - i0));
     // The projection to the ground.
-    cells_of_block(xyz + i0 * stride, stride, m, grid, x, y, z, ground, cell);
+    cells_of_block(xyz + i0 * stride, stride, m, grid, x, y, z, phi, ground, cell);
     for (int k = 0; k < m; ++k) {
       std::int32_t c = cell[k];
       if (c == kNoReading) continue;

@@ -226,7 +226,7 @@ def test_threads_do_not_change_the_result():
 
 
 def test_the_baseline_kernel_agrees_too(tmp_path):
-    """The fused path has an AVX-512 kernel picked at run time; the baseline one must give the
+    """The fused paths have AVX-512 kernels picked at run time; the baseline ones must give the
     same scans (run in a child process that turns AVX-512 off)."""
     import os
     import subprocess
@@ -235,7 +235,8 @@ def test_the_baseline_kernel_agrees_too(tmp_path):
     script = (
         "import sys, numpy as np, pytest\n"
         "sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', "
-        f"{__file__!r} + '::test_fused_depth_path_agrees_with_passthrough']))\n"
+        f"{__file__!r} + '::test_fused_depth_path_agrees_with_passthrough', "
+        f"{__file__!r} + '::test_fused_cloud_path_equals_passthrough_bit_for_bit']))\n"
     )
     env = dict(os.environ, LAYERSCAN_DISABLE_AVX512="1")
     out = subprocess.run(
@@ -259,6 +260,17 @@ def _clouds():
     pts[2000:2100] = np.nan
     pts[2100:2200, 0] = np.inf
     yield "random", pts
+    # Bearings within 1e-9 to 3e-5 rad of a reading's edge, where the fused path's float
+    # bearing gives way to atan2: the same readings either way.
+    cfg = layerscan.ExtractorConfig()
+    j = rng.integers(0, cfg.num_readings, 20000)
+    edge = cfg.angle_min + (j - 0.5) * cfg.angle_increment
+    phi = edge + rng.choice([-1.0, 1.0], 20000) * 10 ** rng.uniform(-9, -4.5, 20000)
+    r = rng.uniform(0.4, 4.9, 20000)
+    yield (
+        "reading edges",
+        np.c_[r * np.cos(phi), r * np.sin(phi), rng.uniform(0.1, 1.1, 20000)].astype(np.float32),
+    )
     from layerscan import sim
 
     spec = sim.load_scene("paper_room")
