@@ -28,26 +28,6 @@ struct BlockGrid {
   int bands, readings;
 };
 
-/// ScanBinner::bearing_estimate in float arithmetic, twice as many lanes wide: within 2.8e-7
-/// rad of atan2 (measured on 22 million points: the float rounding, of pi too), so that with
-/// kFloatBearingMargin it decides every bearing clearly inside a reading, as atan2 would.
-inline __attribute__((always_inline)) float bearing_float(float x, float y) {
-  const float ax = std::abs(x), ay = std::abs(y);
-  const float t = std::min(ax, ay) / std::max(ax, ay), s = t * t;
-  float p = 0.0028340642981916574f;
-  p = p * s - 0.016005030500485688f;
-  p = p * s + 0.04258760746076035f;
-  p = p * s - 0.07495445442966431f;
-  p = p * s + 0.10636754097973429f;
-  p = p * s - 0.1420257051166726f;
-  p = p * s + 0.19992483578497855f;
-  p = p * s - 0.3333306678069136f;
-  p = p * s + 0.9999999842426359f;
-  p *= t;
-  if (ay > ax) p = static_cast<float>(M_PI / 2) - p;
-  if (std::copysign(1.0f, x) < 0) p = static_cast<float>(M_PI) - p;
-  return std::copysign(p, y);
-}
 /// A float bearing this near a reading's edge (rad) is settled by atan2 (14 x its error).
 constexpr double kFloatBearingMargin = 4e-6;
 
@@ -79,7 +59,8 @@ inline __attribute__((always_inline)) void cells_of_block_impl(const float* xyz,
     gather_block<3>(xyz, stride, m, x, y, z);
   else
     gather_block<0>(xyz, stride, m, x, y, z);
-  for (int k = 0; k < m; ++k) phi[k] = bearing_float(x[k], y[k]);
+  // The bearing in float, twice as many lanes wide as double (within 2.8e-7 rad of atan2).
+  for (int k = 0; k < m; ++k) phi[k] = polynomial_bearing(x[k], y[k]);
   constexpr float kMax = std::numeric_limits<float>::max();
   for (int k = 0; k < m; ++k) {
     // ScanBinner::reading_of's range, in double as there (the same value).

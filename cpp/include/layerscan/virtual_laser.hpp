@@ -13,6 +13,30 @@
 
 namespace layerscan {
 
+/// atan2(y, x) by a degree-17 odd polynomial of atan on [0, 1] (a Chebyshev fit of atan(t) / t
+/// in t^2), then the octant; in double within 1.2e-8 rad (1.15e-8 over 2e6 points), in float
+/// within 2.8e-7 rad (22 million points: the float rounding, of pi too). The signs by copysign,
+/// not signbit (the same bits, -0 too; p >= 0 here): code of one floating type, which vectorises
+/// over many points.
+template <typename T>
+inline T polynomial_bearing(T x, T y) {
+  const T ax = std::abs(x), ay = std::abs(y);
+  const T t = std::min(ax, ay) / std::max(ax, ay), s = t * t;
+  T p = T(0.0028340642981916574);
+  p = p * s - T(0.016005030500485688);
+  p = p * s + T(0.04258760746076035);
+  p = p * s - T(0.07495445442966431);
+  p = p * s + T(0.10636754097973429);
+  p = p * s - T(0.1420257051166726);
+  p = p * s + T(0.19992483578497855);
+  p = p * s - T(0.3333306678069136);
+  p = p * s + T(0.9999999842426359);
+  p *= t;
+  if (ay > ax) p = T(M_PI / 2) - p;
+  if (std::copysign(T(1), x) < 0) p = T(M_PI) - p;
+  return std::copysign(p, y);
+}
+
 /// The polar grid of a virtual scan. Reading j sits at angle_min + j * angle_increment and
 /// takes the bearings within half an increment of it (ROS LaserScan convention).
 class ScanBinner {
@@ -58,25 +82,7 @@ class ScanBinner {
   /// atan2(y, x) within 1.2e-8 rad, (0, 0) aside: atan on [0, 1] by a degree-17 odd polynomial
   /// (a Chebyshev fit of atan(t) / t in t^2; largest error 1.15e-8 rad over 2e6 points), then
   /// the octant. About 4 times as fast as std::atan2.
-  static double bearing_estimate(double x, double y) {
-    const double ax = std::abs(x), ay = std::abs(y);
-    const double t = std::min(ax, ay) / std::max(ax, ay), s = t * t;
-    double p = 0.0028340642981916574;
-    p = p * s - 0.016005030500485688;
-    p = p * s + 0.04258760746076035;
-    p = p * s - 0.07495445442966431;
-    p = p * s + 0.10636754097973429;
-    p = p * s - 0.1420257051166726;
-    p = p * s + 0.19992483578497855;
-    p = p * s - 0.3333306678069136;
-    p = p * s + 0.9999999842426359;
-    p *= t;
-    if (ay > ax) p = M_PI / 2 - p;
-    // The signs by copysign, not signbit (the same bits, -0 too; p >= 0 here): double-only
-    // code, which vectorises over many points.
-    if (std::copysign(1.0, x) < 0) p = M_PI - p;
-    return std::copysign(p, y);
-  }
+  static double bearing_estimate(double x, double y) { return polynomial_bearing(x, y); }
   /// A bearing_estimate this near a reading's edge (rad) is settled by atan2 (8 x its error).
   static constexpr double kBearingMargin = 1e-7;
 
