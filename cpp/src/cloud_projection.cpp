@@ -20,7 +20,7 @@ constexpr int kBlock = 256;  // points per block: a block's cells are found in o
 constexpr std::int32_t kNoReading = -1;  // out of the bands, of range or not finite
 constexpr std::int32_t kUndecided = -2;  // near a reading's edge or off the grid: scalar rule
 
-/// What the block pass needs of the grid: ScanBinner's, from the same config fields.
+/// What the block pass needs of the grid (ScanBinner's) and of the bands.
 struct BlockGrid {
   double angle_min, inv_increment, margin, range_min, range_max;
   float lo, hi;
@@ -133,12 +133,11 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
     range_of.reserve(n);
   }
   float* nearest = out.nearest.data();
-  const double inv_increment = 1.0 / config.angle_increment;  // as ScanBinner computes them
-  const BlockGrid grid{config.angle_min,
-                       inv_increment,
-                       kFloatBearingMargin * inv_increment,
-                       config.range_min,
-                       config.range_max,
+  const BlockGrid grid{binner.angle_min(),
+                       binner.inv_increment(),
+                       kFloatBearingMargin * binner.inv_increment(),
+                       binner.range_min(),
+                       binner.range_max(),
                        lo,
                        hi,
                        planes.data(),
@@ -157,9 +156,7 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
       if (c == kUndecided) {  // ScanBinner::bin_of's atan2 near an edge, or off the grid
         const int j = binner.bin_of(x[k], y[k]);
         if (j < 0) continue;
-        int band = 0;
-        while (z[k] >= planes[static_cast<std::size_t>(band) + 1]) ++band;
-        c = band * readings + j;
+        c = band_of(z[k], planes.data(), grid.bands) * readings + j;  // z lies in a band
       }
       const float r = static_cast<float>(ground[k]);
       if (r < nearest[c]) nearest[c] = r;

@@ -124,13 +124,6 @@ Extractor::~Extractor() = default;
 Extractor::Extractor(Extractor&&) noexcept = default;
 Extractor& Extractor::operator=(Extractor&&) noexcept = default;
 
-Description Extractor::segment(const std::vector<float>& nearest, const std::vector<float>& robust,
-                               double slicing_ms) const {
-  Description out;
-  segment(nearest, robust, slicing_ms, out);
-  return out;
-}
-
 void Extractor::segment(const std::vector<float>& nearest, const std::vector<float>& robust,
                         double slicing_ms, Description& out) const {
   const auto t0 = Clock::now();
@@ -163,7 +156,8 @@ Description Extractor::process(const pcl::PointCloud<pcl::PointXYZ>& cloud) cons
   // The design's reference path: a PassThrough filter per band.
   const auto t0 = Clock::now();
   const auto sliced = slice_with_passthrough(cloud, config_);
-  auto out = segment(sliced.nearest, sliced.robust, ms_since(t0));
+  Description out;
+  segment(sliced.nearest, sliced.robust, ms_since(t0), out);
   impl_->cloud_warnings(config_, cloud.empty() ? nullptr : &cloud[0].x, cloud.size(), kStride, out);
   return out;
 }

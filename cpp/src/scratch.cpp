@@ -11,10 +11,7 @@ SegmentationScratch& segmentation_scratch() {
 }
 
 void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
-  // Scans of up to kReserved readings are set up in full; longer ones (a config may ask for up
-  // to a million) grow the buffers at their first scans instead of taking memory for nothing.
-  constexpr std::size_t kReserved = 16384;
-  const auto n = std::min(static_cast<std::size_t>(std::max(readings, 1)), kReserved);
+  const auto n = std::min(static_cast<std::size_t>(std::max(readings, 1)), kReservedReadings);
   SegmentationScratch& s = segmentation_scratch();
   for (auto* v : {&s.dirs, &s.points, &s.filtered, &s.both}) v->reserve(n);
   s.window.reserve(std::min(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1, n));
@@ -29,7 +26,8 @@ void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
   s.deviation_bin.reserve(n);
   // The temporaries of one scan: a few runs, gaps and fits per reading at most, with room to
   // spare (a scan that needs more grows the arena once).
-  ScratchArena::local().reserve(std::clamp<std::size_t>(256 * n, 64 * 1024, 4 << 20));
+  ScratchArena::local().reserve(
+      std::clamp<std::size_t>(256 * n, ScratchArena::kFirstBlock, 4 << 20));
 }
 
 }  // namespace layerscan

@@ -56,9 +56,7 @@ class ScratchArena {
 
   /// At least bytes in one block from now on (called outside any scope, before the first scan).
   void reserve(std::size_t bytes) {
-    std::size_t total = 0;
-    for (const Block& b : blocks_) total += b.size;
-    if (depth > 0 || total >= bytes) return;
+    if (depth > 0 || capacity() >= bytes) return;
     blocks_.clear();
     add_block(bytes);
   }
@@ -66,8 +64,7 @@ class ScratchArena {
   /// Called when the outermost scope ends: nothing allocated is in use any more.
   void rewind() {
     if (blocks_.size() > 1) {  // grown during this scope: one block of the total from now on
-      std::size_t total = 0;
-      for (const Block& b : blocks_) total += b.size;
+      const std::size_t total = capacity();
       blocks_.clear();
       add_block(total);
     }
@@ -76,8 +73,14 @@ class ScratchArena {
 
   int depth = 0;  ///< open ScratchScopes on this thread
 
- private:
   static constexpr std::size_t kFirstBlock = 64 * 1024;
+
+ private:
+  std::size_t capacity() const {
+    std::size_t total = 0;
+    for (const Block& b : blocks_) total += b.size;
+    return total;
+  }
   struct Block {
     std::unique_ptr<std::byte[]> data;
     std::size_t size = 0, used = 0;
@@ -141,6 +144,10 @@ struct SegmentationScratch {
   std::vector<std::uint8_t> deviation_bin;
   std::vector<Eigen::Vector2d> both;  ///< merge_across_clusters: two lines' readings
 };
+
+/// Scans of up to this many readings have their memory reserved in full (a config may ask for a
+/// million readings: longer scans grow the buffers as they need instead).
+constexpr std::size_t kReservedReadings = 16384;
 
 /// This thread's segmentation buffers.
 SegmentationScratch& segmentation_scratch();

@@ -40,11 +40,11 @@ void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
     }
 }
 
-/// Clears the layer's landmark lists and reserves them, and the clusters, to the most a scan of
-/// n readings can give, once: from then on no scan needs more memory, whatever it holds.
-void reserve_lists(Layer& layer, int n, int l_min, SegmentationScratch& ws) {
-  // Beyond 16,384 readings (a config may ask for a million) the lists grow as scans need.
-  const auto readings = std::min<std::size_t>(static_cast<std::size_t>(std::max(n, 0)), 16384);
+/// Clears the layer's landmark lists and reserves them to the most a scan of n readings can
+/// give, once: from then on no scan needs more memory, whatever it holds.
+void reserve_lists(Layer& layer, int n, int l_min) {
+  const auto readings =
+      std::min<std::size_t>(static_cast<std::size_t>(std::max(n, 0)), kReservedReadings);
   const std::size_t segments = readings / static_cast<std::size_t>(std::max(l_min, 1)) + 1;
   auto reset = [](auto& list, std::size_t most) {
     list.clear();
@@ -55,7 +55,6 @@ void reserve_lists(Layer& layer, int n, int l_min, SegmentationScratch& ws) {
   reset(layer.lines, segments);  // disjoint runs of l_min readings at least
   reset(layer.curves, segments);
   reset(layer.corners, readings + 2 * segments);  // curvature peaks, then virtual corners
-  reset(ws.clusters, readings);
 }
 
 }  // namespace
@@ -65,7 +64,7 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   const Scan& scan = layer.scan;
   // A thread's first scan of this length sets up its memory for any scan of that length.
   if (ws.points.capacity() < scan.ranges.size()) reserve_segmentation_scratch(given, scan.size());
-  reserve_lists(layer, scan.size(), given.l_min, ws);
+  reserve_lists(layer, scan.size(), given.l_min);
   // Unit bearings by rotation from reading to reading (one sin/cos per 64 readings, not per
   // reading), renormalised so that rounding does not build up.
   auto& dirs = ws.dirs;

@@ -68,9 +68,7 @@ class Extractor {
  private:
   struct Impl;
   /// Scans of accumulated per-layer ranges (the nearest points, and the robust nearest surface
-  /// or nothing), then their landmarks, layers in parallel.
-  Description segment(const std::vector<float>& nearest, const std::vector<float>& robust,
-                      double slicing_ms) const;
+  /// or nothing), then their landmarks, layers in parallel, written into out.
   void segment(const std::vector<float>& nearest, const std::vector<float>& robust,
                double slicing_ms, Description& out) const;
 

@@ -44,6 +44,10 @@ class ScanBinner {
   explicit ScanBinner(const ExtractorConfig& config);
 
   int num_readings() const { return num_readings_; }
+  double angle_min() const { return angle_min_; }
+  double inv_increment() const { return inv_increment_; }  ///< readings per radian
+  double range_min() const { return range_min_; }
+  double range_max() const { return range_max_; }
 
   /// Reading index of bearing phi (rad), or -1 outside the field of view. A field of view
   /// beyond (-pi, pi] (angle_min below -pi, or angle_max above pi) is reached a turn around.
@@ -59,9 +63,8 @@ class ScanBinner {
   /// bin(atan2(y, x)), the same reading, mostly without the atan2: a polynomial bearing
   /// (bearing_estimate) decides wherever it lies clearly inside one reading, the atan2 within
   /// kBearingMargin of an edge.
-  int bin_of(double x, double y) const { return bin_of(x, y, bearing_estimate(x, y)); }
-  /// The same with phi = bearing_estimate(x, y) given (computed many points at a time).
-  int bin_of(double x, double y, double phi) const {
+  int bin_of(double x, double y) const {
+    const double phi = bearing_estimate(x, y);
     const double margin = kBearingMargin * inv_increment_;  // in readings
     const auto near_edge = [margin](double t) {
       const double f = t - std::floor(t);
