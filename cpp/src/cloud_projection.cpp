@@ -103,13 +103,6 @@ void cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid
 
 }  // namespace
 
-SlicedRanges slice_fused(const float* xyz, std::size_t n, std::size_t stride,
-                         const ExtractorConfig& config) {
-  SlicedRanges out;
-  slice_fused(xyz, n, stride, config, out);
-  return out;
-}
-
 void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const ExtractorConfig& config,
                  SlicedRanges& out) {
   const ScanBinner binner(config);

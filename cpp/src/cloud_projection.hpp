@@ -12,11 +12,8 @@
 namespace layerscan {
 
 /// n points in the base frame, point i's x, y, z at xyz[i * stride + 0, 1, 2] (floats; a
-/// stride over 3 skips padding, as PointCloud2's x y z pad layout has).
-SlicedRanges slice_fused(const float* xyz, std::size_t n, std::size_t stride,
-                         const ExtractorConfig& config);
-/// The same, written into out (its memory, and this thread's scratch, reused: no heap in
-/// steady state).
+/// stride over 3 skips padding, as PointCloud2's x y z pad layout has), written into out (its
+/// memory, and this thread's scratch, reused: no heap in steady state).
 void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const ExtractorConfig& config,
                  SlicedRanges& out);
 
