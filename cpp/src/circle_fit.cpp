@@ -3,10 +3,38 @@
 
 #include "layerscan/line_fit.hpp"
 
-#include <Eigen/Dense>
 #include <cmath>
 
 namespace layerscan {
+
+namespace {
+
+/// A symmetric 3 x 3 matrix summed from outer products a a^T, solved by its Cholesky factors in
+/// closed form (the normal equations of the circle fits; no allocation, no pivoting).
+struct Symmetric3 {
+  double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0;
+  void add(double a0, double a1, double a2) {
+    m00 += a0 * a0, m01 += a0 * a1, m02 += a0 * a2;
+    m11 += a1 * a1, m12 += a1 * a2, m22 += a2 * a2;
+  }
+  /// x with M x = b; empty unless M is positive definite.
+  std::optional<Eigen::Vector3d> solve(const Eigen::Vector3d& b) const {
+    if (!(m00 > 0)) return std::nullopt;
+    const double l00 = std::sqrt(m00), l10 = m01 / l00, l20 = m02 / l00;
+    const double d11 = m11 - l10 * l10;
+    if (!(d11 > 0)) return std::nullopt;
+    const double l11 = std::sqrt(d11), l21 = (m12 - l20 * l10) / l11;
+    const double d22 = m22 - l20 * l20 - l21 * l21;
+    if (!(d22 > 0)) return std::nullopt;
+    const double l22 = std::sqrt(d22);
+    const double y0 = b(0) / l00, y1 = (b(1) - l10 * y0) / l11,
+                 y2 = (b(2) - l20 * y0 - l21 * y1) / l22;
+    const double x2 = y2 / l22, x1 = (y1 - l21 * x2) / l11, x0 = (y0 - l10 * x1 - l20 * x2) / l00;
+    return Eigen::Vector3d(x0, x1, x2);
+  }
+};
+
+}  // namespace
 
 std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last) {
   const int n = last - first + 1;
@@ -16,37 +44,38 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   const Axes axes = axes_of(scatter);
   if (!(axes.least > 1e-12 * axes.most)) return std::nullopt;  // collinear: no circle
   // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense, by its normal equations
-  // (centred data keep them well conditioned; no allocation).
-  Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
+  // (centred data keep them well conditioned).
+  Symmetric3 kasa;
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
   for (int j = first; j <= last; ++j) {
     const Eigen::Vector2d q = p[j] - mean;
-    const Eigen::Vector3d a(q.x(), q.y(), 1.0);
-    AtA += a * a.transpose();
-    Atb -= a * q.squaredNorm();
+    kasa.add(q.x(), q.y(), 1.0);
+    rhs -= Eigen::Vector3d(q.x(), q.y(), 1.0) * q.squaredNorm();
   }
-  const Eigen::Vector3d sol = AtA.ldlt().solve(Atb);
-  Eigen::Vector2d c(-sol(0) / 2, -sol(1) / 2);
-  double r2 = c.squaredNorm() - sol(2);
+  const auto sol = kasa.solve(rhs);
+  if (!sol) return std::nullopt;
+  Eigen::Vector2d c(-(*sol)(0) / 2, -(*sol)(1) / 2);
+  double r2 = c.squaredNorm() - (*sol)(2);
   if (!(r2 > 0) || !c.allFinite()) return std::nullopt;
   double r = std::sqrt(r2);
-  // Gauss-Newton on the geometric distances |q - c| - r.
+  // Gauss-Newton on the geometric distances |q - c| - r: the Jacobian's rows are
+  // (-u_x, -u_y, -1), u the unit vector from the centre to the point.
   for (int it = 0; it < 10; ++it) {
-    Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d Jtr = Eigen::Vector3d::Zero();
+    Symmetric3 normal;
+    Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
     for (int j = first; j <= last; ++j) {
       const Eigen::Vector2d q = p[j] - mean - c;
       const double dist = q.norm();
       if (dist <= 0) continue;
-      const Eigen::Vector3d J(-q.x() / dist, -q.y() / dist, -1.0);
-      JtJ += J * J.transpose();
-      Jtr += J * (dist - r);
+      const double inv = 1.0 / dist, ux = q.x() * inv, uy = q.y() * inv, e = dist - r;
+      normal.add(ux, uy, 1.0);
+      gradient += Eigen::Vector3d(ux, uy, 1.0) * e;  // -J^T r
     }
-    const Eigen::Vector3d step = JtJ.ldlt().solve(-Jtr);
-    if (!step.allFinite()) break;
-    c += step.head<2>();
-    r += step(2);
-    if (step.norm() < 1e-7 * std::max(r, 1e-3)) break;
+    const auto step = normal.solve(gradient);
+    if (!step || !step->allFinite()) break;
+    c += step->head<2>();
+    r += (*step)(2);
+    if (step->norm() < 1e-7 * std::max(r, 1e-3)) break;
   }
   // A radius far beyond the extent of the points means a line, not a curve.
   const double extent = (p[last] - p[first]).norm();
