@@ -49,7 +49,10 @@ set_source_files_properties(src/depth_projection.cpp src/cloud_projection.cpp PR
                             "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno;-fno-trapping-math>")
 # The cloud kernel's AVX-512 build must compute the ranges as the scalar ScanBinner does (the
 # reference path compares them bit for bit): no fused multiply-adds there.
+# Likewise the vector kernel of eq. 1 (curvature.cpp): the same supports as its scalar loop.
 set_property(SOURCE src/cloud_projection.cpp APPEND PROPERTY COMPILE_OPTIONS
+             "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
+set_property(SOURCE src/curvature.cpp APPEND PROPERTY COMPILE_OPTIONS
              "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 
 # layerscan::sim, the RGB-D scene simulator (ray casting, noise models) used to judge accuracy.

@@ -18,8 +18,12 @@ std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::
   return clusters;
 }
 
-void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
-                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
+namespace {
+
+/// IV.A over the readings, step(j) the distance of reading j to reading j - 1.
+template <typename Step>
+void cut_clusters(const Scan& scan, Step step, const ExtractorConfig& config,
+                  std::vector<Cluster>& clusters) {
   clusters.clear();
   const double dphi = std::abs(scan.angle_increment);
   // breakpoint_threshold() with its sines taken once per scan.
@@ -33,7 +37,7 @@ void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& point
     } else if (j - previous > 1) {  // no-return readings in between
       clusters.back().last_end = ClusterEnd::Rupture;
       clusters.push_back({j, j, ClusterEnd::Rupture});
-    } else if ((points[j] - points[previous]).norm() > threshold(scan.ranges[previous])) {
+    } else if (step(j) > threshold(scan.ranges[previous])) {
       clusters.back().last_end = ClusterEnd::Breakpoint;
       clusters.push_back({j, j, ClusterEnd::Breakpoint});
     } else {
@@ -43,6 +47,26 @@ void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& point
   }
   if (!clusters.empty() && clusters.back().last < scan.size() - 1)
     clusters.back().last_end = ClusterEnd::Rupture;
+}
+
+}  // namespace
+
+void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
+                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
+  cut_clusters(
+      scan, [&](int j) { return (points[j] - points[j - 1]).norm(); }, config, clusters);
+}
+
+void neighbour_steps(const std::vector<Eigen::Vector2d>& points, std::vector<double>& steps) {
+  steps.resize(points.size());
+  if (!points.empty()) steps[0] = 0;
+  for (std::size_t j = 1; j < points.size(); ++j) steps[j] = (points[j] - points[j - 1]).norm();
+}
+
+void detect_clusters(const Scan& scan, const std::vector<double>& steps,
+                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
+  cut_clusters(
+      scan, [&](int j) { return steps[static_cast<std::size_t>(j)]; }, config, clusters);
 }
 
 }  // namespace layerscan

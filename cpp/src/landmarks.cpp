@@ -55,10 +55,18 @@ double sigma_of(const std::vector<Eigen::Vector2d>& p, int first, int last,
   return c.sigma_at(0.5 * (p[first].norm() + p[last].norm()));
 }
 
-/// Distance of q to the (infinite) line of s.
-double distance_to(const LineSegment& s, const Eigen::Vector2d& q) {
-  return std::abs(q.x() * std::cos(s.alpha) + q.y() * std::sin(s.alpha) - s.d);
-}
+/// Distances to the (infinite) line of a segment: its normal taken once for many points.
+class DistanceTo {
+ public:
+  explicit DistanceTo(const LineSegment& s)
+      : nx_(std::cos(s.alpha)), ny_(std::sin(s.alpha)), d_(s.d) {}
+  double operator()(const Eigen::Vector2d& q) const {
+    return std::abs(q.x() * nx_ + q.y() * ny_ - d_);
+  }
+
+ private:
+  double nx_, ny_, d_;
+};
 
 /// True when, on both sides of reading i and within 2 k_max readings, the curvature comes back
 /// to straight (|kappa| < theta_min) for k_min readings in a row: a corner is a peak bounded by
@@ -228,13 +236,14 @@ scratch_vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Cl
     if (r.size() < seed_size || r.first < floor_index) continue;
     const auto seed = fit_line(p, r.first, r.last, sigma_of(p, r.first, r.last, c));
     if (!seed) continue;
+    const DistanceTo off_seed(*seed);
     // Reading j, next to `inner` on the line, joins it when it lies on the line and the
     // curvature does not peak between them: the line never grows across a corner.
     auto fits = [&](int j, int inner) {
       const double kj = std::abs(k.kappa[j]), ki = std::abs(k.kappa[inner]);
       const bool past_peak = ki >= c.theta_min && kj < ki;
-      return distance_to(*seed, p[j]) < 3.0 * c.sigma_at(p[j].norm()) &&
-             !(kj >= c.corner_threshold) && !past_peak && !in_arc(j);
+      return off_seed(p[j]) < 3.0 * c.sigma_at(p[j].norm()) && !(kj >= c.corner_threshold) &&
+             !past_peak && !in_arc(j);
     };
     while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
     while (r.last < cl.last && fits(r.last + 1, r.last)) ++r.last;
@@ -405,8 +414,9 @@ void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfi
     bool merge = joint && close && (gap == gaps.end() || gap->empty());
     if (joint && !merge && angle_between(a, b) < 4 * c.line_merge_angle) {
       double sum = 0, worst = 0;
+      const DistanceTo off_joint(*joint);
       for (int j = first; j <= last; ++j) {
-        const double e = distance_to(*joint, p[j]);
+        const double e = off_joint(p[j]);
         sum += e * e;
         worst = std::max(worst, e / c.sigma_at(p[j].norm()));
       }
@@ -489,8 +499,11 @@ void merge_across_clusters(const std::vector<Eigen::Vector2d>& p, const Extracto
     const double sigma = sigma_of(p, a.first, b.last, c);
     auto joint = fit_line(both, 0, n - 1, sigma);
     bool fits = joint.has_value();
-    for (int j = 0; j < n && fits; ++j)
-      fits = distance_to(*joint, both[j]) <= 4.0 * c.sigma_at(both[j].norm());
+    if (fits) {
+      const DistanceTo off_joint(*joint);
+      for (int j = 0; j < n && fits; ++j)
+        fits = off_joint(both[j]) <= 4.0 * c.sigma_at(both[j].norm());
+    }
     if (!fits) {
       ++i;
       continue;

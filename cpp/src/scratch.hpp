@@ -137,9 +137,12 @@ struct SegmentationScratch {
   std::vector<Eigen::Vector2d> dirs, points, filtered;  ///< describe_layer
   std::vector<float> window;                            ///< its median filter
   std::vector<Cluster> clusters;
+  std::vector<double> steps;  ///< distances between neighbouring readings (the detector's)
   Curvature curvature;
-  ExtractorConfig measured;                          ///< the config with the scan's own noise
-  std::vector<double> arc;                           ///< adaptive_curvature: length along the scan
+  ExtractorConfig measured;    ///< the config with the scan's own noise
+  std::vector<double> arc;     ///< adaptive_curvature: length along the scan (kCurvaturePad around)
+  std::vector<double> xs, ys;  ///< ... the readings' coordinates for its vector kernel (the same)
+  std::vector<double> excess_f, excess_b;  ///< ... eq. 1's noise allowance per reading and side
   std::vector<double> deviation, deviation_grouped;  ///< estimate_noise: per reading at most
   std::vector<std::uint8_t> deviation_bin;
   std::vector<Eigen::Vector2d> both;  ///< merge_across_clusters: two lines' readings
@@ -148,6 +151,10 @@ struct SegmentationScratch {
 /// Scans of up to this many readings have their memory reserved in full (a config may ask for a
 /// million readings: longer scans grow the buffers as they need instead).
 constexpr std::size_t kReservedReadings = 16384;
+
+/// Readable values adaptive_curvature keeps before and after a scan's readings in its buffers
+/// (its vector kernel loads eight windows at once, some past a cluster's end).
+constexpr std::size_t kCurvaturePad = 8;
 
 /// This thread's segmentation buffers.
 SegmentationScratch& segmentation_scratch();

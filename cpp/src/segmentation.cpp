@@ -82,8 +82,9 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   // with the config's model; the thresholds that follow use the measured one.
   auto& clusters = ws.clusters;
   const ExtractorConfig* config_used = &given;
+  neighbour_steps(points, ws.steps);  // the detector's distances, for both of its passes
   if (given.estimate_noise) {
-    detect_clusters(scan, points, given, clusters);
+    detect_clusters(scan, ws.steps, given, clusters);
     const RangeNoise noise = estimate_noise(points, clusters, given);
     ws.measured = given;  // the layer heights' memory is reused
     ws.measured.sigma_r = noise.s0;
@@ -97,7 +98,7 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   layer.noise_s2 = config.sigma_r2;
 
   // IV.A: clusters; their ends are breakpoints or rupture points.
-  detect_clusters(scan, points, config, clusters);
+  detect_clusters(scan, ws.steps, config, clusters);
   auto add_end = [&](ClusterEnd kind, int j) {
     const ScanPoint sp{points[j].x(), points[j].y(), j};
     if (kind == ClusterEnd::Breakpoint) layer.breakpoints.push_back(sp);

@@ -144,3 +144,66 @@ TEST(Segmentation, LineCovarianceMatchesMonteCarlo) {
   EXPECT_NEAR(vd / predicted(1, 1), 1.0, 0.1);
   EXPECT_NEAR(cad, predicted(0, 1), 0.1 * std::sqrt(predicted(0, 0) * predicted(1, 1)));
 }
+
+// Eq. 1 read literally: K is the largest k in [k_min, k_max] such that every window up to k
+// keeps its chord longer than the scan between its ends less U_k + k times the noise allowance.
+int literal_support(const std::vector<Vector2d>& p, const std::vector<double>& arc, int i,
+                    int first, int last, int step, const layerscan::ExtractorConfig& c) {
+  const int room = step > 0 ? last - i : i - first;
+  const int k_max = std::min(c.k_max, room), k_min = std::min(c.k_min, room);
+  const double s = std::abs(arc[i + step] - arc[i]), sigma = c.sigma_at(p[i].norm());
+  const double excess = (std::sqrt(s * s + 2 * sigma * sigma) - s) * c.noise_tolerance;
+  for (int k = k_min; k < k_max; ++k) {
+    const int j = i + step * (k + 1);
+    const double chord2 = (p[j] - p[i]).squaredNorm();
+    const double bound = std::abs(arc[j] - arc[i]) - c.u_k - (k + 1) * excess;
+    if (!(bound < 0 ? chord2 >= 0 : chord2 > bound * bound)) return k;
+  }
+  return k_max;
+}
+
+TEST(Segmentation, AdaptiveSupportsEqualEquationOneReadLiterally) {
+  // Noisy rooms with boxes and a column, at several noise levels and k_max (the kernel that
+  // adaptive_curvature runs, vector or scalar, against the window-by-window definition).
+  std::mt19937 rng(11);
+  int compared = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::uniform_real_distribution<double> u(-1, 1);
+    const std::vector<scans::Segment> walls = {
+        {Vector2d(-1, -3 + u(rng)), Vector2d(6, -3)},
+        {Vector2d(6, -3), Vector2d(6, 3 + u(rng))},
+        {Vector2d(6, 3), Vector2d(-1, 3)},
+        {Vector2d(2 + u(rng), -1), Vector2d(2.5, -0.5 + 0.3 * u(rng))},
+        {Vector2d(2.5, -0.5), Vector2d(2.2, 0.1)}};
+    const std::vector<scans::Circle> columns = {{Vector2d(3.5 + 0.5 * u(rng), 1.2), 0.25}};
+    auto scan = scans::cast(-M_PI / 2, M_PI / 2, M_PI / 360, walls, columns, 80.0);
+    std::normal_distribution<double> noise(0, 0.002 + 0.01 * (trial % 4));
+    for (auto& r : scan.ranges) r = static_cast<float>(r + noise(rng));
+    layerscan::ExtractorConfig c;
+    c.sigma_r = 0.01;
+    c.sigma_r2 = trial % 2 ? 0.002 : 0.0;
+    c.k_max = 8 + 3 * (trial % 9);  // windows that fill the vector kernel's lanes and not
+    c.k_min = 2 + trial % 4;
+    c.u_k = 0.002 * (trial % 5);
+    std::vector<Vector2d> p;
+    for (int j = 0; j < scan.size(); ++j)
+      p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
+                  Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j))));
+    const auto clusters = layerscan::detect_clusters(scan, p, c);
+    const auto curvature = layerscan::adaptive_curvature(p, clusters, c);
+    for (const auto& cl : clusters) {
+      if (cl.size() < c.min_cluster_size) continue;
+      std::vector<double> arc(p.size(), 0.0);
+      for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] = arc[j - 1] + (p[j] - p[j - 1]).norm();
+      for (int i = cl.first + c.k_min; i <= cl.last - c.k_min; ++i, ++compared) {
+        ASSERT_EQ(curvature.k_forward[i], literal_support(p, arc, i, cl.first, cl.last, +1, c))
+            << "trial " << trial << " reading " << i;
+        ASSERT_EQ(curvature.k_backward[i], literal_support(p, arc, i, cl.first, cl.last, -1, c))
+            << "trial " << trial << " reading " << i;
+        ASSERT_EQ(layerscan::adaptive_support(p, arc, i, cl.first, cl.last, +1, c),
+                  curvature.k_forward[i]);
+      }
+    }
+  }
+  EXPECT_GT(compared, 10000);
+}

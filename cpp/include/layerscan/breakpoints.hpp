@@ -32,4 +32,11 @@ std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::
 void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
                      const ExtractorConfig& config, std::vector<Cluster>& clusters);
 
+/// Distances between neighbouring readings: steps[j] = |points[j] - points[j - 1]| (steps[0] = 0),
+/// the detector's measure, for scans cut into clusters more than once.
+void neighbour_steps(const std::vector<Eigen::Vector2d>& points, std::vector<double>& steps);
+/// detect_clusters from those distances (the same clusters).
+void detect_clusters(const Scan& scan, const std::vector<double>& steps,
+                     const ExtractorConfig& config, std::vector<Cluster>& clusters);
+
 }  // namespace layerscan
