@@ -39,11 +39,12 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
       if (!(r > 0)) continue;
       const int bin = static_cast<int>(std::min(r, static_cast<double>(kBins - 1)));
       // A range error moves the reading along its ray: across the surface it shows as much as
-      // the ray meets the surface head on, so the deviation is divided by that share (the sine
-      // between ray and surface, at least kMinIncidence: grazing views say little).
-      const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x()) / (len * r);
-      values.push_back(std::abs(chord.x() * w.y() - chord.y() * w.x()) / len /
-                       std::max(across, kMinIncidence));
+      // the ray meets the surface head on, so the deviation |chord x w| / len is divided by that
+      // share, the sine |chord x p| / (len r) between ray and surface, at least kMinIncidence
+      // (grazing views say little): one division, |chord x w| r / max(|chord x p|, k len r).
+      const double deviation = std::abs(chord.x() * w.y() - chord.y() * w.x());
+      const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x());
+      values.push_back(deviation * r / std::max(across, kMinIncidence * len * r));
       bins.push_back(static_cast<std::uint8_t>(bin));
       r2_sum[bin] += r * r;
     }
