@@ -22,7 +22,8 @@ constexpr std::int32_t kUndecided = -2;  // near a reading's edge or off the gri
 
 /// What the block pass needs of the grid (ScanBinner's) and of the bands.
 struct BlockGrid {
-  double angle_min, inv_increment, margin, range_min, range_max;
+  double angle_min, inv_increment, margin, range_min;
+  double reach;  ///< points below this ground range are binned: range_max, or past the robust reach
   float lo, hi;
   const float* planes;  // the bands' heights, as PassThrough cuts them (floats), bands + 1
   int bands, readings;
@@ -71,7 +72,7 @@ inline __attribute__((always_inline)) void cells_of_block_impl(const float* xyz,
     // & rather than &&: no branch, so that float and double lanes mix in one loop.
     const bool clear = (f > g.margin) & (f < 1 - g.margin) & (t >= 0) & (t < g.readings);
     const bool kept = (z[k] >= g.lo) & (z[k] < g.hi) & (std::abs(x[k]) <= kMax) &
-                      (std::abs(y[k]) <= kMax) & (ground >= g.range_min) & (ground < g.range_max);
+                      (std::abs(y[k]) <= kMax) & (ground >= g.range_min) & (ground < g.reach);
     const auto j = static_cast<std::int32_t>(clear ? t : 0.0);
     cell[k] = kept ? (clear ? j : kUndecided) : kNoReading;
     r[k] = ground;
@@ -101,6 +102,35 @@ void cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid
   cells_of_block_impl(xyz, stride, m, g, x, y, z, phi, r, cell);
 }
 
+/// The robust nearest surface from the recorded (cell, range) of every binned point (cells past
+/// the last: beyond range_max): per reading the mean of the ranges within the window of its
+/// minimum, summed in point order as the reference path sums them; no return where the window
+/// lies mostly beyond range_max (ExtractorConfig::beyond_range).
+void robust_means(const std::vector<std::int32_t>& cell_of, const std::vector<float>& range_of,
+                  const ExtractorConfig& config, SlicedRanges& out) {
+  thread_local std::vector<double> sum;  // per-thread scratch, its capacity kept
+  thread_local std::vector<int> count, beyond;
+  const std::size_t size = out.nearest.size();
+  sum.assign(size, 0.0);
+  count.assign(size, 0);
+  beyond.assign(size, 0);
+  for (std::size_t k = 0; k < cell_of.size(); ++k) {
+    const auto at = static_cast<std::size_t>(cell_of[k]);
+    const bool far = at >= size;
+    const std::size_t c = far ? at - size : at;
+    if (!(range_of[k] <= config.robust_limit(out.nearest[c]))) continue;
+    if (far) {
+      ++beyond[c];
+      continue;
+    }
+    sum[c] += range_of[k];
+    ++count[c];
+  }
+  for (std::size_t c = 0; c < size; ++c)
+    if (count[c] > 0 && !config.beyond_range(count[c], beyond[c]))
+      out.robust[c] = static_cast<float>(sum[c] / count[c]);
+}
+
 }  // namespace
 
 void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const ExtractorConfig& config,
@@ -113,8 +143,6 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
   thread_local std::vector<float> planes;
   thread_local std::vector<std::int32_t> cell_of;  // robust: the cell and range of every binned
   thread_local std::vector<float> range_of;        // point
-  thread_local std::vector<double> sum;
-  thread_local std::vector<int> count;
   // The bands as PassThrough cuts them: float limits, z in [h_i, h_(i+1)) (section III).
   planes.assign(config.layer_heights.begin(), config.layer_heights.end());
   const float lo = planes.front(), hi = planes.back();
@@ -126,11 +154,14 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
     range_of.reserve(n);
   }
   float* nearest = out.nearest.data();
+  // The robust scan's windows see the points beyond range_max too (up to the robust reach), to
+  // count them: they are recorded in the cells after the last (cell + size), for no minimum.
+  const double range_max = binner.range_max();
   const BlockGrid grid{binner.angle_min(),
                        binner.inv_increment(),
                        kFloatBearingMargin * binner.inv_increment(),
                        binner.range_min(),
-                       binner.range_max(),
+                       robust ? std::nextafter(config.robust_reach(), kInf) : range_max,
                        lo,
                        hi,
                        planes.data(),
@@ -152,6 +183,11 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
         c = band_of(z[k], planes.data(), grid.bands) * readings + j;  // z lies in a band
       }
       const float r = static_cast<float>(ground[k]);
+      if (robust && !(ground[k] < range_max)) {  // beyond range_max: in a window at most
+        cell_of.push_back(c + static_cast<std::int32_t>(size));
+        range_of.push_back(r);
+        continue;
+      }
       if (r < nearest[c]) nearest[c] = r;
       if (robust) {
         cell_of.push_back(c);
@@ -160,18 +196,7 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
     }
   }
   if (!robust) return;
-  // The robust nearest surface: the mean of the binned ranges within the window of each
-  // reading's minimum, summed in point order as the reference path sums them.
-  sum.assign(size, 0.0);
-  count.assign(size, 0);
-  for (std::size_t k = 0; k < cell_of.size(); ++k) {
-    const auto c = static_cast<std::size_t>(cell_of[k]);
-    if (!(range_of[k] <= config.robust_limit(out.nearest[c]))) continue;
-    sum[c] += range_of[k];
-    ++count[c];
-  }
-  for (std::size_t c = 0; c < size; ++c)
-    if (count[c] > 0) out.robust[c] = static_cast<float>(sum[c] / count[c]);
+  robust_means(cell_of, range_of, config, out);
 }
 
 }  // namespace layerscan

@@ -22,10 +22,11 @@ constexpr int kRowBlock = 256;  // pixels binned at a time
 constexpr int kLoopBands = 8;
 
 struct RowConstants {
-  float scale, d_min, d_max, r_min, r_max, tz, z_du;
+  float scale, d_min, d_max, r_min, r_max, reach, tz, z_du;
   const float* heights;
   float inv_spacing;  ///< > 0: the planes are evenly spaced, 1 / spacing (m^-1); 0: they are not
   int bands, readings, none;  ///< none: the extra cell of pixels that make no point
+  int beyond;  ///< added to the cell of a pixel at or beyond r_max (below reach, robust scan)
   std::size_t cells_per_lane;
 };
 
@@ -71,9 +72,9 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
   float range[kBlock], height[kBlock];
   // Locals, not k's members: the stores into work could otherwise alias them.
   const float scale = k.scale, d_min = k.d_min, d_max = k.d_max, r_min = k.r_min, r_max = k.r_max,
-              tz = k.tz, z_du = k.z_du;
+              reach = k.reach, tz = k.tz, z_du = k.z_du;
   const float ax = ray.ax, ay = ray.ay, z0 = ray.az, bx = ray.bx, by = ray.by;
-  const int bands = k.bands, readings = k.readings, none = k.none;
+  const int bands = k.bands, readings = k.readings, none = k.none, beyond = k.beyond;
   const float h_lo = k.heights[0], h_hi = k.heights[bands];
   for (int u0 = 0; u0 < width; u0 += kBlock) {
     const int n = std::min(kBlock, width - u0);
@@ -88,10 +89,10 @@ inline __attribute__((always_inline)) void bin_row_impl(const Pixel* row,
       const int j = reading[u];
       // NaN depth fails every comparison, so it makes no point either.
       const bool ok = (d > d_min) & (d <= d_max) & (z >= h_lo) & (z < h_hi) & (r >= r_min) &
-                      (r < r_max) & (j >= 0);
+                      (r < reach) & (j >= 0);
       height[i] = z;
       range[i] = r;
-      cell[i] = ok ? j : none;
+      cell[i] = ok ? j + (r < r_max ? 0 : beyond) : none;
     }
     if (k.inv_spacing > 0 && bands > kLoopBands) {
       // Many evenly spaced planes: the band from the height, then checked against the planes
@@ -196,7 +197,12 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
       depth_min_(static_cast<float>(c.depth_min)),
       depth_max_(static_cast<float>(c.depth_max)),
       range_min_(static_cast<float>(c.range_min)),
-      range_max_(static_cast<float>(c.range_max)) {
+      range_max_(static_cast<float>(c.range_max)),
+      reach_(c.robust_scan ? std::nextafter(static_cast<float>(c.robust_reach()),
+                                            std::numeric_limits<float>::infinity())
+                           : range_max_),
+      robust_(c.robust_scan != 0),
+      robust_reach_(c.robust_reach()) {
   if (readings_ > 32767)
     throw std::invalid_argument("angle_increment: too many readings for a depth image");
   cells_ = static_cast<std::size_t>(readings_) * (heights_.size() - 1);
@@ -207,6 +213,7 @@ DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
     even = std::abs((heights_[i] - heights_[i - 1]) - spacing) < 1e-4 * spacing;
   inv_spacing_ = even ? static_cast<float>(1.0 / spacing) : 0.0f;
   cells_per_lane_ = cells_ + 1;
+  lane_stride_ = c.robust_scan ? 2 * cells_per_lane_ : cells_per_lane_;
   const double inv = 1.0 / c.angle_increment;
   for (int e = 0; e <= readings_; ++e) {
     const double theta = c.angle_min + (e - 0.5) / inv;
@@ -324,14 +331,14 @@ void DepthProjector::reset(float* work) const {
 
 void DepthProjector::collect(const float* work, float* ranges) const {
   for (int lane = 0; lane < kLanes; ++lane) {
-    const float* w = work + lane * cells_per_lane_;
+    const float* w = work + lane * lane_stride_;
     for (std::size_t i = 0; i < cells_; ++i) ranges[i] = std::min(ranges[i], w[i]);
   }
 }
 
 void DepthProjector::project(const DepthImage& depth, int row_begin, int row_end, float* work,
                              PackedPixels* record) const {
-  const MinSink min{work, cells_per_lane_};
+  const MinSink min{work, lane_stride_};
   if (record) {
     record->clear();
     const RecordingSink sink{min, record};
@@ -353,6 +360,9 @@ void DepthProjector::window_limits(const float* ranges, const ExtractorConfig& c
     limits[i] = std::isfinite(ranges[i]) ? static_cast<float>(c.robust_limit(ranges[i]))
                                          : -std::numeric_limits<float>::infinity();
   limits[cells_] = -std::numeric_limits<float>::infinity();
+  // The pixels beyond range_max have the same windows, one lane of cells further.
+  if (lane_stride_ > cells_per_lane_)
+    std::copy(limits, limits + cells_per_lane_, limits + cells_per_lane_);
 }
 
 void accumulate_window(const PackedPixels& pixels, const float* limits, WindowSums& sums) {
@@ -375,9 +385,20 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
   const auto* bytes = static_cast<const unsigned char*>(depth.data);
   const float* h = heights_.data();
   const int bands = static_cast<int>(heights_.size()) - 1;
-  const RowConstants k{scale,          depth_min_, depth_max_, range_min_,
-                       range_max_,     tz_,        z_du_,      h,
-                       inv_spacing_,   bands,      readings_,  static_cast<int>(cells_),
+  const RowConstants k{scale,
+                       depth_min_,
+                       depth_max_,
+                       range_min_,
+                       range_max_,
+                       reach_,
+                       tz_,
+                       z_du_,
+                       h,
+                       inv_spacing_,
+                       bands,
+                       readings_,
+                       static_cast<int>(cells_),
+                       static_cast<int>(cells_per_lane_),
                        cells_per_lane_};
   for (int v = row_begin; v < row_end; ++v) {
     const auto* row = reinterpret_cast<const Pixel*>(bytes + v * depth.row_stride);
@@ -399,9 +420,11 @@ void DepthProjector::project_rows(const DepthImage& depth, int row_begin, int ro
       const float x = tx_ + d * (ray.ax + static_cast<float>(u) * ray.bx),
                   y = ty_ + d * (ray.ay + static_cast<float>(u) * ray.by);
       double r;
-      const int j = binner_.reading_of(x, y, r);
+      const int j =
+          robust_ ? binner_.reading_within(x, y, robust_reach_, r) : binner_.reading_of(x, y, r);
       if (j < 0) continue;
       cell[m] = band * readings_ + j;
+      if (!binner_.in_range(r)) cell[m] += static_cast<int>(cells_per_lane_);  // robust: beyond
       range[m] = static_cast<float>(r);
       if (++m == kRowBlock) sink(cell, range, std::exchange(m, 0));
     }

@@ -78,7 +78,7 @@ class DepthProjector {
                int height) const;
 
   /// Floats of work space one project() call needs.
-  std::size_t work_size() const { return kLanes * cells_per_lane_; }
+  std::size_t work_size() const { return kLanes * lane_stride_; }
   /// Prepares work space for project() (every reading empty).
   void reset(float* work) const;
   /// Bins rows [row_begin, row_end) of depth into work: per reading the minimum range. With
@@ -89,10 +89,13 @@ class DepthProjector {
   void collect(const float* work, float* ranges) const;
 
   /// The robust nearest surface's window (robust_window sigma(r) above each reading's minimum
-  /// in ranges): its upper end per cell, cells_per_lane() floats (-inf where empty).
+  /// in ranges): its upper end per cell, window_cells() floats (-inf where empty).
   void window_limits(const float* ranges, const ExtractorConfig& config, float* limits) const;
   std::size_t cells() const { return cells_; }
   std::size_t cells_per_lane() const { return cells_per_lane_; }
+  /// Cells a recorded pixel may have: with the robust scan, the pixels at or beyond range_max
+  /// (up to the robust reach) have cell + cells_per_lane(), counted by their window only.
+  std::size_t window_cells() const { return lane_stride_; }
 
  private:
   template <typename Pixel, typename Sink>
@@ -104,6 +107,7 @@ class DepthProjector {
   void fill_row_per_pixel(int v, double ax, double ay, double bx, double by);
 
   std::size_t cells_ = 0, cells_per_lane_ = 0;
+  std::size_t lane_stride_ = 0;  ///< cells_per_lane_, twice that with the robust scan
 
   ScanBinner binner_;
   std::vector<float> heights_;  ///< the cutting planes, as floats for the per-pixel test
@@ -112,6 +116,9 @@ class DepthProjector {
   Eigen::Matrix4d T_;
   int width_ = 0, height_ = 0, readings_;
   float depth_min_, depth_max_, range_min_, range_max_;
+  float reach_;  ///< points below this range are binned (range_max_, or past the robust reach)
+  bool robust_;  ///< the robust scan: pixels beyond range_max binned too, up to robust_reach_
+  double robust_reach_;
   float tx_ = 0, ty_ = 0, tz_ = 0;
   std::vector<RowRay> rays_;  ///< per row
   float z_du_ = 0;            ///< the rays' bz

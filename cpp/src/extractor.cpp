@@ -206,24 +206,26 @@ void Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
       // The robust nearest surface: the binned pixels again, against the window of each
       // reading's minimum (section III's minimum is heavy-tailed under depth noise).
       auto& limits = impl_->limits;
-      limits.resize(projector->cells_per_lane());
+      limits.resize(projector->window_cells());
       projector->window_limits(ranges.data(), config_, limits.data());
-      const std::size_t cells = projector->cells();
       auto& sums = impl_->window_sums;
       sums.resize(static_cast<std::size_t>(chunks));
       impl_->pool.parallel_for(chunks, [&](int c) {
         auto& s = sums[static_cast<std::size_t>(c)];
-        s.reset(cells + 1);
+        s.reset(projector->window_cells());
         accumulate_window(packed[static_cast<std::size_t>(c)], limits.data(), s);
       });
       robust.assign(size, ScanBinner::empty());
+      const std::size_t far = projector->cells_per_lane();  // the pixels beyond range_max
       for (std::size_t i = 0; i < size; ++i) {
-        std::int64_t sum = 0, count = 0;
+        std::int64_t sum = 0, count = 0, beyond = 0;
         for (const auto& s : sums) {
           sum += s.micrometres[i];
           count += s.count[i];
+          beyond += s.count[i + far];
         }
-        if (count > 0) robust[i] = static_cast<float>(1e-6 * static_cast<double>(sum) / count);
+        if (count > 0 && !config_.beyond_range(count, beyond))
+          robust[i] = static_cast<float>(1e-6 * static_cast<double>(sum) / count);
       }
     }
   }

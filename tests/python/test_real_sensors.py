@@ -100,6 +100,62 @@ def test_robust_scan_is_nearer_the_truth_than_the_minimum():
     assert np.median(errors_robust) < 0.6 * np.median(errors_min)
 
 
+def _wall_at(x, sigma, seed):
+    """A wall across the view at x (m), seen with Gaussian depth noise sigma (m), and a box at
+    the side of the view (the wall may be out of range)."""
+    s = sim.Scene()
+    s.walls = [sim.Wall([x, -6], [x, 6], 2.5)]
+    s.boxes = [sim.Box([2.5, -1.35], [0.3, 0.3], 0.0, 1.2)]
+    cam = sim.Camera.kinect(0.6)
+    depth, _ = sim.render(s, cam, sim.Noise(sim.NoiseModel.gaussian, sigma, seed))
+    return depth, cam
+
+
+@pytest.mark.parametrize("path", ["depth", "cloud"])
+def test_a_surface_beyond_range_max_is_no_return_in_the_robust_scan(path):
+    """Depth noise brings the near tail of a wall just beyond range_max (5 m) inside it: the
+    plain minimum then reads the wall, the robust scan (what landmarks see) does not, as the
+    noise-free scan would not; a wall as far inside range_max is read by both."""
+    ex = layerscan.Extractor()
+    for x, beyond in ((5.03, True), (4.95, False)):
+        depth, cam = _wall_at(x, 0.02, 4)
+        if path == "depth":
+            layer = ex.process_depth(depth, cam.intrinsics, cam.T_base_camera).layers[2]
+        else:
+            cloud = sim.organized_cloud(depth, cam).reshape(-1, 3)
+            layer = ex.process_points(cloud[np.isfinite(cloud).all(1)]).layers[2]
+        # The readings that look at the wall head on (range within 2 cm of x).
+        bearing = layer.scan.angle_min + layer.scan.angle_increment * np.arange(
+            len(layer.scan.ranges)
+        )
+        ahead = np.abs(x / np.cos(bearing) - x) < 0.02
+        nearest = np.asarray(layer.nearest)[ahead]
+        robust_seen = ~np.asarray(layer.scan.no_return)[ahead]
+        assert ahead.sum() > 20
+        if beyond:
+            assert np.mean(nearest < 5.0) > 0.7  # the minimum's leak, kept for obstacles
+            assert np.mean(robust_seen) < 0.05, np.asarray(layer.scan.ranges)[ahead]
+        else:
+            assert np.all(robust_seen)
+            assert np.all(
+                np.abs(np.asarray(layer.scan.ranges)[ahead] - x / np.cos(bearing[ahead])) < 0.03
+            )
+
+
+def test_robust_beyond_share_of_one_keeps_the_leak():
+    depth, cam = _wall_at(5.03, 0.02, 4)
+    layer = (
+        layerscan.Extractor(layerscan.ExtractorConfig(robust_beyond_share=1.0))
+        .process_depth(depth, cam.intrinsics, cam.T_base_camera)
+        .layers[2]
+    )
+    bearing = layer.scan.angle_min + layer.scan.angle_increment * np.arange(len(layer.scan.ranges))
+    ahead = np.abs(5.03 / np.cos(bearing) - 5.03) < 0.02
+    seen = ~np.asarray(layer.scan.no_return)[ahead]
+    assert np.mean(seen) > 0.7
+    assert np.array_equal(seen, np.asarray(layer.nearest)[ahead] < 5.0)  # where the minimum is
+
+
 def test_the_robust_scan_is_the_same_on_the_cloud_path():
     spec = sim.load_scene("paper_room")
     cam = spec.camera()

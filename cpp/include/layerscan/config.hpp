@@ -48,6 +48,21 @@ struct ExtractorConfig {
     return nearest + robust_window * sigma_at(nearest);
   }
 
+  /// The farthest a robust window reaches (m): robust_limit(range_max). The robust scan bins
+  /// points up to it, those at or beyond range_max only to count them (beyond_range).
+  double robust_reach() const {
+    return robust_limit(range_max);
+  }
+
+  /// True when a reading's robust window holds `beyond` points at or beyond range_max against
+  /// `inside` points within it, and more than robust_beyond_share of them lie beyond: the near
+  /// tail of a surface out of range that depth noise brought inside (a surface at range_max has
+  /// half its points beyond, one sigma further out about 84 %), so the robust scan reads no
+  /// return there as the noise-free scan would.
+  bool beyond_range(long long inside, long long beyond) const {
+    return static_cast<double>(beyond) > robust_beyond_share * static_cast<double>(inside + beyond);
+  }
+
   /// Number of layers N.
   int num_layers() const {
     return static_cast<int>(layer_heights.size()) - 1;

@@ -26,6 +26,7 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
   X(double, depth_max, 10.0, 0, kInf, "m", "depth pixels beyond this are no measurement")               \
   X(int, robust_scan, 1, 0, 1, "0/1", "1: landmarks see the mean of the points near the nearest one")   \
   X(double, robust_window, 5.0, 0, kInf, "sigma", "... the points within this many sigma(r) of it")      \
+  X(double, robust_beyond_share, 0.8, 0, 1, "1", "... no return where more of its window lies at or beyond range_max (1 = off)") \
   X(int, num_threads, 0, 0, 1024, "threads", "worker threads for the layers; 0 = one per core")         \
   X(int, passthrough, 0, 0, 1, "0/1", "1: clouds are cut by pcl::PassThrough (the reference path); 0: one fused pass") \
   /* Adaptive breakpoint detector [13], paper section IV.A. */                                 \

@@ -99,6 +99,13 @@ class ScanBinner {
     return in_range(r) ? bin_of(x, y) : -1;
   }
 
+  /// reading_of for a robust window (ExtractorConfig::robust_reach): the reading of (x, y) when
+  /// range_min <= r <= reach, points at or beyond range_max too; else -1.
+  int reading_within(double x, double y, double reach, double& r) const {
+    r = std::sqrt(x * x + y * y);
+    return (r >= range_min_ && r <= reach) ? bin_of(x, y) : -1;
+  }
+
   /// Adds the projected point (x, y) (m) to ranges (num_readings() floats): min range per bin.
   void add(float* ranges, double x, double y) const {
     double r;

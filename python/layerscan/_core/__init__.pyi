@@ -243,6 +243,14 @@ class ExtractorConfig:
     def range_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def robust_beyond_share(self) -> float:
+        """
+        ... no return where more of its window lies at or beyond range_max (1 = off) [1], default 0.8
+        """
+    @robust_beyond_share.setter
+    def robust_beyond_share(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def robust_scan(self) -> int:
         """
         1: landmarks see the mean of the points near the nearest one [0/1], default 1
