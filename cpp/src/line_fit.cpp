@@ -16,10 +16,22 @@ Spread spread_of(const std::vector<Eigen::Vector2d>& p, int first, int last) {
 
 Axes axes_of(const Eigen::Matrix2d& m) {
   const double a = m(0, 0), b = 0.5 * (m(0, 1) + m(1, 0)), c = m(1, 1);
-  const double centre = 0.5 * (a + c), radius = std::hypot(0.5 * (a - c), b);
-  // The most-spread direction lies at 0.5 atan2(2 b, a - c); the least at right angles to it.
-  const double theta = 0.5 * std::atan2(2 * b, a - c);
-  return {centre - radius, centre + radius, Eigen::Vector2d(-std::sin(theta), std::cos(theta))};
+  const double half = 0.5 * (a - c), centre = 0.5 * (a + c);
+  const double radius = std::sqrt(half * half + b * b);  // no overflow at scatter magnitudes
+  // The most-spread direction lies at theta = 0.5 atan2(2 b, a - c), the least at right angles
+  // to it; theta's cosine and sine by the half-angle formulas (no trigonometry), each from the
+  // larger of 1 +- cos(2 theta) so that neither cancels. theta lies in (-pi/2, pi/2]: cos >= 0,
+  // sin of the sign of sin(2 theta) (of b, -0 included, as atan2 takes it).
+  const double cos2 = radius > 0 ? half / radius : 1.0, sin2 = radius > 0 ? b / radius : b;
+  double cos_t, sin_t;
+  if (cos2 >= 0) {
+    cos_t = std::sqrt(0.5 * (1 + cos2));
+    sin_t = 0.5 * sin2 / cos_t;
+  } else {
+    sin_t = std::copysign(std::sqrt(0.5 * (1 - cos2)), sin2);
+    cos_t = 0.5 * sin2 / sin_t;
+  }
+  return {centre - radius, centre + radius, Eigen::Vector2d(-sin_t, cos_t)};
 }
 
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int first, int last,
