@@ -75,7 +75,8 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
     if (!step || !step->allFinite()) break;
     c += step->head<2>();
     r += (*step)(2);
-    if (step->norm() < 1e-7 * std::max(r, 1e-3)) break;
+    // Converged when the step is below 1e-5 of the radius (10 um at 1 m: far below any noise).
+    if (step->norm() < 1e-5 * std::max(r, 1e-3)) break;
   }
   // A radius far beyond the extent of the points means a line, not a curve.
   const double extent = (p[last] - p[first]).norm();

@@ -122,9 +122,10 @@ class Moments {
     const double n = b - a + 1;
     const auto s = sums_[b - first_ + 1] - sums_[a - first_];
     const double mx = s(0) / n, my = s(1) / n;
-    Eigen::Matrix2d scatter;
-    scatter << s(2) - n * mx * mx, s(3) - n * mx * my, s(3) - n * mx * my, s(4) - n * my * my;
-    return std::max(0.0, axes_of(scatter).least);
+    // The scatter's least eigenvalue, axes_of(scatter).least without the direction.
+    const double xx = s(2) - n * mx * mx, xy = s(3) - n * mx * my, yy = s(4) - n * my * my;
+    const double half = 0.5 * (xx - yy);
+    return std::max(0.0, 0.5 * (xx + yy) - std::sqrt(half * half + xy * xy));
   }
 
  private:
@@ -156,7 +157,10 @@ bool two_lines_explain(const std::vector<Eigen::Vector2d>& p, Run run, const Clu
   // Far worse than the circle on the run alone: a curve (no second fit needed). Else the
   // circle is fitted to the same readings, for a fair comparison of the two models.
   if (lines_rms > 3.0 * std::max(circle->residual, sigma_of(p, first, last, c))) return false;
-  const auto same = fit_circle(p, first, last);
+  // (The run's circle itself when the run already spans these readings.)
+  const auto same = circle->first == first && circle->last == last
+                        ? std::optional<CurveSegment>(*circle)
+                        : fit_circle(p, first, last);
   return !same || lines_rms <= same->residual;
 }
 
