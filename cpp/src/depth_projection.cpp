@@ -12,6 +12,10 @@
 #include <stdexcept>
 #include <utility>
 
+#if LAYERSCAN_HAS_AVX512_CLONES
+#include <immintrin.h>
+#endif
+
 namespace layerscan {
 
 namespace {
@@ -187,6 +191,49 @@ void edge_crossings(const double* cos_e, const double* sin_e, int edges, const d
   edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
 }
 
+/// A row's readings from its steps: reading[u] = j + step[0] + ... + step[u] where that lies in
+/// [0, readings), else -1 (a prefix sum, serial in the baseline build).
+void readings_from_steps_scalar(const std::int32_t* step, int j, int width, int readings,
+                                std::int16_t* reading) {
+  for (int u = 0; u < width; ++u) {
+    j += step[u];
+    reading[u] = static_cast<std::int16_t>(
+        static_cast<unsigned>(j) < static_cast<unsigned>(readings) ? j : -1);
+  }
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+/// The same sums sixteen pixels at a time: each block's inclusive prefix sum in four shifted
+/// adds, then the running total (integers: the same readings).
+LAYERSCAN_AVX512 void readings_from_steps_avx512(const std::int32_t* step, int j, int width,
+                                                 int readings, std::int16_t* reading) {
+  const __m512i zero = _mm512_setzero_si512(), limit = _mm512_set1_epi32(readings);
+  __m512i total = _mm512_set1_epi32(j);
+  for (int u = 0; u < width; u += 16) {
+    const __mmask16 lanes = static_cast<__mmask16>(0xFFFFu >> (16 - std::min(16, width - u)));
+    __m512i v = _mm512_maskz_loadu_epi32(lanes, step + u);
+    v = _mm512_add_epi32(v, _mm512_maskz_alignr_epi32(0xFFFF, v, zero, 15));  // + the lane 1 below
+    v = _mm512_add_epi32(v, _mm512_maskz_alignr_epi32(0xFFFF, v, zero, 14));  // ... 2 below
+    v = _mm512_add_epi32(v, _mm512_maskz_alignr_epi32(0xFFFF, v, zero, 12));  // ... 4 below
+    v = _mm512_add_epi32(v, _mm512_maskz_alignr_epi32(0xFFFF, v, zero, 8));   // ... 8 below
+    v = _mm512_add_epi32(v, total);
+    total = _mm512_maskz_permutexvar_epi32(0xFFFF, _mm512_set1_epi32(15), v);
+    // In [0, readings) as unsigned, else -1.
+    const __mmask16 inside = _mm512_cmplt_epu32_mask(v, limit);
+    const __m512i out = _mm512_mask_mov_epi32(_mm512_set1_epi32(-1), inside, v);
+    _mm512_mask_cvtepi32_storeu_epi16(reading + u, lanes, out);
+  }
+}
+#endif
+
+void readings_from_steps(const std::int32_t* step, int j, int width, int readings,
+                         std::int16_t* reading) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return readings_from_steps_avx512(step, j, width, readings, reading);
+#endif
+  readings_from_steps_scalar(step, j, width, readings, reading);
+}
+
 }  // namespace
 
 DepthProjector::DepthProjector(const ExtractorConfig& c, const Intrinsics& k,
@@ -290,15 +337,12 @@ void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::
   std::fill(step, step + width + 1, 0);
   int j = -1;
   for (int e = 0; e < edges; ++e) {
-    const bool inside = t[e] > 0 && t[e] < width;  // crossed within the row
     j += up[e] ? t[e] == 0 : t[e] > 0;
-    step[t[e]] += inside ? (up[e] ? 1 : -1) : 0;
+    // Crossed within the row: a step there. (The edges outside the row are skipped rather
+    // than adding 0 to one shared cell, a chain of dependent stores.)
+    if (t[e] > 0 && t[e] < width) step[t[e]] += up[e] ? 1 : -1;
   }
-  for (int u = 0; u < width; ++u) {
-    j += step[u];
-    reading[u] = static_cast<std::int16_t>(
-        static_cast<unsigned>(j) < static_cast<unsigned>(readings) ? j : -1);
-  }
+  readings_from_steps(step, j, width, readings, reading);
 }
 
 void DepthProjector::fill_row_per_pixel(int v, double ax, double ay, double bx, double by) {
