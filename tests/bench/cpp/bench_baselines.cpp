@@ -159,8 +159,12 @@ int main(int argc, char** argv) {
     baseline::SplitAndMerge sam;
     std::vector<double> a_ms, b_ms;
     std::size_t our_lines = 0, their_lines = 0;
+    Layer layer;  // kept from scan to scan, as a driver or a ROS node keeps its output
     for (int r = 0; r < rounds * 5; ++r) {
-      a_ms.push_back(ms_of([&] { our_lines = ex.process_scan(scan).lines.size(); }));
+      a_ms.push_back(ms_of([&] {
+        ex.process_scan(scan, layer);
+        our_lines = layer.lines.size();
+      }));
       b_ms.push_back(
           ms_of([&] { their_lines = sam.extract(ranges, a0, inc, c.range_max).size(); }));
     }
