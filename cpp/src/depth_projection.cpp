@@ -417,7 +417,10 @@ void accumulate_window(const PackedPixels& pixels, const float* limits, WindowSu
   for (std::size_t i = 0; i < pixels.size; ++i) {
     const std::size_t c = static_cast<std::size_t>(cell[i]);
     const bool in = range[i] <= limits[c];
-    sums.micrometres[c] += in ? static_cast<std::int64_t>(range[i] * 1e6f + 0.5f) : 0;
+    // Ranges are held at 100 km (a config without range or window limits may bin farther):
+    // their fixed point must fit the sum, of a 10-megapixel frame too.
+    sums.micrometres[c] +=
+        in ? static_cast<std::int64_t>(std::min(range[i], 1e5f) * 1e6f + 0.5f) : 0;
     sums.count[c] += in ? 1 : 0;
   }
 }
