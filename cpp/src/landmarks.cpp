@@ -136,16 +136,17 @@ class Moments {
 /// Two straight pieces that meet, rather than a curve (section IV.C: real corners are due to a
 /// change in the orientation of the surface): the run's readings, with up to k_max straight
 /// neighbours on each side, are fitted by two lines split at the best reading at least as well
-/// as by one circle, and the lines turn by more than theta_min.
+/// as by one circle, and the lines turn by more than theta_min. Each line has more than k_min
+/// readings besides the split (a face of k_min readings at a cluster's end bent the fit).
 bool two_lines_explain(const std::vector<Eigen::Vector2d>& p, Run run, const Cluster& cl,
                        const CurveSegment* circle, const ExtractorConfig& c) {
   const int first = std::max(cl.first, run.first - c.k_max);
   const int last = std::min(cl.last, run.last + c.k_max);
-  if (last - first + 1 < 2 * c.k_min + 1) return false;
+  if (last - first + 1 < 2 * c.k_min + 3) return false;
   const Moments m(p, first, last);
   double best = INFINITY;
   int split = -1;
-  for (int s = first + c.k_min; s <= last - c.k_min; ++s) {
+  for (int s = first + c.k_min + 1; s <= last - c.k_min - 1; ++s) {
     const double r = m.residual(first, s) + m.residual(s, last);
     if (r < best) best = r, split = s;
   }
