@@ -385,7 +385,10 @@ void classify_gap(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run 
       if (arc.size() < c.l_min || ci <= c.u_c) continue;
       const auto circle = fit_circle(p, arc.first, arc.last);
       if (two_lines_explain(p, r, cl, circle ? &*circle : nullptr, c)) {
-        gap.two_line_peaks.push_back(peak_of(k, r));
+        // A peak at the first or last reading with a curvature is no peak seen: the scan may
+        // turn further in the readings the curvature does not reach.
+        const int peak = peak_of(k, r);
+        if (peak != defined.first && peak != defined.last) gap.two_line_peaks.push_back(peak);
         continue;
       }
       // A curved run is no corner even when no circle fits it (a noisy column).
