@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "cpu_features.hpp"
+#include "layerscan/virtual_laser.hpp"
 #include "scratch.hpp"
 
 #if LAYERSCAN_HAS_AVX512_CLONES
@@ -185,13 +186,13 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
     for (int i = first; i <= last; ++i) {
       const Eigen::Vector2d f = p[i + kf[i]] - p[i];  // eq. 2
       const Eigen::Vector2d b = p[i - kb[i]] - p[i];
-      const double nf = f.norm(), nb = b.norm();
-      if (nf <= 0 || nb <= 0) continue;
-      const double cosine = std::clamp(f.dot(b) / (nf * nb), -1.0, 1.0);
+      if (!(f.squaredNorm() > 0) || !(b.squaredNorm() > 0)) continue;
       const double cross = f.x() * b.y() - f.y() * b.x();
       // Eq. 3 gives the angle between f and b (pi on a straight line); kappa is its signed
-      // deviation from straight, so that thresholds like theta_min apply (docs/algorithm.md).
-      out.kappa[i] = (cross >= 0 ? 1.0 : -1.0) * (M_PI - std::acos(cosine));
+      // deviation from straight, so that thresholds like theta_min apply (docs/algorithm.md):
+      // pi - angle(f, b) = angle(f, -b) = atan2(|f x b|, -f . b), by the polynomial bearing
+      // (within 1.2e-8 rad; no norms, no acos).
+      out.kappa[i] = (cross >= 0 ? 1.0 : -1.0) * polynomial_bearing(-f.dot(b), std::abs(cross));
     }
   }
 }
