@@ -135,6 +135,7 @@ using scratch_vector = std::vector<T, ScratchAllocator<T>>;
 /// The per-frame buffers of one thread's segmentation, their capacity kept from scan to scan.
 struct SegmentationScratch {
   std::vector<Eigen::Vector2d> dirs, points, filtered;  ///< describe_layer
+  double dirs_angle_min = NAN, dirs_increment = NAN;    ///< the grid dirs were made for
   std::vector<float> window;                            ///< its median filter
   std::vector<Cluster> clusters;
   std::vector<double> steps;  ///< distances between neighbouring readings (the detector's)

@@ -67,16 +67,22 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   reserve_lists(layer, scan.size(), given.l_min);
   // Unit bearings by rotation from reading to reading (one sin/cos per 64 readings, not per
   // reading), renormalised so that rounding does not build up.
+  // The bearings are kept for the next scan of the same grid (a sensor's scans all share one).
   auto& dirs = ws.dirs;
   auto& points = ws.points;
-  dirs.resize(scan.ranges.size());
-  points.resize(scan.ranges.size());
-  const Eigen::Matrix2d step = Eigen::Rotation2Dd(scan.angle_increment).toRotationMatrix();
-  for (int j = 0; j < scan.size(); ++j) {
-    dirs[j] = j % 64 == 0 ? Eigen::Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j)))
-                          : Eigen::Vector2d(step * dirs[j - 1]);
-    points[j] = static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) * dirs[j];
+  if (dirs.size() != scan.ranges.size() || ws.dirs_angle_min != scan.angle_min ||
+      ws.dirs_increment != scan.angle_increment) {
+    dirs.resize(scan.ranges.size());
+    const Eigen::Matrix2d step = Eigen::Rotation2Dd(scan.angle_increment).toRotationMatrix();
+    for (int j = 0; j < scan.size(); ++j)
+      dirs[j] = j % 64 == 0 ? Eigen::Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j)))
+                            : Eigen::Vector2d(step * dirs[j - 1]);
+    ws.dirs_angle_min = scan.angle_min;
+    ws.dirs_increment = scan.angle_increment;
   }
+  points.resize(scan.ranges.size());
+  for (int j = 0; j < scan.size(); ++j)
+    points[j] = static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) * dirs[j];
 
   // The range noise (section III's statistical error) is measured on the scan, on clusters cut
   // with the config's model; the thresholds that follow use the measured one.
