@@ -54,6 +54,9 @@ set_property(SOURCE src/cloud_projection.cpp APPEND PROPERTY COMPILE_OPTIONS
              "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 set_property(SOURCE src/curvature.cpp APPEND PROPERTY COMPILE_OPTIONS
              "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
+# The circle fit's Gauss-Newton sums vectorise as reductions (omp simd, no OpenMP runtime).
+set_property(SOURCE src/circle_fit.cpp APPEND PROPERTY COMPILE_OPTIONS
+             "$<$<CXX_COMPILER_ID:GNU,Clang>:-fopenmp-simd;-fno-math-errno;-fno-trapping-math>")
 
 # layerscan::sim, the RGB-D scene simulator (ray casting, noise models) used to judge accuracy.
 add_library(layerscan_sim STATIC src/sim/raycast.cpp)

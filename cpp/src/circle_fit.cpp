@@ -3,6 +3,8 @@
 
 #include "layerscan/line_fit.hpp"
 
+#include "cpu_features.hpp"
+
 #include <cmath>
 
 namespace layerscan {
@@ -34,6 +36,46 @@ struct Symmetric3 {
   }
 };
 
+/// One Gauss-Newton step's sums over the points: u the unit vector from the centre o to a point,
+/// e its distance less r; the normal equations' sum u u^T (with 1 for r) and -J^T e.
+struct NormalSums {
+  double uxx = 0, uxy = 0, ux = 0, uyy = 0, uy = 0, count = 0, ex = 0, ey = 0, e = 0;
+};
+
+/// The sums, eight points at a time where the loop vectorises (a point at the centre adds
+/// nothing: no branch).
+inline __attribute__((always_inline)) NormalSums gauss_newton_sums_impl(const Eigen::Vector2d* p,
+                                                                        int first, int last,
+                                                                        double ox, double oy,
+                                                                        double r) {
+  double uxx = 0, uxy = 0, ux = 0, uyy = 0, uy = 0, count = 0, ex = 0, ey = 0, e = 0;
+#pragma omp simd reduction(+ : uxx, uxy, ux, uyy, uy, count, ex, ey, e)
+  for (int j = first; j <= last; ++j) {
+    const double qx = p[j].x() - ox, qy = p[j].y() - oy;
+    const double dist = std::sqrt(qx * qx + qy * qy);
+    const double w = dist > 0 ? 1.0 : 0.0, inv = dist > 0 ? 1.0 / dist : 0.0;
+    const double vx = qx * inv, vy = qy * inv, d = w * (dist - r);
+    uxx += vx * vx, uxy += vx * vy, ux += vx, uyy += vy * vy, uy += vy, count += w;
+    ex += vx * d, ey += vy * d, e += d;
+  }
+  return {uxx, uxy, ux, uyy, uy, count, ex, ey, e};
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512 NormalSums gauss_newton_sums_avx512(const Eigen::Vector2d* p, int first, int last,
+                                                     double ox, double oy, double r) {
+  return gauss_newton_sums_impl(p, first, last, ox, oy, r);
+}
+#endif
+
+NormalSums gauss_newton_sums(const Eigen::Vector2d* p, int first, int last,
+                             const Eigen::Vector2d& centre, double r) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return gauss_newton_sums_avx512(p, first, last, centre.x(), centre.y(), r);
+#endif
+  return gauss_newton_sums_impl(p, first, last, centre.x(), centre.y(), r);
+}
+
 }  // namespace
 
 std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last) {
@@ -61,17 +103,11 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   // Gauss-Newton on the geometric distances |q - c| - r: the Jacobian's rows are
   // (-u_x, -u_y, -1), u the unit vector from the centre to the point.
   for (int it = 0; it < 10; ++it) {
+    const NormalSums sums = gauss_newton_sums(p.data(), first, last, mean + c, r);
     Symmetric3 normal;
-    Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
-    for (int j = first; j <= last; ++j) {
-      const Eigen::Vector2d q = p[j] - mean - c;
-      const double dist = q.norm();
-      if (dist <= 0) continue;
-      const double inv = 1.0 / dist, ux = q.x() * inv, uy = q.y() * inv, e = dist - r;
-      normal.add(ux, uy, 1.0);
-      gradient += Eigen::Vector3d(ux, uy, 1.0) * e;  // -J^T r
-    }
-    const auto step = normal.solve(gradient);
+    normal.m00 = sums.uxx, normal.m01 = sums.uxy, normal.m02 = sums.ux;
+    normal.m11 = sums.uyy, normal.m12 = sums.uy, normal.m22 = sums.count;
+    const auto step = normal.solve(Eigen::Vector3d(sums.ex, sums.ey, sums.e));
     if (!step || !step->allFinite()) break;
     c += step->head<2>();
     r += (*step)(2);
