@@ -290,16 +290,17 @@ std::optional<std::pair<LineSegment, LineSegment>> side_lines(const std::vector<
   return std::make_pair(*a, *b);
 }
 
-/// True when the scan really turns at reading i: its side lines meet at an angle above
-/// theta_min and above three times the angle their noise alone would give (a spike of
-/// quantised depth on a far wall does not).
+/// True when the scan really turns at reading i: its side lines turn by half the corner
+/// threshold at least (a peak of kappa above it whose faces barely turn is a window bent by
+/// noise: such peaks came and went with a half-pixel shift of the camera) and by three times
+/// the angle their noise alone would give (a spike of quantised depth on a far wall does not).
 bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i, Run within,
                       const ExtractorConfig& c) {
   const auto sides = side_lines(p, k, i, within, c);
   if (!sides) return false;
   const auto& [a, b] = *sides;
   const double noise = std::sqrt(std::max(0.0, a.covariance(0, 0) + b.covariance(0, 0)));
-  return angle_between(a, b) > std::max(c.theta_min, 3.0 * noise);
+  return angle_between(a, b) > std::max(0.5 * c.corner_threshold, 3.0 * noise);
 }
 
 /// Real corners of one gap between line runs: peaks of |kappa| above corner_threshold that are

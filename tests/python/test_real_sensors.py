@@ -344,3 +344,31 @@ def test_tabletop_boxes_invent_nothing_large():
             mid = 0.5 * (np.asarray(s.start) + np.asarray(s.end))
             assert np.min(np.hypot(*(band - mid).T)) < 0.02
         assert sum(c.kind.name == "real" for c in layer.corners) <= 2
+
+
+def test_landmarks_hold_when_the_calibration_is_off_by_a_little():
+    """The pitch off by 0.2 degrees or cx by half a pixel (tests/bench/stability.py): on 20
+    structured-light rooms at most 3 % of a frame's lines and 5 % of its corners change (a
+    corner peak whose faces barely turn came and went with such a shift)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    from stability import changed
+
+    ex = layerscan.Extractor()
+    shares = []
+    for seed in range(20):
+        spec = sim.random_room(200 + seed)
+        cam = spec.camera()
+        depth, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed))
+        k = cam.intrinsics
+        base = ex.process_depth(depth, k, cam.T_base_camera)
+        pitched = layerscan.camera_pose(
+            spec.camera_height, spec.camera_pitch + np.radians(0.2), spec.camera_roll
+        )
+        shifted = layerscan.Intrinsics(k.fx, k.fy, k.cx + 0.5, k.cy)
+        shares.append(changed(base, ex.process_depth(depth, k, pitched)))
+        shares.append(changed(base, ex.process_depth(depth, shifted, cam.T_base_camera)))
+    pitch, cx = np.asarray(shares[0::2]), np.asarray(shares[1::2])
+    for name, s in (("pitch", pitch), ("cx", cx)):
+        assert s[:, 0].mean() <= 0.03 and s[:, 1].mean() <= 0.05, (name, s.mean(0))
