@@ -36,10 +36,11 @@ struct Symmetric3 {
   }
 };
 
-/// One Gauss-Newton step's sums over the points: u the unit vector from the centre o to a point,
-/// e its distance less r; the normal equations' sum u u^T (with 1 for r) and -J^T e.
+/// One Gauss-Newton step's normal equations: u the unit vector from the centre o to a point,
+/// e its distance less r; the sum of (u, 1)(u, 1)^T and the right-hand side -J^T e.
 struct NormalSums {
-  double uxx = 0, uxy = 0, ux = 0, uyy = 0, uy = 0, count = 0, ex = 0, ey = 0, e = 0;
+  Symmetric3 normal;
+  Eigen::Vector3d rhs;
 };
 
 /// The sums, eight points at a time where the loop vectorises (a point at the centre adds
@@ -58,7 +59,7 @@ inline __attribute__((always_inline)) NormalSums gauss_newton_sums_impl(const Ei
     uxx += vx * vx, uxy += vx * vy, ux += vx, uyy += vy * vy, uy += vy, count += w;
     ex += vx * d, ey += vy * d, e += d;
   }
-  return {uxx, uxy, ux, uyy, uy, count, ex, ey, e};
+  return {{uxx, uxy, ux, uyy, uy, count}, Eigen::Vector3d(ex, ey, e)};
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
@@ -104,10 +105,7 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   // (-u_x, -u_y, -1), u the unit vector from the centre to the point.
   for (int it = 0; it < 10; ++it) {
     const NormalSums sums = gauss_newton_sums(p.data(), first, last, mean + c, r);
-    Symmetric3 normal;
-    normal.m00 = sums.uxx, normal.m01 = sums.uxy, normal.m02 = sums.ux;
-    normal.m11 = sums.uyy, normal.m12 = sums.uy, normal.m22 = sums.count;
-    const auto step = normal.solve(Eigen::Vector3d(sums.ex, sums.ey, sums.e));
+    const auto step = sums.normal.solve(sums.rhs);
     if (!step || !step->allFinite()) break;
     c += step->head<2>();
     r += (*step)(2);

@@ -16,17 +16,14 @@ void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
   for (auto* v : {&s.dirs, &s.points, &s.filtered, &s.both}) v->reserve(n);
   s.window.reserve(std::min(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1, n));
   s.clusters.reserve(n);
-  s.steps.reserve(n);
-  s.curvature.kappa.reserve(n);
+  for (auto* v :
+       {&s.steps, &s.curvature.kappa, &s.excess_f, &s.excess_b, &s.deviation, &s.deviation_grouped})
+    v->reserve(n);
+  for (auto* v : {&s.arc, &s.xs, &s.ys}) v->reserve(n + 2 * kCurvaturePad);
   s.curvature.k_forward.reserve(n);
   s.curvature.k_backward.reserve(n);
-  s.measured = config;
-  for (auto* v : {&s.arc, &s.xs, &s.ys}) v->reserve(n + 2 * kCurvaturePad);
-  s.excess_f.reserve(n);
-  s.excess_b.reserve(n);
-  s.deviation.reserve(n);
-  s.deviation_grouped.reserve(n);
   s.deviation_bin.reserve(n);
+  s.measured = config;
   // The temporaries of one scan: a few runs, gaps and fits per reading at most, with room to
   // spare (a scan that needs more grows the arena once).
   ScratchArena::local().reserve(

@@ -65,9 +65,9 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   // A thread's first scan of this length sets up its memory for any scan of that length.
   if (ws.points.capacity() < scan.ranges.size()) reserve_segmentation_scratch(given, scan.size());
   reserve_lists(layer, scan.size(), given.l_min);
-  // Unit bearings by rotation from reading to reading (one sin/cos per 64 readings, not per
-  // reading), renormalised so that rounding does not build up.
-  // The bearings are kept for the next scan of the same grid (a sensor's scans all share one).
+  // Unit bearings by rotation from reading to reading, taken afresh from sin and cos every 64
+  // readings so that rounding does not build up; kept for the next scan of the same grid (a
+  // sensor's scans, and a frame's layers, share one).
   auto& dirs = ws.dirs;
   auto& points = ws.points;
   if (dirs.size() != scan.ranges.size() || ws.dirs_angle_min != scan.angle_min ||

@@ -36,35 +36,32 @@ void ThreadPool::shut_down() {
   workers_.clear();
 }
 
-void ThreadPool::run_tasks() {
-  // Called with mutex_ unlocked; takes indices until none are left.
-  for (;;) {
-    int i;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (next_ >= count_) return;
-      i = next_++;
-    }
-    try {
-      (*task_)(i);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (!error_) error_ = std::current_exception();
-    }
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (++finished_ == count_) done_.notify_all();
-  }
-}
-
-void ThreadPool::run_once() {
+void ThreadPool::run_task(int i) {
+  // Called with mutex_ unlocked.
   try {
-    (*task_)(0);
+    (*task_)(i);
   } catch (...) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!error_) error_ = std::current_exception();
   }
   std::lock_guard<std::mutex> lock(mutex_);
   if (++finished_ == count_) done_.notify_all();
+}
+
+void ThreadPool::take_share(bool each) {
+  if (each) {  // on_each_thread: this thread's one run
+    run_task(0);
+    return;
+  }
+  for (;;) {  // parallel_for: indices until none are left
+    int i;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (next_ >= count_) return;
+      i = next_++;
+    }
+    run_task(i);
+  }
 }
 
 void ThreadPool::work() {
@@ -78,10 +75,7 @@ void ThreadPool::work() {
       seen = generation_;
       each = each_;
     }
-    if (each)
-      run_once();
-    else
-      run_tasks();
+    take_share(each);
   }
 }
 
@@ -90,17 +84,14 @@ void ThreadPool::run(const TaskRef& task, int count, bool each) {
     std::lock_guard<std::mutex> lock(mutex_);
     task_ = &task;
     count_ = count;
-    next_ = each ? count : 0;  // on_each_thread: no index to take, one share per thread
+    next_ = 0;
     finished_ = 0;
     error_ = nullptr;
     each_ = each;
     ++generation_;
   }
   wake_.notify_all();
-  if (each)
-    run_once();
-  else
-    run_tasks();
+  take_share(each);
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return finished_ == count_; });
   task_ = nullptr;

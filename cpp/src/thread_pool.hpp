@@ -47,8 +47,8 @@ class ThreadPool {
 
  private:
   void work();
-  void run_tasks();
-  void run_once();  ///< on_each_thread's share of one thread
+  void run_task(int i);        ///< task(i), its exception kept, its end counted
+  void take_share(bool each);  ///< a thread's part: one run (each), or indices until none left
   /// Hands task to the workers (count indices, or with each one share per thread), takes part,
   /// waits for all and rethrows the first exception. Called with call_mutex_ held.
   void run(const TaskRef& task, int count, bool each);

@@ -32,13 +32,12 @@ def changed(a, b) -> tuple[float, float]:
     return lost_lines / max(lines, 1), lost_corners / max(corners, 1)
 
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--scenes", type=int, default=20)
-    args = p.parse_args()
-    ex = layerscan.Extractor()
+def changes(scenes: int = 20, extractor=None) -> dict[str, np.ndarray]:
+    """Per frame of `scenes` structured-light rooms, the shares of its lines and corners that the
+    perturbed calibrations change: {"pitch +0.2 deg": (scenes, 2) array, "cx +0.5 px": ...}."""
+    ex = extractor or layerscan.Extractor()
     results = {"pitch +0.2 deg": [], "cx +0.5 px": []}
-    for seed in range(args.scenes):
+    for seed in range(scenes):
         spec = sim.random_room(200 + seed)
         cam = spec.camera()
         depth, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed))
@@ -52,9 +51,15 @@ def main() -> None:
         results["cx +0.5 px"].append(
             changed(base, ex.process_depth(depth, shifted, cam.T_base_camera))
         )
+    return {name: np.asarray(r) for name, r in results.items()}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--scenes", type=int, default=20)
+    args = p.parse_args()
     print(f"{args.scenes} structured-light rooms: share of landmarks changed")
-    for name, r in results.items():
-        r = np.asarray(r)
+    for name, r in changes(args.scenes).items():
         print(f"  {name:15} lines {r[:, 0].mean():.3f}  corners {r[:, 1].mean():.3f}")
 
 

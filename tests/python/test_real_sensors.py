@@ -111,6 +111,15 @@ def _wall_at(x, sigma, seed):
     return depth, cam
 
 
+def _head_on(layer, x):
+    """The readings of a layer that see the wall at x head on (range within 2 cm of x), and
+    the wall's range at every reading."""
+    scan = layer.scan
+    bearing = scan.angle_min + scan.angle_increment * np.arange(len(scan.ranges))
+    wall = x / np.cos(bearing)
+    return wall - x < 0.02, wall
+
+
 @pytest.mark.parametrize("path", ["depth", "cloud"])
 def test_a_surface_beyond_range_max_is_no_return_in_the_robust_scan(path):
     """Depth noise brings the near tail of a wall just beyond range_max (5 m) inside it: the
@@ -124,11 +133,7 @@ def test_a_surface_beyond_range_max_is_no_return_in_the_robust_scan(path):
         else:
             cloud = sim.organized_cloud(depth, cam).reshape(-1, 3)
             layer = ex.process_points(cloud[np.isfinite(cloud).all(1)]).layers[2]
-        # The readings that look at the wall head on (range within 2 cm of x).
-        bearing = layer.scan.angle_min + layer.scan.angle_increment * np.arange(
-            len(layer.scan.ranges)
-        )
-        ahead = np.abs(x / np.cos(bearing) - x) < 0.02
+        ahead, wall = _head_on(layer, x)
         nearest = np.asarray(layer.nearest)[ahead]
         robust_seen = ~np.asarray(layer.scan.no_return)[ahead]
         assert ahead.sum() > 20
@@ -137,9 +142,7 @@ def test_a_surface_beyond_range_max_is_no_return_in_the_robust_scan(path):
             assert np.mean(robust_seen) < 0.05, np.asarray(layer.scan.ranges)[ahead]
         else:
             assert np.all(robust_seen)
-            assert np.all(
-                np.abs(np.asarray(layer.scan.ranges)[ahead] - x / np.cos(bearing[ahead])) < 0.03
-            )
+            assert np.all(np.abs(np.asarray(layer.scan.ranges)[ahead] - wall[ahead]) < 0.03)
 
 
 def test_robust_beyond_share_of_one_keeps_the_leak():
@@ -149,8 +152,7 @@ def test_robust_beyond_share_of_one_keeps_the_leak():
         .process_depth(depth, cam.intrinsics, cam.T_base_camera)
         .layers[2]
     )
-    bearing = layer.scan.angle_min + layer.scan.angle_increment * np.arange(len(layer.scan.ranges))
-    ahead = np.abs(5.03 / np.cos(bearing) - 5.03) < 0.02
+    ahead, _ = _head_on(layer, 5.03)
     seen = ~np.asarray(layer.scan.no_return)[ahead]
     assert np.mean(seen) > 0.7
     assert np.array_equal(seen, np.asarray(layer.nearest)[ahead] < 5.0)  # where the minimum is
@@ -353,22 +355,7 @@ def test_landmarks_hold_when_the_calibration_is_off_by_a_little():
     import sys
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-    from stability import changed
+    from stability import changes
 
-    ex = layerscan.Extractor()
-    shares = []
-    for seed in range(20):
-        spec = sim.random_room(200 + seed)
-        cam = spec.camera()
-        depth, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed))
-        k = cam.intrinsics
-        base = ex.process_depth(depth, k, cam.T_base_camera)
-        pitched = layerscan.camera_pose(
-            spec.camera_height, spec.camera_pitch + np.radians(0.2), spec.camera_roll
-        )
-        shifted = layerscan.Intrinsics(k.fx, k.fy, k.cx + 0.5, k.cy)
-        shares.append(changed(base, ex.process_depth(depth, k, pitched)))
-        shares.append(changed(base, ex.process_depth(depth, shifted, cam.T_base_camera)))
-    pitch, cx = np.asarray(shares[0::2]), np.asarray(shares[1::2])
-    for name, s in (("pitch", pitch), ("cx", cx)):
+    for name, s in changes(20).items():
         assert s[:, 0].mean() <= 0.03 and s[:, 1].mean() <= 0.05, (name, s.mean(0))

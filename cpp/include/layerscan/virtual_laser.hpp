@@ -82,9 +82,8 @@ class ScanBinner {
     return (t >= 0 && t < num_readings_) ? static_cast<int>(t) : -1;
   }
 
-  /// atan2(y, x) within 1.2e-8 rad, (0, 0) aside: atan on [0, 1] by a degree-17 odd polynomial
-  /// (a Chebyshev fit of atan(t) / t in t^2; largest error 1.15e-8 rad over 2e6 points), then
-  /// the octant. About 4 times as fast as std::atan2.
+  /// atan2(y, x) by polynomial_bearing in double, (0, 0) aside; about 4 times as fast as
+  /// std::atan2.
   static double bearing_estimate(double x, double y) { return polynomial_bearing(x, y); }
   /// A bearing_estimate this near a reading's edge (rad) is settled by atan2 (8 x its error).
   static constexpr double kBearingMargin = 1e-7;
