@@ -118,6 +118,114 @@ LAYERSCAN_AVX512 void supports_avx512(const double* x, const double* y, const do
                                      std::min(c.k_max, i - cl_first), -1, c.u_k, excess_b[i]);
   }
 }
+
+// GCC 12's AVX-512 headers pass _mm512_undefined_pd() (a self-initialised value) as the unused
+// source of unmasked sqrt, min and conversions, which -Wmaybe-uninitialized reports at -O3.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+/// sigma_at(r) for eight ranges: the measured value of r's metre where there is one, else the
+/// model's (the same operations as ExtractorConfig::sigma_at).
+LAYERSCAN_AVX512 inline __m512d sigma_at_avx512(__m512d r, const ExtractorConfig& c) {
+  const __m512d model = _mm512_add_pd(
+      _mm512_set1_pd(c.sigma_r), _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(c.sigma_r2), r), r));
+  if (!c.noise_measured) return model;
+  constexpr int last_bin = ExtractorConfig::kNoiseBins - 1;
+  // r >= 0 here (a norm); r >= last_bin takes the last bin, as sigma_at does.
+  const __m256i bin = _mm512_cvttpd_epi32(_mm512_min_pd(r, _mm512_set1_pd(last_bin)));
+  static_assert(ExtractorConfig::kNoiseBins == 16, "one zmm of floats holds the table");
+  const __m512 table = _mm512_loadu_ps(c.measured_sigma.data());
+  const __m256 measured =
+      _mm512_castps512_ps256(_mm512_permutexvar_ps(_mm512_castsi256_si512(bin), table));
+  const __mmask8 has = _mm256_cmp_ps_mask(measured, _mm256_setzero_ps(), _CMP_GT_OQ);
+  return _mm512_mask_blend_pd(has, model, _mm512_cvtps_pd(measured));
+}
+
+/// noise_excess(|arc[i +- 1] - arc[i]|, sigma_at(|p_i|), c) for the readings first..last, eight
+/// at a time (the same operations in the same order: the same allowances to the bit).
+LAYERSCAN_AVX512 void allowances_avx512(const double* x, const double* y, const double* arc,
+                                        int first, int last, const ExtractorConfig& c,
+                                        double* excess_f, double* excess_b) {
+  const __m512d two = _mm512_set1_pd(2.0), tolerance = _mm512_set1_pd(c.noise_tolerance);
+  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
+  for (int i = first; i <= last; i += 8) {
+    const __mmask8 lanes = static_cast<__mmask8>(last - i >= 7 ? 0xFF : (1u << (last - i + 1)) - 1);
+    const __m512d xi = _mm512_maskz_loadu_pd(lanes, x + i),
+                  yi = _mm512_maskz_loadu_pd(lanes, y + i);
+    const __m512d r = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(xi, xi), _mm512_mul_pd(yi, yi)));
+    const __m512d sigma = sigma_at_avx512(r, c);
+    const __m512d two_var = _mm512_mul_pd(_mm512_mul_pd(two, sigma), sigma);
+    const __m512d a = _mm512_maskz_loadu_pd(lanes, arc + i);
+    for (const int side : {+1, -1}) {
+      const __m512d neighbour = _mm512_maskz_loadu_pd(lanes, arc + i + side);
+      const __m512d s = _mm512_and_pd(_mm512_sub_pd(neighbour, a), abs_mask);
+      const __m512d grown = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(s, s), two_var));
+      _mm512_mask_storeu_pd((side > 0 ? excess_f : excess_b) + i, lanes,
+                            _mm512_mul_pd(_mm512_sub_pd(grown, s), tolerance));
+    }
+  }
+}
+
+/// polynomial_bearing(x, y) for eight pairs (the same operations in the same order).
+LAYERSCAN_AVX512 inline __m512d polynomial_bearing_avx512(__m512d x, __m512d y) {
+  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
+  const __m512d sign_mask =
+      _mm512_castsi512_pd(_mm512_set1_epi64(static_cast<long long>(1ULL << 63)));
+  const __m512d ax = _mm512_and_pd(x, abs_mask), ay = _mm512_and_pd(y, abs_mask);
+  // std::min(ax, ay) is ay < ax ? ay : ax, std::max(ax, ay) is ax < ay ? ay : ax.
+  const __mmask8 ay_less = _mm512_cmp_pd_mask(ay, ax, _CMP_LT_OQ);
+  const __mmask8 ax_less = _mm512_cmp_pd_mask(ax, ay, _CMP_LT_OQ);
+  const __m512d t =
+      _mm512_div_pd(_mm512_mask_blend_pd(ay_less, ax, ay), _mm512_mask_blend_pd(ax_less, ax, ay));
+  const __m512d s = _mm512_mul_pd(t, t);
+  __m512d p = _mm512_set1_pd(kBearingPolynomial[0]);
+  for (int k = 1; k < kBearingTerms; ++k)
+    p = _mm512_add_pd(_mm512_mul_pd(p, s), _mm512_set1_pd(kBearingPolynomial[k]));
+  p = _mm512_mul_pd(p, t);
+  p = _mm512_mask_sub_pd(p, _mm512_cmp_pd_mask(ay, ax, _CMP_GT_OQ), _mm512_set1_pd(M_PI / 2), p);
+  // copysign(1, x) < 0: x's sign bit is set.
+  const __mmask8 x_negative =
+      _mm512_test_epi64_mask(_mm512_castpd_si512(x), _mm512_castpd_si512(sign_mask));
+  p = _mm512_mask_sub_pd(p, x_negative, _mm512_set1_pd(M_PI), p);
+  return _mm512_or_pd(_mm512_and_pd(p, abs_mask), _mm512_and_pd(y, sign_mask));
+}
+
+/// Eqs. 2-3 for the readings first..last, eight at a time: kappa as the scalar loop of
+/// adaptive_curvature computes it (the same operations: the same bits), NaN where f or b is 0.
+LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, int last,
+                                   const int* kf, const int* kb, double* kappa) {
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
+  const __m256i ramp = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
+  for (int i = first; i <= last; i += 8) {
+    const __mmask8 lanes = static_cast<__mmask8>(last - i >= 7 ? 0xFF : (1u << (last - i + 1)) - 1);
+    const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(i), ramp);
+    const __m256i ahead = _mm256_add_epi32(at, _mm256_maskz_loadu_epi32(lanes, kf + i));
+    const __m256i behind = _mm256_sub_epi32(at, _mm256_maskz_loadu_epi32(lanes, kb + i));
+    const __m512d xi = _mm512_maskz_loadu_pd(lanes, x + i),
+                  yi = _mm512_maskz_loadu_pd(lanes, y + i);
+    const __m512d fx = _mm512_sub_pd(_mm512_mask_i32gather_pd(xi, lanes, ahead, x, 8), xi);
+    const __m512d fy = _mm512_sub_pd(_mm512_mask_i32gather_pd(yi, lanes, ahead, y, 8), yi);
+    const __m512d bx = _mm512_sub_pd(_mm512_mask_i32gather_pd(xi, lanes, behind, x, 8), xi);
+    const __m512d by = _mm512_sub_pd(_mm512_mask_i32gather_pd(yi, lanes, behind, y, 8), yi);
+    const __m512d f2 = _mm512_add_pd(_mm512_mul_pd(fx, fx), _mm512_mul_pd(fy, fy));
+    const __m512d b2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
+    const __mmask8 defined =
+        lanes & _mm512_cmp_pd_mask(f2, zero, _CMP_GT_OQ) & _mm512_cmp_pd_mask(b2, zero, _CMP_GT_OQ);
+    const __m512d cross = _mm512_sub_pd(_mm512_mul_pd(fx, by), _mm512_mul_pd(fy, bx));
+    const __m512d dot = _mm512_add_pd(_mm512_mul_pd(fx, bx), _mm512_mul_pd(fy, by));
+    const __m512d minus_dot = _mm512_xor_pd(dot, _mm512_set1_pd(-0.0));
+    const __m512d bearing = polynomial_bearing_avx512(minus_dot, _mm512_and_pd(cross, abs_mask));
+    const __mmask8 turns_left = _mm512_cmp_pd_mask(cross, zero, _CMP_GE_OQ);
+    const __m512d sign = _mm512_mask_blend_pd(turns_left, _mm512_set1_pd(-1.0), one);
+    _mm512_mask_storeu_pd(kappa + i, defined, _mm512_mul_pd(sign, bearing));
+  }
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #endif
 
 }  // namespace
@@ -168,21 +276,26 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
     // undefined there rather than amplifying noise.
     const int first = cl.first + c.k_min, last = cl.last - c.k_min;
     if (last < first) continue;
+    int* kf = out.k_forward.data();
+    int* kb = out.k_backward.data();
+#if LAYERSCAN_HAS_AVX512_CLONES
+    if (vector_kernel) {
+      const double* x = ws.xs.data() + pad;
+      const double* y = ws.ys.data() + pad;
+      allowances_avx512(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
+      supports_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
+                      ws.excess_b.data(), c, kf, kb);
+      kappa_avx512(x, y, first, last, kf, kb, out.kappa.data());
+      continue;
+    }
+#endif
     for (int i = first; i <= last; ++i) {
       const double sigma = c.sigma_at(p[i].norm());
       ws.excess_f[i] = noise_excess(std::abs(arc[i + 1] - arc[i]), sigma, c);
       ws.excess_b[i] = noise_excess(std::abs(arc[i - 1] - arc[i]), sigma, c);
     }
-    int* kf = out.k_forward.data();
-    int* kb = out.k_backward.data();
-#if LAYERSCAN_HAS_AVX512_CLONES
-    if (vector_kernel)
-      supports_avx512(ws.xs.data() + pad, ws.ys.data() + pad, arc, first, last, cl.first, cl.last,
-                      ws.excess_f.data(), ws.excess_b.data(), c, kf, kb);
-    else
-#endif
-      supports_scalar(p.data(), arc, first, last, cl.first, cl.last, ws.excess_f.data(),
-                      ws.excess_b.data(), c, kf, kb);
+    supports_scalar(p.data(), arc, first, last, cl.first, cl.last, ws.excess_f.data(),
+                    ws.excess_b.data(), c, kf, kb);
     for (int i = first; i <= last; ++i) {
       const Eigen::Vector2d f = p[i + kf[i]] - p[i];  // eq. 2
       const Eigen::Vector2d b = p[i - kb[i]] - p[i];

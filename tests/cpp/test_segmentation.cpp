@@ -2,6 +2,7 @@
 // Section IV on analytic scans: breakpoints, curvature, lines, curves, corners.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -10,6 +11,7 @@
 #include "layerscan/extractor.hpp"
 #include "layerscan/landmarks.hpp"
 #include "layerscan/line_fit.hpp"
+#include "layerscan/virtual_laser.hpp"
 #include "scans.hpp"
 
 using Eigen::Vector2d;
@@ -185,6 +187,11 @@ TEST(Segmentation, AdaptiveSupportsEqualEquationOneReadLiterally) {
     c.k_max = 8 + 3 * (trial % 9);  // windows that fill the vector kernel's lanes and not
     c.k_min = 2 + trial % 4;
     c.u_k = 0.002 * (trial % 5);
+    if (trial % 3 == 2) {  // a noise measured per metre, some metres without a measurement
+      c.noise_measured = true;
+      for (int b = 0; b < layerscan::ExtractorConfig::kNoiseBins; ++b)
+        c.measured_sigma[static_cast<std::size_t>(b)] = b % 4 == 1 ? 0.0f : 0.004f + 0.003f * b;
+    }
     std::vector<Vector2d> p;
     for (int j = 0; j < scan.size(); ++j)
       p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
@@ -202,6 +209,17 @@ TEST(Segmentation, AdaptiveSupportsEqualEquationOneReadLiterally) {
             << "trial " << trial << " reading " << i;
         ASSERT_EQ(layerscan::adaptive_support(p, arc, i, cl.first, cl.last, +1, c),
                   curvature.k_forward[i]);
+        // Eqs. 2-3: the angle between f and b, signed, as its deviation from straight.
+        const Vector2d f = p[i + curvature.k_forward[i]] - p[i];
+        const Vector2d b = p[i - curvature.k_backward[i]] - p[i];
+        const double cross = f.x() * b.y() - f.y() * b.x();
+        const double angle = std::acos(std::clamp(f.dot(b) / (f.norm() * b.norm()), -1.0, 1.0));
+        ASSERT_NEAR(curvature.kappa[i], (cross >= 0 ? 1 : -1) * (M_PI - angle), 1e-7)
+            << "trial " << trial << " reading " << i;
+        // ... and to the bit as the scalar loop computes it (the vector kernel must agree).
+        ASSERT_EQ(curvature.kappa[i], (cross >= 0 ? 1.0 : -1.0) *
+                                          layerscan::polynomial_bearing(-f.dot(b), std::abs(cross)))
+            << "trial " << trial << " reading " << i;
       }
     }
   }

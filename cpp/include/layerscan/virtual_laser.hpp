@@ -13,6 +13,13 @@
 
 namespace layerscan {
 
+/// polynomial_bearing's odd polynomial in t: its coefficients in t^2, highest power first.
+inline constexpr int kBearingTerms = 9;
+inline constexpr double kBearingPolynomial[kBearingTerms] = {
+    0.0028340642981916574, -0.016005030500485688, 0.04258760746076035,
+    -0.07495445442966431,  0.10636754097973429,   -0.1420257051166726,
+    0.19992483578497855,   -0.3333306678069136,   0.9999999842426359};
+
 /// atan2(y, x) by a degree-17 odd polynomial of atan on [0, 1] (a Chebyshev fit of atan(t) / t
 /// in t^2), then the octant; in double within 1.2e-8 rad (1.15e-8 over 2e6 points), in float
 /// within 2.8e-7 rad (22 million points: the float rounding, of pi too). The signs by copysign,
@@ -22,15 +29,8 @@ template <typename T>
 inline T polynomial_bearing(T x, T y) {
   const T ax = std::abs(x), ay = std::abs(y);
   const T t = std::min(ax, ay) / std::max(ax, ay), s = t * t;
-  T p = T(0.0028340642981916574);
-  p = p * s - T(0.016005030500485688);
-  p = p * s + T(0.04258760746076035);
-  p = p * s - T(0.07495445442966431);
-  p = p * s + T(0.10636754097973429);
-  p = p * s - T(0.1420257051166726);
-  p = p * s + T(0.19992483578497855);
-  p = p * s - T(0.3333306678069136);
-  p = p * s + T(0.9999999842426359);
+  T p = T(kBearingPolynomial[0]);
+  for (int k = 1; k < kBearingTerms; ++k) p = p * s + T(kBearingPolynomial[k]);
   p *= t;
   if (ay > ax) p = T(M_PI / 2) - p;
   if (std::copysign(T(1), x) < 0) p = T(M_PI) - p;
