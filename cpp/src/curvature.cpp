@@ -119,12 +119,7 @@ LAYERSCAN_AVX512 void supports_avx512(const double* x, const double* y, const do
   }
 }
 
-// GCC 12's AVX-512 headers pass _mm512_undefined_pd() (a self-initialised value) as the unused
-// source of unmasked sqrt, min and conversions, which -Wmaybe-uninitialized reports at -O3.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+LAYERSCAN_AVX512_KERNELS_BEGIN
 
 /// sigma_at(r) for eight ranges: the measured value of r's metre where there is one, else the
 /// model's (the same operations as ExtractorConfig::sigma_at).
@@ -223,9 +218,7 @@ LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, 
     _mm512_mask_storeu_pd(kappa + i, defined, _mm512_mul_pd(sign, bearing));
   }
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+LAYERSCAN_AVX512_KERNELS_END
 #endif
 
 }  // namespace

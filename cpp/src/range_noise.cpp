@@ -4,8 +4,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
+#include "cpu_features.hpp"
 #include "scratch.hpp"
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+#include <immintrin.h>
+#endif
 
 namespace layerscan {
 
@@ -15,6 +21,88 @@ constexpr int kBins = ExtractorConfig::kNoiseBins;  // metres of range, one bin 
 constexpr int kMinPerBin = 20;                      // readings a bin needs to count
 constexpr double kMinIncidence = 0.3;               // sine between ray and surface, at least
 constexpr double kChordFactor = 0.6745 * 1.224744871391589;  // median |N(0,1)| sqrt(3/2)
+
+/// Each reading's deviation from the chord of its neighbours, for the readings first..last (each
+/// with both neighbours), appended at values[count], with its range bin and squared range; the
+/// new count. A reading at the origin or between coinciding neighbours tells nothing.
+std::size_t deviations(const Eigen::Vector2d* p, int first, int last, double* values,
+                       std::int32_t* bins, double* r2, std::size_t count) {
+  for (int i = first; i <= last; ++i) {
+    const Eigen::Vector2d chord = p[i + 1] - p[i - 1];
+    const double len = chord.norm();
+    if (!(len > 0)) continue;
+    const Eigen::Vector2d w = p[i] - p[i - 1];
+    const double r = p[i].norm();
+    if (!(r > 0)) continue;
+    // A range error moves the reading along its ray: across the surface it shows as much as
+    // the ray meets the surface head on, so the deviation |chord x w| / len is divided by that
+    // share, the sine |chord x p| / (len r) between ray and surface, at least kMinIncidence
+    // (grazing views say little): one division, |chord x w| r / max(|chord x p|, k len r).
+    const double deviation = std::abs(chord.x() * w.y() - chord.y() * w.x());
+    const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x());
+    values[count] = deviation * r / std::max(across, kMinIncidence * len * r);
+    bins[count] = static_cast<std::int32_t>(std::min(r, static_cast<double>(kBins - 1)));
+    r2[count++] = r * r;
+  }
+  return count;
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512_KERNELS_BEGIN
+
+/// Points j .. j + n - 1 (n <= 8) of interleaved x, y as an x and a y vector.
+LAYERSCAN_AVX512 inline void load_points_avx512(const double* xy, int j, int n, __m512d& x,
+                                                __m512d& y) {
+  const __mmask8 lo = static_cast<__mmask8>(n >= 4 ? 0xFF : (1u << (2 * n)) - 1);
+  const __mmask8 hi = static_cast<__mmask8>(n >= 8 ? 0xFF : n <= 4 ? 0 : (1u << (2 * (n - 4))) - 1);
+  const __m512d a = _mm512_maskz_loadu_pd(lo, xy + 2 * j);
+  const __m512d b = _mm512_maskz_loadu_pd(hi, xy + 2 * j + 8);
+  x = _mm512_permutex2var_pd(a, _mm512_set_epi64(14, 12, 10, 8, 6, 4, 2, 0), b);
+  y = _mm512_permutex2var_pd(a, _mm512_set_epi64(15, 13, 11, 9, 7, 5, 3, 1), b);
+}
+
+/// deviations() eight readings at a time: the same operations, the same values in the same
+/// order (kept lanes compressed to the front).
+LAYERSCAN_AVX512 std::size_t deviations_avx512(const Eigen::Vector2d* p, int first, int last,
+                                               double* values, std::int32_t* bins, double* r2,
+                                               std::size_t count) {
+  const double* xy = p[0].data();
+  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
+  const __m512d zero = _mm512_setzero_pd(), incidence = _mm512_set1_pd(kMinIncidence);
+  const __m512d last_bin = _mm512_set1_pd(kBins - 1);
+  for (int i = first; i <= last; i += 8) {
+    const int n = std::min(8, last - i + 1);
+    __m512d bx, by, px, py, ax, ay;
+    load_points_avx512(xy, i - 1, n, bx, by);
+    load_points_avx512(xy, i, n, px, py);
+    load_points_avx512(xy, i + 1, n, ax, ay);
+    const __m512d cx = _mm512_sub_pd(ax, bx), cy = _mm512_sub_pd(ay, by);
+    const __m512d len = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(cx, cx), _mm512_mul_pd(cy, cy)));
+    const __m512d wx = _mm512_sub_pd(px, bx), wy = _mm512_sub_pd(py, by);
+    const __m512d r = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(px, px), _mm512_mul_pd(py, py)));
+    const __mmask8 keep = static_cast<__mmask8>((1u << n) - 1) &
+                          _mm512_cmp_pd_mask(len, zero, _CMP_GT_OQ) &
+                          _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
+    const __m512d deviation =
+        _mm512_and_pd(_mm512_sub_pd(_mm512_mul_pd(cx, wy), _mm512_mul_pd(cy, wx)), abs_mask);
+    const __m512d across =
+        _mm512_and_pd(_mm512_sub_pd(_mm512_mul_pd(cx, py), _mm512_mul_pd(cy, px)), abs_mask);
+    const __m512d floor = _mm512_mul_pd(_mm512_mul_pd(incidence, len), r);
+    // std::max(across, floor) is across < floor ? floor : across.
+    const __m512d shown =
+        _mm512_mask_blend_pd(_mm512_cmp_pd_mask(across, floor, _CMP_LT_OQ), across, floor);
+    const __m512d value = _mm512_div_pd(_mm512_mul_pd(deviation, r), shown);
+    const __m256i bin = _mm512_cvttpd_epi32(_mm512_min_pd(r, last_bin));
+    _mm512_mask_compressstoreu_pd(values + count, keep, value);
+    _mm256_mask_compressstoreu_epi32(bins + count, keep, bin);
+    _mm512_mask_compressstoreu_pd(r2 + count, keep, _mm512_mul_pd(r, r));
+    count += static_cast<std::size_t>(__builtin_popcount(keep));
+  }
+  return count;
+}
+
+LAYERSCAN_AVX512_KERNELS_END
+#endif
 
 }  // namespace
 
@@ -26,37 +114,52 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
   SegmentationScratch& scratch = segmentation_scratch();
   auto& values = scratch.deviation;
   auto& bins = scratch.deviation_bin;
-  values.clear();
-  bins.clear();
-  std::array<double, kBins> r2_sum{};
-  for (const auto& cl : clusters)
-    for (int i = cl.first + 1; i < cl.last; ++i) {
-      const Eigen::Vector2d chord = p[i + 1] - p[i - 1];
-      const double len = chord.norm();
-      if (!(len > 0)) continue;
-      const Eigen::Vector2d w = p[i] - p[i - 1];
-      const double r = p[i].norm();
-      if (!(r > 0)) continue;
-      const int bin = static_cast<int>(std::min(r, static_cast<double>(kBins - 1)));
-      // A range error moves the reading along its ray: across the surface it shows as much as
-      // the ray meets the surface head on, so the deviation |chord x w| / len is divided by that
-      // share, the sine |chord x p| / (len r) between ray and surface, at least kMinIncidence
-      // (grazing views say little): one division, |chord x w| r / max(|chord x p|, k len r).
-      const double deviation = std::abs(chord.x() * w.y() - chord.y() * w.x());
-      const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x());
-      values.push_back(deviation * r / std::max(across, kMinIncidence * len * r));
-      bins.push_back(static_cast<std::uint8_t>(bin));
-      r2_sum[bin] += r * r;
+  auto& r2 = scratch.deviation_r2;
+  values.resize(p.size());
+  bins.resize(p.size());
+  r2.resize(p.size());
+  std::size_t count = 0;
+#if LAYERSCAN_HAS_AVX512_CLONES
+  const bool vector_kernel = has_avx512();
+#endif
+  for (const auto& cl : clusters) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+    if (vector_kernel) {
+      count = deviations_avx512(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(),
+                                r2.data(), count);
+      continue;
     }
-  // Grouped by bin (a counting sort): bin b's values are grouped[start[b] .. start[b + 1]).
+#endif
+    count = deviations(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(), r2.data(),
+                       count);
+  }
+  // Grouped by bin (a stable counting sort): bin b's values and squared ranges are
+  // grouped[start[b] .. start[b + 1]). Neighbouring readings mostly share a metre of range, so
+  // the counts and cursors move once per run of one bin, not once per reading.
+  auto for_each_run = [&](auto&& f) {
+    for (std::size_t from = 0, to = 0; from < count; from = to) {
+      while (to < count && bins[to] == bins[from]) ++to;
+      f(static_cast<std::size_t>(bins[from]), from, to);
+    }
+  };
   std::array<std::size_t, kBins + 1> start{};
-  for (const auto b : bins) ++start[b + 1u];
+  for_each_run([&](std::size_t b, std::size_t from, std::size_t to) { start[b + 1] += to - from; });
   for (int b = 0; b < kBins; ++b) start[b + 1] += start[b];
   auto& grouped = scratch.deviation_grouped;
-  grouped.resize(values.size());
+  auto& grouped_r2 = scratch.deviation_r2_grouped;
+  grouped.resize(count);
+  grouped_r2.resize(count);
   std::array<std::size_t, kBins> next{};
   for (int b = 0; b < kBins; ++b) next[b] = start[b];
-  for (std::size_t k = 0; k < values.size(); ++k) grouped[next[bins[k]]++] = values[k];
+  for_each_run([&](std::size_t b, std::size_t from, std::size_t to) {
+    std::copy(values.begin() + static_cast<std::ptrdiff_t>(from),
+              values.begin() + static_cast<std::ptrdiff_t>(to),
+              grouped.begin() + static_cast<std::ptrdiff_t>(next[b]));
+    std::copy(r2.begin() + static_cast<std::ptrdiff_t>(from),
+              r2.begin() + static_cast<std::ptrdiff_t>(to),
+              grouped_r2.begin() + static_cast<std::ptrdiff_t>(next[b]));
+    next[b] += to - from;
+  });
   // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.
   std::array<float, kBins> per_metre{};
   double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
@@ -66,7 +169,9 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
     const int n = static_cast<int>(start[b + 1] - start[b]);
     if (n < kMinPerBin) continue;
     std::nth_element(first, first + n / 2, first + n);  // the median, whatever the order
-    const double sigma = first[n / 2] / kChordFactor, x = r2_sum[b] / n, w = n;
+    double r2_sum = 0;                                  // in the readings' order
+    for (std::size_t k = start[b]; k < start[b + 1]; ++k) r2_sum += grouped_r2[k];
+    const double sigma = first[n / 2] / kChordFactor, x = r2_sum / n, w = n;
     per_metre[static_cast<std::size_t>(b)] = static_cast<float>(std::max(sigma, c.sigma_r));
     sw += w, sx += w * x, sy += w * sigma, sxx += w * x * x, sxy += w * x * sigma;
     samples += n;

@@ -144,8 +144,9 @@ struct SegmentationScratch {
   std::vector<double> arc;     ///< adaptive_curvature: length along the scan (kCurvaturePad around)
   std::vector<double> xs, ys;  ///< ... the readings' coordinates for its vector kernel (the same)
   std::vector<double> excess_f, excess_b;  ///< ... eq. 1's noise allowance per reading and side
-  std::vector<double> deviation, deviation_grouped;  ///< estimate_noise: per reading at most
-  std::vector<std::uint8_t> deviation_bin;
+  std::vector<double> deviation, deviation_grouped;        ///< estimate_noise: per reading at most
+  std::vector<std::int32_t> deviation_bin;                 ///< ... each deviation's metre of range
+  std::vector<double> deviation_r2, deviation_r2_grouped;  ///< ... and its squared range
   std::vector<Eigen::Vector2d> both;  ///< merge_across_clusters: two lines' readings
 };
 
