@@ -80,10 +80,16 @@ NormalSums gauss_newton_sums(const Eigen::Vector2d* p, int first, int last,
 }  // namespace
 
 std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last) {
+  if (last - first + 1 < 3) return std::nullopt;
+  return fit_circle(p, first, last, spread_of(p, first, last));
+}
+
+std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last,
+                                       const Spread& spread) {
   const int n = last - first + 1;
   if (n < 3) return std::nullopt;
   // Centred data for conditioning.
-  const auto [mean, scatter] = spread_of(p, first, last);
+  const auto& [mean, scatter] = spread;
   const Axes axes = axes_of(scatter);
   if (!(axes.least > 1e-12 * axes.most)) return std::nullopt;  // collinear: no circle
   // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense, by its normal equations

@@ -2,6 +2,7 @@
 #include "layerscan/landmarks.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 
@@ -104,33 +105,62 @@ Run support_of(const Curvature& k, int i, Run within, const ExtractorConfig& c) 
           std::min(within.last, i + std::max(k.k_forward[i], c.k_min))};
 }
 
-/// Prefix sums of point moments: the total-least-squares residual of any run in O(1).
-class Moments {
+/// The readings of one cluster with the prefix sums of their coordinates and products, taken
+/// about the cluster's first reading (which keeps them well conditioned): the spread, line fit and
+/// line residual of any run of them in constant time, where the segmentation asks for them again
+/// and again.
+class Readings {
  public:
-  Moments(const std::vector<Eigen::Vector2d>& p, int first, int last) : first_(first) {
-    const int n = last - first + 1;
-    sums_.assign(static_cast<std::size_t>(n) + 1, Eigen::Matrix<double, 5, 1>::Zero());
-    for (int j = 0; j < n; ++j) {
-      const Eigen::Vector2d& q = p[first + j];
-      Eigen::Matrix<double, 5, 1> m;
-      m << q.x(), q.y(), q.x() * q.x(), q.x() * q.y(), q.y() * q.y();
-      sums_[j + 1] = sums_[j] + m;
+  Readings(const std::vector<Eigen::Vector2d>& points, const Cluster& cluster)
+      : p(points), cl(cluster), origin_(points[cluster.first]) {
+    sums_.reserve(static_cast<std::size_t>(cl.size()) + 1);
+    std::array<double, 5> s{};
+    sums_.push_back(s);
+    for (int j = cl.first; j <= cl.last; ++j) {
+      const Eigen::Vector2d q = p[j] - origin_;
+      s = {s[0] + q.x(), s[1] + q.y(), s[2] + q.x() * q.x(), s[3] + q.x() * q.y(),
+           s[4] + q.y() * q.y()};
+      sums_.push_back(s);
     }
+  }
+
+  const std::vector<Eigen::Vector2d>& p;  ///< the scan's readings
+  const Cluster& cl;                      ///< the cluster they are taken from
+
+  /// Mean and scatter of readings a..b (spread_of without a pass over them).
+  Spread spread(int a, int b) const {
+    const double n = b - a + 1;
+    const auto s = sum(a, b);
+    const double mx = s[0] / n, my = s[1] / n;
+    Spread out;
+    out.mean = origin_ + Eigen::Vector2d(mx, my);
+    out.scatter << s[2] - n * mx * mx, s[3] - n * mx * my, s[3] - n * mx * my, s[4] - n * my * my;
+    return out;
   }
   /// Sum of squared distances of readings a..b to their own best line.
   double residual(int a, int b) const {
-    const double n = b - a + 1;
-    const auto s = sums_[b - first_ + 1] - sums_[a - first_];
-    const double mx = s(0) / n, my = s(1) / n;
+    const auto [mean, m] = spread(a, b);
     // The scatter's least eigenvalue, axes_of(scatter).least without the direction.
-    const double xx = s(2) - n * mx * mx, xy = s(3) - n * mx * my, yy = s(4) - n * my * my;
-    const double half = 0.5 * (xx - yy);
-    return std::max(0.0, 0.5 * (xx + yy) - std::sqrt(half * half + xy * xy));
+    const double half = 0.5 * (m(0, 0) - m(1, 1));
+    return std::max(0.0, 0.5 * (m(0, 0) + m(1, 1)) - std::sqrt(half * half + m(0, 1) * m(0, 1)));
+  }
+  /// fit_line over readings a..b.
+  std::optional<LineSegment> line(int a, int b, double sigma) const {
+    return fit_line(spread(a, b), b - a + 1, p[a], p[b], a, b, sigma);
+  }
+  /// fit_circle over readings a..b.
+  std::optional<CurveSegment> circle(int a, int b) const {
+    return fit_circle(p, a, b, spread(a, b));
   }
 
  private:
-  int first_;
-  scratch_vector<Eigen::Matrix<double, 5, 1>> sums_;
+  std::array<double, 5> sum(int a, int b) const {
+    const auto& hi = sums_[static_cast<std::size_t>(b - cl.first) + 1];
+    const auto& lo = sums_[static_cast<std::size_t>(a - cl.first)];
+    return {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], hi[3] - lo[3], hi[4] - lo[4]};
+  }
+  Eigen::Vector2d origin_;
+  scratch_vector<std::array<double, 5>> sums_;
 };
 
 /// Two straight pieces that meet, rather than a curve (section IV.C: real corners are due to a
@@ -138,12 +168,11 @@ class Moments {
 /// neighbours on each side, are fitted by two lines split at the best reading at least as well
 /// as by one circle, and the lines turn by more than theta_min. Each line has more than k_min
 /// readings besides the split (a face of k_min readings at a cluster's end bent the fit).
-bool two_lines_explain(const std::vector<Eigen::Vector2d>& p, Run run, const Cluster& cl,
-                       const CurveSegment* circle, const ExtractorConfig& c) {
-  const int first = std::max(cl.first, run.first - c.k_max);
-  const int last = std::min(cl.last, run.last + c.k_max);
+bool two_lines_explain(const Readings& m, Run run, const CurveSegment* circle,
+                       const ExtractorConfig& c) {
+  const int first = std::max(m.cl.first, run.first - c.k_max);
+  const int last = std::min(m.cl.last, run.last + c.k_max);
   if (last - first + 1 < 2 * c.k_min + 3) return false;
-  const Moments m(p, first, last);
   double best = INFINITY;
   int split = -1;
   for (int s = first + c.k_min + 1; s <= last - c.k_min - 1; ++s) {
@@ -151,17 +180,17 @@ bool two_lines_explain(const std::vector<Eigen::Vector2d>& p, Run run, const Clu
     if (r < best) best = r, split = s;
   }
   if (split < 0) return false;
-  const auto a = fit_line(p, first, split, 0.0), b = fit_line(p, split, last, 0.0);
+  const auto a = m.line(first, split, 0.0), b = m.line(split, last, 0.0);
   if (!a || !b || angle_between(*a, *b) < c.theta_min) return false;
   const double lines_rms = std::sqrt(best / (last - first + 2));
   if (!circle) return true;
   // Far worse than the circle on the run alone: a curve (no second fit needed). Else the
   // circle is fitted to the same readings, for a fair comparison of the two models.
-  if (lines_rms > 3.0 * std::max(circle->residual, sigma_of(p, first, last, c))) return false;
+  if (lines_rms > 3.0 * std::max(circle->residual, sigma_of(m.p, first, last, c))) return false;
   // (The run's circle itself when the run already spans these readings.)
   const auto same = circle->first == first && circle->last == last
                         ? std::optional<CurveSegment>(*circle)
-                        : fit_circle(p, first, last);
+                        : m.circle(first, last);
   return !same || lines_rms <= same->residual;
 }
 
@@ -184,15 +213,14 @@ bool supported_circle(const std::vector<Eigen::Vector2d>& p, Run arc, const Curv
 
 /// The circle through the readings of run when it explains them far better than two lines
 /// meeting at reading i (half the RMS residual, or less), else nothing.
-std::optional<CurveSegment> arc_not_corner(const std::vector<Eigen::Vector2d>& p, Run run, int i,
+std::optional<CurveSegment> arc_not_corner(const Readings& m, Run run, int i,
                                            const ExtractorConfig& c) {
   if (i - run.first < 2 || run.last - i < 2 || run.size() < c.l_min) return std::nullopt;
-  const Moments m(p, run.first, run.last);
   const double lines_rms =
       std::sqrt((m.residual(run.first, i) + m.residual(i, run.last)) / (run.size() + 1));
   // Two lines within the noise: a corner, and no circle to fit.
-  if (lines_rms <= 2.0 * sigma_of(p, run.first, run.last, c)) return std::nullopt;
-  auto circle = fit_circle(p, run.first, run.last);
+  if (lines_rms <= 2.0 * sigma_of(m.p, run.first, run.last, c)) return std::nullopt;
+  auto circle = m.circle(run.first, run.last);
   if (!circle || !(circle->residual < 0.5 * lines_rms)) return std::nullopt;
   return circle;
 }
@@ -217,8 +245,10 @@ struct Gap {
 /// shorter straight run (half of l_min) seeds a line that grows over the neighbouring readings
 /// lying on it (within 3 sigma(r)), up to a curvature peak: near a corner the adaptive window
 /// bends kappa for a few readings that still belong to the face. The grown line needs l_min.
-scratch_vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
-                                 Run defined, const Curvature& k, const ExtractorConfig& c) {
+scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature& k,
+                                 const ExtractorConfig& c) {
+  const auto& p = m.p;
+  const Cluster& cl = m.cl;
   scratch_vector<Piece> lines;
   const int seed_size = std::max(c.k_min, c.l_min / 2);
   int floor_index = cl.first;  // lines do not overlap: growth stops at the previous line
@@ -239,7 +269,7 @@ scratch_vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Cl
     if (r.first == defined.first) r.first = cl.first;
     if (r.last == defined.last) r.last = cl.last;
     if (r.size() < seed_size || r.first < floor_index) continue;
-    const auto seed = fit_line(p, r.first, r.last, sigma_of(p, r.first, r.last, c));
+    const auto seed = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c));
     if (!seed) continue;
     const DistanceTo off_seed(*seed);
     // Reading j, next to `inner` on the line, joins it when it lies on the line and the
@@ -253,7 +283,7 @@ scratch_vector<Piece> grow_lines(const std::vector<Eigen::Vector2d>& p, const Cl
     while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
     while (r.last < cl.last && fits(r.last + 1, r.last)) ++r.last;
     if (r.size() < c.l_min) continue;
-    if (auto grown = fit_line(p, r.first, r.last, sigma_of(p, r.first, r.last, c))) {
+    if (auto grown = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c))) {
       lines.push_back({r, *grown});
       floor_index = r.last + 1;
     }
@@ -276,16 +306,16 @@ scratch_vector<Gap> gaps_between(const scratch_vector<Piece>& lines, Run defined
 /// Lines fitted to the readings on either side of reading i: its support (half a line's
 /// readings at least, within `within`), the peak's own reading left out of both fits (a lone
 /// noise spike on a face otherwise bends both short fits toward it).
-std::optional<std::pair<LineSegment, LineSegment>> side_lines(const std::vector<Eigen::Vector2d>& p,
-                                                              const Curvature& k, int i, Run within,
+std::optional<std::pair<LineSegment, LineSegment>> side_lines(const Readings& m, const Curvature& k,
+                                                              int i, Run within,
                                                               const ExtractorConfig& c) {
   const int least = std::max(c.k_min, c.l_min / 2);
   const int wb = std::clamp(k.k_backward[i], least, std::max(least, c.k_max));
   const int wf = std::clamp(k.k_forward[i], least, std::max(least, c.k_max));
   const int lo = std::max(within.first, i - wb), hi = std::min(within.last, i + wf);
   if (i - lo < 3 || hi - i < 3) return std::nullopt;
-  const auto a = fit_line(p, lo, i - 1, sigma_of(p, lo, i - 1, c));
-  const auto b = fit_line(p, i + 1, hi, sigma_of(p, i + 1, hi, c));
+  const auto a = m.line(lo, i - 1, sigma_of(m.p, lo, i - 1, c));
+  const auto b = m.line(i + 1, hi, sigma_of(m.p, i + 1, hi, c));
   if (!a || !b) return std::nullopt;
   return std::make_pair(*a, *b);
 }
@@ -294,9 +324,9 @@ std::optional<std::pair<LineSegment, LineSegment>> side_lines(const std::vector<
 /// threshold at least (a peak of kappa above it whose faces barely turn is a window bent by
 /// noise: such peaks came and went with a half-pixel shift of the camera) and by three times
 /// the angle their noise alone would give (a spike of quantised depth on a far wall does not).
-bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k, int i, Run within,
+bool significant_turn(const Readings& m, const Curvature& k, int i, Run within,
                       const ExtractorConfig& c) {
-  const auto sides = side_lines(p, k, i, within, c);
+  const auto sides = side_lines(m, k, i, within, c);
   if (!sides) return false;
   const auto& [a, b] = *sides;
   const double noise = std::sqrt(std::max(0.0, a.covariance(0, 0) + b.covariance(0, 0)));
@@ -305,8 +335,8 @@ bool significant_turn(const std::vector<Eigen::Vector2d>& p, const Curvature& k,
 
 /// Real corners of one gap between line runs: peaks of |kappa| above corner_threshold that are
 /// the largest within their own support [i - K_b, i + K_f] and lie outside every curve.
-void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, const Curvature& k,
-                       Gap& gap, const ExtractorConfig& c) {
+void find_corner_peaks(const Readings& m, const Curvature& k, Gap& gap, const ExtractorConfig& c) {
+  const Cluster& cl = m.cl;
   scratch_vector<int> candidates;
   for (int i = gap.run.first; i <= gap.run.last; ++i) {
     const double v = std::abs(k.kappa[i]);
@@ -341,7 +371,7 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
       if (q < i) within.first = std::max(within.first, q + 1);
       if (q > i) within.last = std::min(within.last, q - 1);
     }
-    if (!significant_turn(p, k, i, within, c)) continue;
+    if (!significant_turn(m, k, i, within, c)) continue;
     if (two_lines) {
       gap.peaks.push_back(i);
       continue;
@@ -349,9 +379,9 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
     // A peak on a shallow arc (a tin seen from the side) turns too, but a circle fits its
     // readings far better than two lines meeting at it: then it is a curve, not a corner.
     const Run around = support_of(k, i, {cl.first, cl.last}, c);
-    if (const auto arc = arc_not_corner(p, around, i, c)) {
+    if (const auto arc = arc_not_corner(m, around, i, c)) {
       gap.curved.push_back(around);
-      if (supported_circle(p, around, *arc, c)) gap.curves.push_back(*arc);
+      if (supported_circle(m.p, around, *arc, c)) gap.curves.push_back(*arc);
       continue;
     }
     gap.peaks.push_back(i);
@@ -373,8 +403,9 @@ void find_corner_peaks(const std::vector<Eigen::Vector2d>& p, const Cluster& cl,
 /// IV.C.2 in one gap: curves are same-sign runs of |kappa| >= theta_min, l_min long, whose
 /// cornerity index (eq. 4) exceeds U_c, unless two straight pieces meeting explain them better
 /// (then their peak is a real corner); then the corner peaks outside the curves.
-void classify_gap(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run defined,
-                  const Curvature& k, const ExtractorConfig& c, Gap& gap) {
+void classify_gap(const Readings& m, Run defined, const Curvature& k, const ExtractorConfig& c,
+                  Gap& gap) {
+  const Cluster& cl = m.cl;
   for (int sign : {+1, -1})
     for (const Run& r : bridged(runs(gap.run.first, gap.run.last,
                                      [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
@@ -384,8 +415,8 @@ void classify_gap(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run 
                     r.last == defined.last ? cl.last : r.last};
       const double ci = cornerity_index(k.kappa, r.first, r.last);
       if (arc.size() < c.l_min || ci <= c.u_c) continue;
-      const auto circle = fit_circle(p, arc.first, arc.last);
-      if (two_lines_explain(p, r, cl, circle ? &*circle : nullptr, c)) {
+      const auto circle = m.circle(arc.first, arc.last);
+      if (two_lines_explain(m, r, circle ? &*circle : nullptr, c)) {
         // A peak at the first or last reading with a curvature is no peak seen: the scan may
         // turn further in the readings the curvature does not reach.
         const int peak = peak_of(k, r);
@@ -394,19 +425,20 @@ void classify_gap(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, Run 
       }
       // A curved run is no corner even when no circle fits it (a noisy column).
       gap.curved.push_back(r);
-      if (circle && supported_circle(p, arc, *circle, c)) {
+      if (circle && supported_circle(m.p, arc, *circle, c)) {
         gap.curves.push_back(*circle);
         gap.curves.back().cornerity = ci;
       }
     }
-  find_corner_peaks(p, cl, k, gap, c);
+  find_corner_peaks(m, k, gap, c);
 }
 
 /// Pieces of one face split by noise are one line: two neighbouring lines whose joint fit
 /// (over them and the gap between) stays within the noise are refitted as one, and what the
 /// noise made of the gap (spurious peaks, curves) goes with it.
-void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfig& c,
-                     scratch_vector<Piece>& lines, scratch_vector<Gap>& gaps) {
+void merge_collinear(const Readings& m, const ExtractorConfig& c, scratch_vector<Piece>& lines,
+                     scratch_vector<Gap>& gaps) {
+  const auto& p = m.p;
   for (std::size_t i = 0; i + 1 < lines.size();) {
     const auto gap = std::find_if(gaps.begin(), gaps.end(), [&](const Gap& g) {
       return g.run.first > lines[i].run.last && g.run.last < lines[i + 1].run.first;
@@ -419,7 +451,7 @@ void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfi
     // beyond those limits), when one line explains every reading within the noise.
     const bool close = angle_between(a, b) < c.line_merge_angle &&
                        std::abs(a.d - b.d) < c.line_merge_distance + 3 * sigma;
-    const auto joint = fit_line(p, first, last, sigma);
+    const auto joint = m.line(first, last, sigma);
     bool merge = joint && close && (gap == gaps.end() || gap->empty());
     if (joint && !merge && angle_between(a, b) < 4 * c.line_merge_angle) {
       double sum = 0, worst = 0;
@@ -442,9 +474,10 @@ void merge_collinear(const std::vector<Eigen::Vector2d>& p, const ExtractorConfi
 }
 
 /// IV.C.3: real corners; a lone corner between two lines sits where the lines cross.
-void place_corners(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, const Curvature& k,
-                   const scratch_vector<Piece>& lines, const scratch_vector<Gap>& gaps,
-                   const ExtractorConfig& c, Layer& layer) {
+void place_corners(const Readings& m, const Curvature& k, const scratch_vector<Piece>& lines,
+                   const scratch_vector<Gap>& gaps, const ExtractorConfig& c, Layer& layer) {
+  const auto& p = m.p;
+  const Cluster& cl = m.cl;
   for (const Gap& gap : gaps) {
     const LineSegment* before = nullptr;
     const LineSegment* after = nullptr;
@@ -469,7 +502,7 @@ void place_corners(const std::vector<Eigen::Vector2d>& p, const Cluster& cl, con
       } else {
         const Run within{n > 0 ? gap.peaks[n - 1] + 1 : cl.first,
                          n + 1 < gap.peaks.size() ? gap.peaks[n + 1] - 1 : cl.last};
-        sides = side_lines(p, k, i, within, c);
+        sides = side_lines(m, k, i, within, c);
       }
       if (sides) {
         const auto x = intersect(sides->first, sides->second);
@@ -543,11 +576,12 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     // kappa is defined on readings with k_min neighbours on both sides in the cluster.
     const Run defined{cl.first + c.k_min, cl.last - c.k_min};
     if (cl.size() < c.min_cluster_size || defined.last < defined.first) continue;
-    auto lines = grow_lines(p, cl, defined, k, c);
+    const Readings readings(p, cl);
+    auto lines = grow_lines(readings, defined, k, c);
     auto gaps = gaps_between(lines, defined);
-    for (Gap& gap : gaps) classify_gap(p, cl, defined, k, c, gap);
-    merge_collinear(p, c, lines, gaps);
-    place_corners(p, cl, k, lines, gaps, c, layer);
+    for (Gap& gap : gaps) classify_gap(readings, defined, k, c, gap);
+    merge_collinear(readings, c, lines, gaps);
+    place_corners(readings, k, lines, gaps, c, layer);
     for (const auto& piece : lines) layer.lines.push_back(piece.line);
   }
   if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines);

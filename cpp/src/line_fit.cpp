@@ -38,7 +38,14 @@ std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int f
                                     double sigma) {
   const int n = last - first + 1;
   if (n < 2) return std::nullopt;
-  const auto [mean, scatter] = spread_of(p, first, last);
+  return fit_line(spread_of(p, first, last), n, p[first], p[last], first, last, sigma);
+}
+
+std::optional<LineSegment> fit_line(const Spread& spread, int n, const Eigen::Vector2d& first_point,
+                                    const Eigen::Vector2d& last_point, int first, int last,
+                                    double sigma) {
+  if (n < 2) return std::nullopt;
+  const auto& [mean, scatter] = spread;
   // Total least squares: the normal is the direction of least spread.
   Eigen::Vector2d normal = axes_of(scatter).least_direction;
   double d = normal.dot(mean);
@@ -53,20 +60,18 @@ std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int f
   auto project = [&](const Eigen::Vector2d& q) -> Eigen::Vector2d {
     return d * normal + tangent.dot(q) * tangent;
   };
-  s.start = project(p[first]);
-  s.end = project(p[last]);
+  s.start = project(first_point);
+  s.end = project(last_point);
   if ((s.end - s.start).norm() <= 0) return std::nullopt;
   s.first = first;
   s.last = last;
   // Covariance: residual e_j = t_j dalpha - dd with t_j the tangential coordinate, so
-  // cov = sigma^2 (J^T J)^-1 with J rows [t_j, -1].
-  Eigen::Matrix2d info = Eigen::Matrix2d::Zero();
-  for (int j = first; j <= last; ++j) {
-    const double t = tangent.dot(p[j]);
-    info(0, 0) += t * t;
-    info(0, 1) -= t;
-  }
-  info(1, 0) = info(0, 1);
+  // cov = sigma^2 (J^T J)^-1 with J rows [t_j, -1]: J^T J from the spread, sum t_j = n t_mean and
+  // sum t_j^2 = n t_mean^2 + (the scatter along the tangent).
+  const double t_mean = tangent.dot(mean);
+  Eigen::Matrix2d info;
+  info(0, 0) = n * t_mean * t_mean + tangent.dot(scatter * tangent);
+  info(0, 1) = info(1, 0) = -n * t_mean;
   info(1, 1) = n;
   s.covariance = sigma * sigma * info.inverse();
   return s;

@@ -7,11 +7,16 @@
 #include <vector>
 
 #include "layerscan/description.hpp"
+#include "layerscan/line_fit.hpp"
 
 namespace layerscan {
 
 /// Fits points[first..last]; empty when the points are (nearly) collinear or too few.
 std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& points, int first,
                                        int last);
+
+/// The same fit given the points' spread (their mean and scatter; see line_fit.hpp).
+std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& points, int first,
+                                       int last, const Spread& spread);
 
 }  // namespace layerscan

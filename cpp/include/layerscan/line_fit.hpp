@@ -31,6 +31,13 @@ Axes axes_of(const Eigen::Matrix2d& scatter);
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& points, int first, int last,
                                     double sigma);
 
+/// The same fit from the points' spread (n of them, their mean and scatter), for fits whose
+/// spread is known already (prefix sums over a cluster); start and end are the projections of
+/// first_point and last_point, and first, last are copied into the segment.
+std::optional<LineSegment> fit_line(const Spread& spread, int n, const Eigen::Vector2d& first_point,
+                                    const Eigen::Vector2d& last_point, int first, int last,
+                                    double sigma);
+
 /// Point where two lines in normal form cross; empty when (nearly) parallel.
 std::optional<Eigen::Vector2d> intersect(const LineSegment& a, const LineSegment& b);
 
