@@ -52,8 +52,14 @@ ExtractorConfig preset(const std::string& name) {
     c.depth_max = 8.0;
     return c;
   }
-  // SICK LMS 200/291: 180 deg at 1 deg (also 0.5, 0.25), up to 80 m, sigma about 1 cm.
-  if (name == "sick_lms") return laser(180.0, 1.0, 0.1, 80.0, 0.01);
+  // SICK LMS 200/291: 180 deg at 1 deg (also 0.5, 0.25), up to 80 m, sigma about 1 cm. Eq. 1's
+  // windows up to 13 readings (6.5-13 deg): on the five CARMEN logs (1 and 0.5 deg) lines and
+  // corners came back more often from scan to scan with 10-15 than with 25 (docs/real_sensors.md).
+  if (name == "sick_lms") {
+    ExtractorConfig c = laser(180.0, 1.0, 0.1, 80.0, 0.01);
+    c.k_max = 13;
+    return c;
+  }
   // Hokuyo URG-04LX: 240 deg at 0.36 deg, 0.02-4 m, +-10 mm to 1 m and +-1 % beyond.
   if (name == "hokuyo_urg") {
     ExtractorConfig c = laser(240.0, 0.3515625, 0.02, 4.0, 0.01);
