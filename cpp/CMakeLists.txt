@@ -49,9 +49,10 @@ set_source_files_properties(src/depth_projection.cpp src/cloud_projection.cpp PR
                             "$<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno;-fno-trapping-math>")
 # The cloud kernel's AVX-512 build must compute the ranges as the scalar ScanBinner does (the
 # reference path compares them bit for bit): no fused multiply-adds there.
-# Likewise the vector kernels of eqs. 1-3 (curvature.cpp) and of the noise estimate
-# (range_noise.cpp): the same supports, kappa and deviations as their scalar loops.
-set_property(SOURCE src/cloud_projection.cpp src/curvature.cpp src/range_noise.cpp APPEND
+# Likewise the vector kernels of eqs. 1-3 (curvature.cpp), of the noise estimate
+# (range_noise.cpp) and of the breakpoint detector: the same supports, kappa, deviations and
+# jumps as their scalar loops.
+set_property(SOURCE src/cloud_projection.cpp src/curvature.cpp src/range_noise.cpp src/breakpoints.cpp APPEND
              PROPERTY COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 # The circle fit's Gauss-Newton sums vectorise as reductions (omp simd, no OpenMP runtime).
 set_property(SOURCE src/circle_fit.cpp APPEND PROPERTY COMPILE_OPTIONS

@@ -1,7 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "layerscan/breakpoints.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#include "avx512_kernels.hpp"
+#include "cpu_features.hpp"
+#include "scratch.hpp"
 
 namespace layerscan {
 
@@ -18,26 +24,106 @@ std::vector<Cluster> detect_clusters(const Scan& scan, const std::vector<Eigen::
   return clusters;
 }
 
+void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
+                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
+  std::vector<double> steps;
+  neighbour_steps(points, steps);
+  detect_clusters(scan, steps, config, clusters);
+}
+
 namespace {
 
-/// IV.A over the readings, step(j) the distance of reading j to reading j - 1.
-template <typename Step>
-void cut_clusters(const Scan& scan, Step step, const ExtractorConfig& config,
-                  std::vector<Cluster>& clusters) {
+/// breaks[j] = 1 where steps[j] exceeds breakpoint_threshold(ranges[j - 1]) (with its sines
+/// taken once, reach = sin(dphi) / sin(lambda - dphi)), for readings 1 .. n - 1, whether or
+/// not they have a return.
+void jumps(const Scan& scan, const double* steps, double reach, const ExtractorConfig& c,
+           std::uint8_t* breaks) {
+  for (int j = 1; j < scan.size(); ++j) {
+    const double r = scan.ranges[static_cast<std::size_t>(j - 1)];
+    breaks[j] = steps[j] > r * reach + 3.0 * c.sigma_at(r);
+  }
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512_KERNELS_BEGIN
+
+/// jumps() eight readings at a time (the same operations: the same breaks). A range with no
+/// return may be NaN or infinite here: its lane is computed and not looked at.
+LAYERSCAN_AVX512 void jumps_avx512(const Scan& scan, const double* steps, double reach,
+                                   const ExtractorConfig& c, std::uint8_t* breaks) {
+  const int n = scan.size();
+  const float* ranges = scan.ranges.data();
+  const __m512d reach_v = _mm512_set1_pd(reach), three = _mm512_set1_pd(3.0);
+  for (int j = 1; j < n; j += 8) {
+    const __mmask8 lanes = static_cast<__mmask8>(n - j >= 8 ? 0xFF : (1u << (n - j)) - 1);
+    const __m512d r = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(lanes, ranges + j - 1));
+    const __m512d threshold =
+        _mm512_add_pd(_mm512_mul_pd(r, reach_v), _mm512_mul_pd(three, sigma_at_avx512(r, c)));
+    const __mmask8 jump =
+        _mm512_cmp_pd_mask(_mm512_maskz_loadu_pd(lanes, steps + j), threshold, _CMP_GT_OQ);
+    _mm_mask_storeu_epi8(breaks + j, lanes, _mm_maskz_set1_epi8(jump, 1));
+  }
+}
+
+/// neighbour_steps() eight readings at a time (the same norms).
+LAYERSCAN_AVX512 void steps_avx512(const Eigen::Vector2d* p, int n, double* steps) {
+  const double* xy = p[0].data();
+  for (int j = 1; j < n; j += 8) {
+    const int m = std::min(8, n - j);
+    __m512d x0, y0, x1, y1;
+    load_points_avx512(xy, j - 1, m, x0, y0);
+    load_points_avx512(xy, j, m, x1, y1);
+    const __m512d dx = _mm512_sub_pd(x1, x0), dy = _mm512_sub_pd(y1, y0);
+    _mm512_mask_storeu_pd(
+        steps + j, static_cast<__mmask8>((1u << m) - 1),
+        _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy))));
+  }
+}
+
+LAYERSCAN_AVX512_KERNELS_END
+#endif
+
+}  // namespace
+
+void neighbour_steps(const std::vector<Eigen::Vector2d>& points, std::vector<double>& steps) {
+  steps.resize(points.size());
+  if (points.empty()) return;
+  steps[0] = 0;
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) {
+    steps_avx512(points.data(), static_cast<int>(points.size()), steps.data());
+    return;
+  }
+#endif
+  for (std::size_t j = 1; j < points.size(); ++j) steps[j] = (points[j] - points[j - 1]).norm();
+}
+
+void detect_clusters(const Scan& scan, const std::vector<double>& steps,
+                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
   clusters.clear();
+  const int n = scan.size();
+  // breakpoint_threshold() with its sines taken once per scan, for every pair of neighbours.
   const double dphi = std::abs(scan.angle_increment);
-  // breakpoint_threshold() with its sines taken once per scan.
   const double reach = std::sin(dphi) / std::sin(config.lambda - dphi);
-  auto threshold = [&](double r) { return r * reach + 3.0 * config.sigma_at(r); };
+  auto& breaks = segmentation_scratch().breaks;
+  breaks.resize(static_cast<std::size_t>(std::max(n, 1)));
+  breaks[0] = 0;
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512())
+    jumps_avx512(scan, steps.data(), reach, config, breaks.data());
+  else
+#endif
+    jumps(scan, steps.data(), reach, config, breaks.data());
+  // IV.A over the readings.
   int previous = -1;  // last reading with a return
-  for (int j = 0; j < scan.size(); ++j) {
+  for (int j = 0; j < n; ++j) {
     if (!scan.valid(j)) continue;
     if (previous < 0) {
       clusters.push_back({j, j, j > 0 ? ClusterEnd::Rupture : ClusterEnd::ScanBorder});
     } else if (j - previous > 1) {  // no-return readings in between
       clusters.back().last_end = ClusterEnd::Rupture;
       clusters.push_back({j, j, ClusterEnd::Rupture});
-    } else if (step(j) > threshold(scan.ranges[previous])) {
+    } else if (breaks[static_cast<std::size_t>(j)]) {
       clusters.back().last_end = ClusterEnd::Breakpoint;
       clusters.push_back({j, j, ClusterEnd::Breakpoint});
     } else {
@@ -45,28 +131,8 @@ void cut_clusters(const Scan& scan, Step step, const ExtractorConfig& config,
     }
     previous = j;
   }
-  if (!clusters.empty() && clusters.back().last < scan.size() - 1)
+  if (!clusters.empty() && clusters.back().last < n - 1)
     clusters.back().last_end = ClusterEnd::Rupture;
-}
-
-}  // namespace
-
-void detect_clusters(const Scan& scan, const std::vector<Eigen::Vector2d>& points,
-                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
-  cut_clusters(
-      scan, [&](int j) { return (points[j] - points[j - 1]).norm(); }, config, clusters);
-}
-
-void neighbour_steps(const std::vector<Eigen::Vector2d>& points, std::vector<double>& steps) {
-  steps.resize(points.size());
-  if (!points.empty()) steps[0] = 0;
-  for (std::size_t j = 1; j < points.size(); ++j) steps[j] = (points[j] - points[j - 1]).norm();
-}
-
-void detect_clusters(const Scan& scan, const std::vector<double>& steps,
-                     const ExtractorConfig& config, std::vector<Cluster>& clusters) {
-  cut_clusters(
-      scan, [&](int j) { return steps[static_cast<std::size_t>(j)]; }, config, clusters);
 }
 
 }  // namespace layerscan

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 #include "layerscan/virtual_laser.hpp"
 #include "scratch.hpp"
@@ -120,23 +121,6 @@ LAYERSCAN_AVX512 void supports_avx512(const double* x, const double* y, const do
 }
 
 LAYERSCAN_AVX512_KERNELS_BEGIN
-
-/// sigma_at(r) for eight ranges: the measured value of r's metre where there is one, else the
-/// model's (the same operations as ExtractorConfig::sigma_at).
-LAYERSCAN_AVX512 inline __m512d sigma_at_avx512(__m512d r, const ExtractorConfig& c) {
-  const __m512d model = _mm512_add_pd(
-      _mm512_set1_pd(c.sigma_r), _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(c.sigma_r2), r), r));
-  if (!c.noise_measured) return model;
-  constexpr int last_bin = ExtractorConfig::kNoiseBins - 1;
-  // r >= 0 here (a norm); r >= last_bin takes the last bin, as sigma_at does.
-  const __m256i bin = _mm512_cvttpd_epi32(_mm512_min_pd(r, _mm512_set1_pd(last_bin)));
-  static_assert(ExtractorConfig::kNoiseBins == 16, "one zmm of floats holds the table");
-  const __m512 table = _mm512_loadu_ps(c.measured_sigma.data());
-  const __m256 measured =
-      _mm512_castps512_ps256(_mm512_permutexvar_ps(_mm512_castsi256_si512(bin), table));
-  const __mmask8 has = _mm256_cmp_ps_mask(measured, _mm256_setzero_ps(), _CMP_GT_OQ);
-  return _mm512_mask_blend_pd(has, model, _mm512_cvtps_pd(measured));
-}
 
 /// noise_excess(|arc[i +- 1] - arc[i]|, sigma_at(|p_i|), c) for the readings first..last, eight
 /// at a time (the same operations in the same order: the same allowances to the bit).

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 #include "scratch.hpp"
 
@@ -49,17 +50,6 @@ std::size_t deviations(const Eigen::Vector2d* p, int first, int last, double* va
 
 #if LAYERSCAN_HAS_AVX512_CLONES
 LAYERSCAN_AVX512_KERNELS_BEGIN
-
-/// Points j .. j + n - 1 (n <= 8) of interleaved x, y as an x and a y vector.
-LAYERSCAN_AVX512 inline void load_points_avx512(const double* xy, int j, int n, __m512d& x,
-                                                __m512d& y) {
-  const __mmask8 lo = static_cast<__mmask8>(n >= 4 ? 0xFF : (1u << (2 * n)) - 1);
-  const __mmask8 hi = static_cast<__mmask8>(n >= 8 ? 0xFF : n <= 4 ? 0 : (1u << (2 * (n - 4))) - 1);
-  const __m512d a = _mm512_maskz_loadu_pd(lo, xy + 2 * j);
-  const __m512d b = _mm512_maskz_loadu_pd(hi, xy + 2 * j + 8);
-  x = _mm512_permutex2var_pd(a, _mm512_set_epi64(14, 12, 10, 8, 6, 4, 2, 0), b);
-  y = _mm512_permutex2var_pd(a, _mm512_set_epi64(15, 13, 11, 9, 7, 5, 3, 1), b);
-}
 
 /// deviations() eight readings at a time: the same operations, the same values in the same
 /// order (kept lanes compressed to the front).

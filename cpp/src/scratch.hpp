@@ -138,7 +138,8 @@ struct SegmentationScratch {
   double dirs_angle_min = NAN, dirs_increment = NAN;    ///< the grid dirs were made for
   std::vector<float> window;                            ///< its median filter
   std::vector<Cluster> clusters;
-  std::vector<double> steps;  ///< distances between neighbouring readings (the detector's)
+  std::vector<double> steps;         ///< distances between neighbouring readings (the detector's)
+  std::vector<std::uint8_t> breaks;  ///< ... and where they jump (detect_clusters)
   Curvature curvature;
   ExtractorConfig measured;    ///< the config with the scan's own noise
   std::vector<double> arc;     ///< adaptive_curvature: length along the scan (kCurvaturePad around)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "layerscan/breakpoints.hpp"
@@ -88,6 +89,65 @@ TEST(Segmentation, BreakpointThresholdGrowsWithRange) {
   EXPECT_GT(far, near);
   EXPECT_NEAR(near, 1.0 * std::sin(0.005) / std::sin(c.lambda - 0.005) + 3 * c.sigma_at(1.0),
               1e-12);
+}
+
+TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
+  // Noisy rooms with readings of no return (NaN, inf, 0, beyond range_max) here and there, with
+  // the model's noise and with a noise measured per metre: every reading with a return starts a
+  // cluster or extends the last one exactly as IV.A reads, pair by pair.
+  std::mt19937 rng(5);
+  int compared = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    std::uniform_real_distribution<double> u(-1, 1);
+    const std::vector<scans::Segment> walls = {
+        {Vector2d(-1, -3 + u(rng)), Vector2d(6, -3)},
+        {Vector2d(6, -3), Vector2d(6, 3 + u(rng))},
+        {Vector2d(6, 3), Vector2d(-1, 3)},
+        {Vector2d(2 + u(rng), -1), Vector2d(2.5, -0.5 + 0.3 * u(rng))}};
+    auto scan = scans::cast(-M_PI / 2, M_PI / 2, M_PI / (180 + 60 * (trial % 4)), walls, {}, 7.0);
+    std::normal_distribution<double> noise(0, 0.005 + 0.01 * (trial % 3));
+    std::uniform_int_distribution<int> gap(0, 40);
+    const float bad[] = {std::numeric_limits<float>::quiet_NaN(),
+                         std::numeric_limits<float>::infinity(), 0.0f, 9.0f};
+    for (auto& r : scan.ranges) r = static_cast<float>(r + noise(rng));
+    for (std::size_t j = 0; j < scan.ranges.size(); ++j)
+      if (gap(rng) == 0) scan.ranges[j] = bad[j % 4];
+    scan = layerscan::make_scan(scan.ranges, scan.angle_min, scan.angle_increment, 0.1, 7.0);
+    layerscan::ExtractorConfig c;
+    c.sigma_r2 = trial % 2 ? 0.002 : 0.0;
+    if (trial % 3 == 1) {
+      c.noise_measured = true;
+      for (int b = 0; b < layerscan::ExtractorConfig::kNoiseBins; ++b)
+        c.measured_sigma[static_cast<std::size_t>(b)] =
+            b % 3 == 2 ? 0.0f : 0.002f + 0.01f * (b % 4);
+    }
+    std::vector<Vector2d> p;
+    for (int j = 0; j < scan.size(); ++j)
+      p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
+                  Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j))));
+    std::vector<layerscan::Cluster> literal;
+    int previous = -1;
+    for (int j = 0; j < scan.size(); ++j) {
+      if (!scan.valid(j)) continue;
+      const bool joins =
+          previous == j - 1 &&
+          (p[j] - p[previous]).norm() <=
+              layerscan::breakpoint_threshold(scan.ranges[static_cast<std::size_t>(previous)],
+                                              std::abs(scan.angle_increment), c);
+      if (joins)
+        literal.back().last = j;
+      else
+        literal.push_back({j, j});
+      previous = j;
+    }
+    const auto clusters = layerscan::detect_clusters(scan, p, c);
+    ASSERT_EQ(clusters.size(), literal.size()) << "trial " << trial;
+    for (std::size_t k = 0; k < literal.size(); compared += literal[k++].size()) {
+      ASSERT_EQ(clusters[k].first, literal[k].first) << "trial " << trial << " cluster " << k;
+      ASSERT_EQ(clusters[k].last, literal[k].last) << "trial " << trial << " cluster " << k;
+    }
+  }
+  EXPECT_GT(compared, 5000);  // readings
 }
 
 TEST(Segmentation, LineFitRecoversNormalFormAndCovariance) {
