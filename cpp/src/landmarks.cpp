@@ -113,15 +113,23 @@ class Readings {
  public:
   Readings(const std::vector<Eigen::Vector2d>& points, const Cluster& cluster)
       : p(points), cl(cluster), origin_(points[cluster.first]) {
-    sums_.reserve(static_cast<std::size_t>(cl.size()) + 1);
-    std::array<double, 5> s{};
-    sums_.push_back(s);
-    for (int j = cl.first; j <= cl.last; ++j) {
-      const Eigen::Vector2d q = p[j] - origin_;
-      s = {s[0] + q.x(), s[1] + q.y(), s[2] + q.x() * q.x(), s[3] + q.x() * q.y(),
-           s[4] + q.y() * q.y()};
-      sums_.push_back(s);
+    // The five running sums stay in registers (no chain through memory).
+    const auto n = static_cast<std::size_t>(cl.size());
+    sums_.resize(5 * (n + 1));
+    for (std::size_t row = 0; row < 5; ++row) sums_[row * (n + 1)] = 0;
+    double* const x = sums_.data() + 1;
+    double *const y = x + (n + 1), *const xx = y + (n + 1), *const xy = xx + (n + 1),
+                  *const yy = xy + (n + 1);
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const Eigen::Vector2d q = p[static_cast<std::size_t>(cl.first) + j] - origin_;
+      x[j] = sx += q.x();
+      y[j] = sy += q.y();
+      xx[j] = sxx += q.x() * q.x();
+      xy[j] = sxy += q.x() * q.y();
+      yy[j] = syy += q.y() * q.y();
     }
+    stride_ = n + 1;
   }
 
   const std::vector<Eigen::Vector2d>& p;  ///< the scan's readings
@@ -155,12 +163,18 @@ class Readings {
 
  private:
   std::array<double, 5> sum(int a, int b) const {
-    const auto& hi = sums_[static_cast<std::size_t>(b - cl.first) + 1];
-    const auto& lo = sums_[static_cast<std::size_t>(a - cl.first)];
-    return {hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], hi[3] - lo[3], hi[4] - lo[4]};
+    const double* row = sums_.data();
+    const auto hi = static_cast<std::size_t>(b - cl.first) + 1,
+               lo = static_cast<std::size_t>(a - cl.first);
+    std::array<double, 5> out;
+    for (std::size_t k = 0; k < 5; ++k, row += stride_) out[k] = row[hi] - row[lo];
+    return out;
   }
   Eigen::Vector2d origin_;
-  scratch_vector<std::array<double, 5>> sums_;
+  std::size_t stride_ = 0;
+  /// Five rows (x, y, xx, xy, yy) of stride_ prefix sums: a row's k-th value sums the cluster's
+  /// first k readings.
+  scratch_vector<double> sums_;
 };
 
 /// Two straight pieces that meet, rather than a curve (section IV.C: real corners are due to a
