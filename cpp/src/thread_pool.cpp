@@ -48,8 +48,8 @@ void ThreadPool::run_task(int i) {
   if (++finished_ == count_) done_.notify_all();
 }
 
-void ThreadPool::take_share(bool each) {
-  if (each) {  // on_each_thread: this thread's one run
+void ThreadPool::take_share(bool each, unsigned generation) {
+  if (each) {  // on_each_thread: this thread's one run (its call cannot end without it)
     run_task(0);
     return;
   }
@@ -57,7 +57,9 @@ void ThreadPool::take_share(bool each) {
     int i;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (next_ >= count_) return;
+      // A worker that woke for a call may get here only after that call has ended (its indices
+      // all taken by the others) and the next one has begun: it takes nothing from that one.
+      if (generation_ != generation || next_ >= count_) return;
       i = next_++;
     }
     run_task(i);
@@ -75,11 +77,12 @@ void ThreadPool::work() {
       seen = generation_;
       each = each_;
     }
-    take_share(each);
+    take_share(each, seen);
   }
 }
 
 void ThreadPool::run(const TaskRef& task, int count, bool each) {
+  unsigned generation;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     task_ = &task;
@@ -88,10 +91,10 @@ void ThreadPool::run(const TaskRef& task, int count, bool each) {
     finished_ = 0;
     error_ = nullptr;
     each_ = each;
-    ++generation_;
+    generation = ++generation_;
   }
   wake_.notify_all();
-  take_share(each);
+  take_share(each, generation);
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return finished_ == count_; });
   task_ = nullptr;

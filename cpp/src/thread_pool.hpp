@@ -47,8 +47,10 @@ class ThreadPool {
 
  private:
   void work();
-  void run_task(int i);        ///< task(i), its exception kept, its end counted
-  void take_share(bool each);  ///< a thread's part: one run (each), or indices until none left
+  void run_task(int i);  ///< task(i), its exception kept, its end counted
+  /// A thread's part of the call of that generation: one run (each), or its indices until
+  /// none are left.
+  void take_share(bool each, unsigned generation);
   /// Hands task to the workers (count indices, or with each one share per thread), takes part,
   /// waits for all and rethrows the first exception. Called with call_mutex_ held.
   void run(const TaskRef& task, int count, bool each);

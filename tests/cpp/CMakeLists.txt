@@ -8,7 +8,7 @@ function(layerscan_add_test name)
   target_include_directories(${name} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   layerscan_set_warnings(${name})
   layerscan_set_sanitizers(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)  # a hang fails
 endfunction()
 
 layerscan_add_test(test_config)

@@ -2,6 +2,7 @@
 // The extractor's thread pool (cpp/src/thread_pool.hpp): every index once, every thread once.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <set>
@@ -37,6 +38,22 @@ TEST(ThreadPool, OnEachThreadRunsOnceOnEveryThread) {
       pool.parallel_for(7, [](int) {});  // the two kinds of call interleave
     }
   }
+}
+
+TEST(ThreadPool, ManyShortCallsOfBothKindsInterleave) {
+  // More threads than cores, and calls far shorter than a time slice: a worker often wakes for
+  // a call that the others have finished already and must take nothing from the next one (it
+  // once ran the next on_each_thread's task as parallel_for indices, too often, and the caller
+  // waited for ever). ctest's timeout turns such a hang into a failure.
+  ThreadPool pool(2 * static_cast<int>(std::max(2u, std::thread::hardware_concurrency())));
+  std::vector<std::atomic<int>> hits(3);
+  for (int round = 0; round < 4000; ++round) {
+    std::atomic<int> runs{0};
+    pool.on_each_thread([&](int) { ++runs; });
+    ASSERT_EQ(runs.load(), pool.size()) << "round " << round;
+    pool.parallel_for(3, [&](int i) { ++hits[static_cast<std::size_t>(i)]; });
+  }
+  for (const auto& h : hits) EXPECT_EQ(h.load(), 4000);
 }
 
 TEST(ThreadPool, ExceptionsReachTheCaller) {
