@@ -11,28 +11,27 @@ namespace layerscan {
 
 namespace {
 
-/// A symmetric 3 x 3 matrix summed from outer products a a^T, solved by its Cholesky factors in
-/// closed form (the normal equations of the circle fits; no allocation, no pivoting).
+/// A symmetric 3 x 3 matrix summed from outer products a a^T, solved in closed form by its
+/// adjugate (the normal equations of the circle fits; no allocation, no pivoting, and one
+/// division where Cholesky factors chain three square roots and nine divisions).
 struct Symmetric3 {
   double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0;
   void add(double a0, double a1, double a2) {
     m00 += a0 * a0, m01 += a0 * a1, m02 += a0 * a2;
     m11 += a1 * a1, m12 += a1 * a2, m22 += a2 * a2;
   }
-  /// x with M x = b; empty unless M is positive definite.
+  /// x with M x = b; empty unless M is positive definite (its leading minors m00, m00 m11 -
+  /// m01^2 and det positive, Sylvester's criterion).
   std::optional<Eigen::Vector3d> solve(const Eigen::Vector3d& b) const {
-    if (!(m00 > 0)) return std::nullopt;
-    const double l00 = std::sqrt(m00), l10 = m01 / l00, l20 = m02 / l00;
-    const double d11 = m11 - l10 * l10;
-    if (!(d11 > 0)) return std::nullopt;
-    const double l11 = std::sqrt(d11), l21 = (m12 - l20 * l10) / l11;
-    const double d22 = m22 - l20 * l20 - l21 * l21;
-    if (!(d22 > 0)) return std::nullopt;
-    const double l22 = std::sqrt(d22);
-    const double y0 = b(0) / l00, y1 = (b(1) - l10 * y0) / l11,
-                 y2 = (b(2) - l20 * y0 - l21 * y1) / l22;
-    const double x2 = y2 / l22, x1 = (y1 - l21 * x2) / l11, x0 = (y0 - l10 * x1 - l20 * x2) / l00;
-    return Eigen::Vector3d(x0, x1, x2);
+    const double c00 = m11 * m22 - m12 * m12, c01 = m02 * m12 - m01 * m22,
+                 c02 = m01 * m12 - m02 * m11, c11 = m00 * m22 - m02 * m02,
+                 c12 = m01 * m02 - m00 * m12, c22 = m00 * m11 - m01 * m01;
+    const double det = m00 * c00 + m01 * c01 + m02 * c02;
+    if (!(m00 > 0) || !(c22 > 0) || !(det > 0)) return std::nullopt;
+    const double inv = 1.0 / det;
+    return Eigen::Vector3d((c00 * b(0) + c01 * b(1) + c02 * b(2)) * inv,
+                           (c01 * b(0) + c11 * b(1) + c12 * b(2)) * inv,
+                           (c02 * b(0) + c12 * b(1) + c22 * b(2)) * inv);
   }
 };
 
