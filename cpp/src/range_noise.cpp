@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
@@ -91,6 +92,46 @@ LAYERSCAN_AVX512 std::size_t deviations_avx512(const Eigen::Vector2d* p, int fir
   return count;
 }
 
+/// The k-th smallest of values[0..n) (values finite), by quickselect with three-way partitions
+/// eight values at a time: each pass compresses the values below and above the pivot into the
+/// two buffers the pass does not read (a, b, c hold n values each; a holds the input, and all
+/// three are overwritten). The same value as std::nth_element's, without its mispredicted
+/// branches.
+LAYERSCAN_AVX512 double kth_smallest_avx512(double* a, double* b, double* c, int n, int k) {
+  double* in = a;
+  double* below = b;
+  double* above = c;
+  while (n > 16) {
+    // The median of three as the pivot.
+    const double x = in[0], y = in[n / 2], z = in[n - 1];
+    const double pivot = std::max(std::min(x, y), std::min(std::max(x, y), z));
+    const __m512d p = _mm512_set1_pd(pivot);
+    int lo = 0, hi = 0;
+    for (int i = 0; i < n; i += 8) {
+      const __mmask8 lanes = static_cast<__mmask8>(n - i >= 8 ? 0xFF : (1u << (n - i)) - 1);
+      const __m512d v = _mm512_maskz_loadu_pd(lanes, in + i);
+      const __mmask8 less = lanes & _mm512_cmp_pd_mask(v, p, _CMP_LT_OQ);
+      const __mmask8 more = lanes & _mm512_cmp_pd_mask(v, p, _CMP_GT_OQ);
+      _mm512_mask_compressstoreu_pd(below + lo, less, v);
+      _mm512_mask_compressstoreu_pd(above + hi, more, v);
+      lo += __builtin_popcount(less);
+      hi += __builtin_popcount(more);
+    }
+    if (k < lo) {  // below the pivot: the next pass reads below, writes into the other two
+      n = lo;
+      std::swap(in, below);
+    } else if (k < n - hi) {
+      return pivot;  // one of the values equal to it
+    } else {
+      k -= n - hi;
+      n = hi;
+      std::swap(in, above);
+    }
+  }
+  std::nth_element(in, in + k, in + n);
+  return in[k];
+}
+
 LAYERSCAN_AVX512_KERNELS_END
 #endif
 
@@ -139,6 +180,12 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
   auto& grouped_r2 = scratch.deviation_r2_grouped;
   grouped.resize(count);
   grouped_r2.resize(count);
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (vector_kernel) {  // the median's work space
+    scratch.select_b.resize(count);
+    scratch.select_c.resize(count);
+  }
+#endif
   std::array<std::size_t, kBins> next{};
   for (int b = 0; b < kBins; ++b) next[b] = start[b];
   for_each_run([&](std::size_t b, std::size_t from, std::size_t to) {
@@ -158,10 +205,21 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
     const auto first = grouped.begin() + static_cast<std::ptrdiff_t>(start[b]);
     const int n = static_cast<int>(start[b + 1] - start[b]);
     if (n < kMinPerBin) continue;
-    std::nth_element(first, first + n / 2, first + n);  // the median, whatever the order
-    double r2_sum = 0;                                  // in the readings' order
+    // The median, whatever the order.
+    double median;
+#if LAYERSCAN_HAS_AVX512_CLONES
+    if (vector_kernel) {
+      median =
+          kth_smallest_avx512(&*first, scratch.select_b.data(), scratch.select_c.data(), n, n / 2);
+    } else
+#endif
+    {
+      std::nth_element(first, first + n / 2, first + n);
+      median = first[n / 2];
+    }
+    double r2_sum = 0;  // in the readings' order
     for (std::size_t k = start[b]; k < start[b + 1]; ++k) r2_sum += grouped_r2[k];
-    const double sigma = first[n / 2] / kChordFactor, x = r2_sum / n, w = n;
+    const double sigma = median / kChordFactor, x = r2_sum / n, w = n;
     per_metre[static_cast<std::size_t>(b)] = static_cast<float>(std::max(sigma, c.sigma_r));
     sw += w, sx += w * x, sy += w * sigma, sxx += w * x * x, sxy += w * x * sigma;
     samples += n;

@@ -16,8 +16,9 @@ void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
   for (auto* v : {&s.dirs, &s.points, &s.filtered, &s.both}) v->reserve(n);
   s.window.reserve(std::min(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1, n));
   s.clusters.reserve(n);
-  for (auto* v : {&s.steps, &s.curvature.kappa, &s.excess_f, &s.excess_b, &s.deviation,
-                  &s.deviation_grouped, &s.deviation_r2, &s.deviation_r2_grouped})
+  for (auto* v :
+       {&s.steps, &s.curvature.kappa, &s.excess_f, &s.excess_b, &s.deviation, &s.deviation_grouped,
+        &s.deviation_r2, &s.deviation_r2_grouped, &s.select_b, &s.select_c})
     v->reserve(n);
   for (auto* v : {&s.arc, &s.xs, &s.ys}) v->reserve(n + 2 * kCurvaturePad);
   s.curvature.k_forward.reserve(n);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -12,6 +13,7 @@
 #include "layerscan/extractor.hpp"
 #include "layerscan/landmarks.hpp"
 #include "layerscan/line_fit.hpp"
+#include "layerscan/range_noise.hpp"
 #include "layerscan/virtual_laser.hpp"
 #include "scans.hpp"
 
@@ -148,6 +150,81 @@ TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
     }
   }
   EXPECT_GT(compared, 5000);  // readings
+}
+
+// The scan's noise (range_noise.hpp) read literally: each interior reading's distance to the
+// chord of its neighbours over the sine between ray and surface (at least 0.3), its median per
+// metre of range over sqrt(3/2) times the median of |N(0, 1)| (metres with 20 readings or more).
+std::array<float, layerscan::ExtractorConfig::kNoiseBins> literal_noise_per_metre(
+    const std::vector<Vector2d>& p, const std::vector<layerscan::Cluster>& clusters,
+    const layerscan::ExtractorConfig& c) {
+  constexpr int bins = layerscan::ExtractorConfig::kNoiseBins;
+  std::vector<std::vector<double>> values(bins);
+  for (const auto& cl : clusters)
+    for (int i = cl.first + 1; i < cl.last; ++i) {
+      const Vector2d chord = p[i + 1] - p[i - 1], w = p[i] - p[i - 1];
+      const double len = chord.norm(), r = p[i].norm();
+      if (!(len > 0) || !(r > 0)) continue;
+      const double deviation = std::abs(chord.x() * w.y() - chord.y() * w.x());
+      const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x());
+      values[static_cast<std::size_t>(std::min(r, bins - 1.0))].push_back(
+          deviation * r / std::max(across, 0.3 * len * r));
+    }
+  std::array<float, bins> out{};
+  for (int b = 0; b < bins; ++b) {
+    auto& v = values[static_cast<std::size_t>(b)];
+    if (v.size() < 20) continue;
+    std::sort(v.begin(), v.end());
+    out[static_cast<std::size_t>(b)] =
+        static_cast<float>(std::max(v[v.size() / 2] / (0.6745 * 1.224744871391589), c.sigma_r));
+  }
+  return out;
+}
+
+TEST(Segmentation, MeasuredNoiseIsTheMedianDeviationPerMetre) {
+  // Rooms 2-9 m deep with sigma(r) = 3 mm + 0.5 mm r^2, some with ranges quantised to 1 cm (many
+  // equal deviations: the median's three-way partitions): the per-metre noise equals the
+  // literal medians, and lies near the truth where the walls face the sensor.
+  std::mt19937 rng(17);
+  int metres = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    std::uniform_real_distribution<double> u(-1, 1);
+    const double depth = 2 + 7 * (trial % 8) / 7.0;
+    const std::vector<scans::Segment> walls = {{Vector2d(depth, -6), Vector2d(depth, 6 + u(rng))},
+                                               {Vector2d(-1, -1.5 - u(rng)), Vector2d(9, -1.5)},
+                                               {Vector2d(-1, 2), Vector2d(9, 2)}};
+    auto scan = scans::cast(-M_PI / 2, M_PI / 2, M_PI / 720, walls, {}, 30.0);
+    for (auto& r : scan.ranges) {
+      std::normal_distribution<double> noise(0, 0.003 + 0.0005 * r * r);
+      r = static_cast<float>(r + noise(rng));
+      if (trial % 3 == 2) r = static_cast<float>(std::round(r * 100.0) / 100.0);
+    }
+    layerscan::ExtractorConfig c;
+    c.sigma_r = 0.001;
+    c.sigma_r2 = 0.0;
+    c.range_max = 30;
+    std::vector<Vector2d> p;
+    for (int j = 0; j < scan.size(); ++j)
+      p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
+                  Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j))));
+    const auto clusters = layerscan::detect_clusters(scan, p, c);
+    const auto noise = layerscan::estimate_noise(p, clusters, c);
+    const auto literal = literal_noise_per_metre(p, clusters, c);
+    for (int b = 0; b < layerscan::ExtractorConfig::kNoiseBins; ++b) {
+      const auto k = static_cast<std::size_t>(b);
+      ASSERT_EQ(noise.per_metre[k], literal[k]) << "trial " << trial << " metre " << b;
+      metres += literal[k] > 0;
+    }
+    // The back wall, seen head on: its metre's noise within 25 % of the truth, up to 6 m (where
+    // the noise stays below the readings' spacing; beyond, the chord of noisy neighbours tilts
+    // and the estimate falls short).
+    if (trial % 3 != 2 && depth < 6) {
+      const auto back = static_cast<std::size_t>(depth);
+      const double truth = 0.003 + 0.0005 * (back + 0.5) * (back + 0.5);
+      EXPECT_NEAR(noise.per_metre[back], truth, 0.25 * truth) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(metres, 60);
 }
 
 TEST(Segmentation, LineFitRecoversNormalFormAndCovariance) {
