@@ -61,30 +61,9 @@ inline __attribute__((always_inline)) NormalSums gauss_newton_sums_impl(const Ei
   return {{uxx, uxy, ux, uyy, uy, count}, Eigen::Vector3d(ex, ey, e)};
 }
 
-#if LAYERSCAN_HAS_AVX512_CLONES
-LAYERSCAN_AVX512 NormalSums gauss_newton_sums_avx512(const Eigen::Vector2d* p, int first, int last,
-                                                     double ox, double oy, double r) {
-  return gauss_newton_sums_impl(p, first, last, ox, oy, r);
-}
-#endif
-
-NormalSums gauss_newton_sums(const Eigen::Vector2d* p, int first, int last,
-                             const Eigen::Vector2d& centre, double r) {
-#if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) return gauss_newton_sums_avx512(p, first, last, centre.x(), centre.y(), r);
-#endif
-  return gauss_newton_sums_impl(p, first, last, centre.x(), centre.y(), r);
-}
-
-}  // namespace
-
-std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last) {
-  if (last - first + 1 < 3) return std::nullopt;
-  return fit_circle(p, first, last, spread_of(p, first, last));
-}
-
-std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last,
-                                       const Spread& spread) {
+/// fit_circle, its loops over the points vectorised (reductions) wherever it is compiled.
+inline __attribute__((always_inline)) std::optional<CurveSegment> fit_circle_impl(
+    const Eigen::Vector2d* p, int first, int last, const Spread& spread) {
   const int n = last - first + 1;
   if (n < 3) return std::nullopt;
   // Centred data for conditioning.
@@ -93,14 +72,16 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   if (!(axes.least > 1e-12 * axes.most)) return std::nullopt;  // collinear: no circle
   // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense, by its normal equations
   // (centred data keep them well conditioned).
-  Symmetric3 kasa;
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  double xx = 0, xy = 0, x = 0, yy = 0, y = 0, bx = 0, by = 0, b = 0;
+  const double mx = mean.x(), my = mean.y();
+#pragma omp simd reduction(+ : xx, xy, x, yy, y, bx, by, b)
   for (int j = first; j <= last; ++j) {
-    const Eigen::Vector2d q = p[j] - mean;
-    kasa.add(q.x(), q.y(), 1.0);
-    rhs -= Eigen::Vector3d(q.x(), q.y(), 1.0) * q.squaredNorm();
+    const double qx = p[j].x() - mx, qy = p[j].y() - my, q2 = qx * qx + qy * qy;
+    xx += qx * qx, xy += qx * qy, x += qx, yy += qy * qy, y += qy;
+    bx -= qx * q2, by -= qy * q2, b -= q2;
   }
-  const auto sol = kasa.solve(rhs);
+  const Symmetric3 kasa{xx, xy, x, yy, y, static_cast<double>(n)};
+  const auto sol = kasa.solve(Eigen::Vector3d(bx, by, b));
   if (!sol) return std::nullopt;
   Eigen::Vector2d c(-(*sol)(0) / 2, -(*sol)(1) / 2);
   double r2 = c.squaredNorm() - (*sol)(2);
@@ -109,7 +90,7 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   // Gauss-Newton on the geometric distances |q - c| - r: the Jacobian's rows are
   // (-u_x, -u_y, -1), u the unit vector from the centre to the point.
   for (int it = 0; it < 10; ++it) {
-    const NormalSums sums = gauss_newton_sums(p.data(), first, last, mean + c, r);
+    const NormalSums sums = gauss_newton_sums_impl(p, first, last, mx + c.x(), my + c.y(), r);
     const auto step = sums.normal.solve(sums.rhs);
     if (!step || !step->allFinite()) break;
     c += step->head<2>();
@@ -132,12 +113,37 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
   s.first = first;
   s.last = last;
   double sum = 0;
+  const double cx = s.center.x(), cy = s.center.y();
+#pragma omp simd reduction(+ : sum)
   for (int j = first; j <= last; ++j) {
-    const double e = (p[j] - s.center).norm() - r;
+    const double dx = p[j].x() - cx, dy = p[j].y() - cy;
+    const double e = std::sqrt(dx * dx + dy * dy) - r;
     sum += e * e;
   }
   s.residual = std::sqrt(sum / n);
   return s;
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512 std::optional<CurveSegment> fit_circle_avx512(const Eigen::Vector2d* p, int first,
+                                                               int last, const Spread& spread) {
+  return fit_circle_impl(p, first, last, spread);
+}
+#endif
+
+}  // namespace
+
+std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last,
+                                       const Spread& spread) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return fit_circle_avx512(p.data(), first, last, spread);
+#endif
+  return fit_circle_impl(p.data(), first, last, spread);
+}
+
+std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last) {
+  if (last - first + 1 < 3) return std::nullopt;
+  return fit_circle(p, first, last, spread_of(p, first, last));
 }
 
 }  // namespace layerscan
