@@ -312,6 +312,31 @@ def test_real_carmen_logs_give_lines_in_most_scans():
     assert np.mean(np.asarray(counts) > 0) > 0.9 and 1.5 < np.mean(counts) < 8
 
 
+@pytest.mark.skipif(
+    not (SHARED / "ple_radish_carmen_logs").is_dir(), reason="the real-data kit is not present"
+)
+def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_lines():
+    # Scan-to-scan repeatability (tests/bench/laser_repeatability.py) on two whole logs, one at
+    # 1 deg (Intel, 910 scans) and one at 0.5 deg (Freiburg 101, 292): the sick_lms preset's
+    # lines come back as often as laser_line_extraction's split-and-merge lines (within 0.01),
+    # with at least 0.85 times as many, and 40 % of its real corners come back (0.45 and 0.50
+    # measured).
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    from laser_repeatability import LOGS, repeatability
+    from split_and_merge import SplitAndMerge
+
+    ours = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
+    for log in (LOGS[0], LOGS[3]):
+        records = read_carmen(SHARED / log)
+        theirs = repeatability(records, "split_and_merge", SplitAndMerge())
+        mine = repeatability(records, "layerscan", ours)
+        assert mine["line_repeatability"] >= theirs["line_repeatability"] - 0.01, (log, mine, theirs)
+        assert mine["lines_per_scan"] >= 0.85 * theirs["lines_per_scan"], (log, mine, theirs)
+        assert mine["corner_repeatability"] >= 0.40, (log, mine)
+
+
 DATA = Path(__file__).resolve().parents[1] / "data" / "real"
 
 
