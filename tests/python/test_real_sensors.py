@@ -332,9 +332,10 @@ def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_
         records = read_carmen(SHARED / log)
         theirs = repeatability(records, "split_and_merge", SplitAndMerge())
         mine = repeatability(records, "layerscan", ours)
-        assert mine["line_repeatability"] >= theirs["line_repeatability"] - 0.01, (log, mine, theirs)
-        assert mine["lines_per_scan"] >= 0.85 * theirs["lines_per_scan"], (log, mine, theirs)
-        assert mine["corner_repeatability"] >= 0.40, (log, mine)
+        where = (log, mine, theirs)
+        assert mine["line_repeatability"] >= theirs["line_repeatability"] - 0.01, where
+        assert mine["lines_per_scan"] >= 0.85 * theirs["lines_per_scan"], where
+        assert mine["corner_repeatability"] >= 0.40, where
 
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "real"
