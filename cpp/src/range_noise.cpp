@@ -135,14 +135,10 @@ LAYERSCAN_AVX512 double kth_smallest_avx512(double* a, double* b, double* c, int
 LAYERSCAN_AVX512_KERNELS_END
 #endif
 
-}  // namespace
-
-RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
-                          const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
-  const RangeNoise model{c.sigma_r, c.sigma_r2, 0};
-  // Per-thread scratch (this runs for every layer of every frame): each deviation with its bin,
-  // then grouped by bin, in at most as many values as the scan has readings.
-  SegmentationScratch& scratch = segmentation_scratch();
+/// Every cluster's deviations (deviations()) into scratch.deviation, their bins and squared
+/// ranges beside; their count.
+std::size_t all_deviations(const std::vector<Eigen::Vector2d>& p,
+                           const std::vector<Cluster>& clusters, SegmentationScratch& scratch) {
   auto& values = scratch.deviation;
   auto& bins = scratch.deviation_bin;
   auto& r2 = scratch.deviation_r2;
@@ -150,12 +146,9 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
   bins.resize(p.size());
   r2.resize(p.size());
   std::size_t count = 0;
-#if LAYERSCAN_HAS_AVX512_CLONES
-  const bool vector_kernel = has_avx512();
-#endif
   for (const auto& cl : clusters) {
 #if LAYERSCAN_HAS_AVX512_CLONES
-    if (vector_kernel) {
+    if (has_avx512()) {
       count = deviations_avx512(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(),
                                 r2.data(), count);
       continue;
@@ -164,9 +157,19 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
     count = deviations(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(), r2.data(),
                        count);
   }
-  // Grouped by bin (a stable counting sort): bin b's values and squared ranges are
-  // grouped[start[b] .. start[b + 1]). Neighbouring readings mostly share a metre of range, so
-  // the counts and cursors move once per run of one bin, not once per reading.
+  values.resize(count);
+  bins.resize(count);
+  r2.resize(count);
+  return count;
+}
+
+/// The deviations and squared ranges grouped by bin (a stable counting sort) into
+/// scratch.deviation_grouped and deviation_r2_grouped: bin b's are [start[b], start[b + 1]),
+/// start returned. Neighbouring readings mostly share a metre of range, so the counts and
+/// cursors move once per run of one bin, not once per reading.
+std::array<std::size_t, kBins + 1> group_by_metre(SegmentationScratch& scratch) {
+  const auto& bins = scratch.deviation_bin;
+  const std::size_t count = bins.size();
   auto for_each_run = [&](auto&& f) {
     for (std::size_t from = 0, to = 0; from < count; from = to) {
       while (to < count && bins[to] == bins[from]) ++to;
@@ -176,47 +179,57 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
   std::array<std::size_t, kBins + 1> start{};
   for_each_run([&](std::size_t b, std::size_t from, std::size_t to) { start[b + 1] += to - from; });
   for (int b = 0; b < kBins; ++b) start[b + 1] += start[b];
-  auto& grouped = scratch.deviation_grouped;
-  auto& grouped_r2 = scratch.deviation_r2_grouped;
-  grouped.resize(count);
-  grouped_r2.resize(count);
-#if LAYERSCAN_HAS_AVX512_CLONES
-  if (vector_kernel) {  // the median's work space
-    scratch.select_b.resize(count);
-    scratch.select_c.resize(count);
-  }
-#endif
+  scratch.deviation_grouped.resize(count);
+  scratch.deviation_r2_grouped.resize(count);
   std::array<std::size_t, kBins> next{};
   for (int b = 0; b < kBins; ++b) next[b] = start[b];
+  auto copy = [](const std::vector<double>& from_v, std::size_t from, std::size_t to,
+                 std::vector<double>& into, std::size_t at) {
+    std::copy(from_v.begin() + static_cast<std::ptrdiff_t>(from),
+              from_v.begin() + static_cast<std::ptrdiff_t>(to),
+              into.begin() + static_cast<std::ptrdiff_t>(at));
+  };
   for_each_run([&](std::size_t b, std::size_t from, std::size_t to) {
-    std::copy(values.begin() + static_cast<std::ptrdiff_t>(from),
-              values.begin() + static_cast<std::ptrdiff_t>(to),
-              grouped.begin() + static_cast<std::ptrdiff_t>(next[b]));
-    std::copy(r2.begin() + static_cast<std::ptrdiff_t>(from),
-              r2.begin() + static_cast<std::ptrdiff_t>(to),
-              grouped_r2.begin() + static_cast<std::ptrdiff_t>(next[b]));
+    copy(scratch.deviation, from, to, scratch.deviation_grouped, next[b]);
+    copy(scratch.deviation_r2, from, to, scratch.deviation_r2_grouped, next[b]);
     next[b] += to - from;
   });
+  return start;
+}
+
+/// The median (the upper one of an even count) of values[0..n), whose order it changes.
+double median_of(double* values, int n, SegmentationScratch& scratch) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) {
+    scratch.select_b.resize(static_cast<std::size_t>(n));
+    scratch.select_c.resize(static_cast<std::size_t>(n));
+    return kth_smallest_avx512(values, scratch.select_b.data(), scratch.select_c.data(), n, n / 2);
+  }
+#endif
+  std::nth_element(values, values + n / 2, values + n);
+  return values[n / 2];
+}
+
+}  // namespace
+
+RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
+                          const std::vector<Cluster>& clusters, const ExtractorConfig& c) {
+  const RangeNoise model{c.sigma_r, c.sigma_r2, 0};
+  // Per-thread scratch (this runs for every layer of every frame): each deviation with its bin,
+  // then grouped by bin, in at most as many values as the scan has readings.
+  SegmentationScratch& scratch = segmentation_scratch();
+  all_deviations(p, clusters, scratch);
+  const auto start = group_by_metre(scratch);
+  auto& grouped = scratch.deviation_grouped;
+  const auto& grouped_r2 = scratch.deviation_r2_grouped;
   // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.
   std::array<float, kBins> per_metre{};
   double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
   int samples = 0;
   for (int b = 0; b < kBins; ++b) {
-    const auto first = grouped.begin() + static_cast<std::ptrdiff_t>(start[b]);
     const int n = static_cast<int>(start[b + 1] - start[b]);
     if (n < kMinPerBin) continue;
-    // The median, whatever the order.
-    double median;
-#if LAYERSCAN_HAS_AVX512_CLONES
-    if (vector_kernel) {
-      median =
-          kth_smallest_avx512(&*first, scratch.select_b.data(), scratch.select_c.data(), n, n / 2);
-    } else
-#endif
-    {
-      std::nth_element(first, first + n / 2, first + n);
-      median = first[n / 2];
-    }
+    const double median = median_of(grouped.data() + start[b], n, scratch);
     double r2_sum = 0;  // in the readings' order
     for (std::size_t k = start[b]; k < start[b + 1]; ++k) r2_sum += grouped_r2[k];
     const double sigma = median / kChordFactor, x = r2_sum / n, w = n;
