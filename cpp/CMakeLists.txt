@@ -54,9 +54,12 @@ set_source_files_properties(src/depth_projection.cpp src/cloud_projection.cpp PR
 # jumps as their scalar loops.
 set_property(SOURCE src/cloud_projection.cpp src/curvature.cpp src/range_noise.cpp src/breakpoints.cpp APPEND
              PROPERTY COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
-# The circle fit's Gauss-Newton sums vectorise as reductions (omp simd, no OpenMP runtime).
+# The circle fit's sums over the points vectorise as reductions (omp simd, no OpenMP runtime).
+# Clang reports an omp simd loop it leaves scalar (as it does under the sanitizers of the fuzz
+# build): a missed optimisation, not a fault in the code.
 set_property(SOURCE src/circle_fit.cpp APPEND PROPERTY COMPILE_OPTIONS
-             "$<$<CXX_COMPILER_ID:GNU,Clang>:-fopenmp-simd;-fno-math-errno;-fno-trapping-math>")
+             "$<$<CXX_COMPILER_ID:GNU,Clang>:-fopenmp-simd;-fno-math-errno;-fno-trapping-math>"
+             "$<$<CXX_COMPILER_ID:Clang>:-Wno-pass-failed>")
 
 # layerscan::sim, the RGB-D scene simulator (ray casting, noise models) used to judge accuracy.
 add_library(layerscan_sim STATIC src/sim/raycast.cpp)
