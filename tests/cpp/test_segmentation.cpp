@@ -132,7 +132,7 @@ TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
     for (int j = 0; j < scan.size(); ++j) {
       if (!scan.valid(j)) continue;
       const bool joins =
-          previous == j - 1 &&
+          previous >= 0 && previous == j - 1 &&
           (p[j] - p[previous]).norm() <=
               layerscan::breakpoint_threshold(scan.ranges[static_cast<std::size_t>(previous)],
                                               std::abs(scan.angle_increment), c);
