@@ -29,6 +29,26 @@ int count(const layerscan::Layer& layer, CornerKind kind) {
   return n;
 }
 
+/// A room of three walls with a box's two faces in it, its corners moved by up to 1 m (rng).
+std::vector<scans::Segment> jittered_room(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double left = -3 + u(rng), right = 3 + u(rng), box = 2 + u(rng), tip = 0.3 * u(rng);
+  return {{Vector2d(-1, left), Vector2d(6, -3)},
+          {Vector2d(6, -3), Vector2d(6, right)},
+          {Vector2d(6, 3), Vector2d(-1, 3)},
+          {Vector2d(box, -1), Vector2d(2.5, -0.5 + tip)},
+          {Vector2d(2.5, -0.5), Vector2d(2.2, 0.1)}};
+}
+
+/// The scan's readings in Cartesian coordinates (m).
+std::vector<Vector2d> points_of(const layerscan::Scan& scan) {
+  std::vector<Vector2d> p;
+  for (int j = 0; j < scan.size(); ++j)
+    p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
+                Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j))));
+  return p;
+}
+
 }  // namespace
 
 TEST(Segmentation, StraightWallGivesOneLine) {
@@ -100,12 +120,7 @@ TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
   std::mt19937 rng(5);
   int compared = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    std::uniform_real_distribution<double> u(-1, 1);
-    const std::vector<scans::Segment> walls = {
-        {Vector2d(-1, -3 + u(rng)), Vector2d(6, -3)},
-        {Vector2d(6, -3), Vector2d(6, 3 + u(rng))},
-        {Vector2d(6, 3), Vector2d(-1, 3)},
-        {Vector2d(2 + u(rng), -1), Vector2d(2.5, -0.5 + 0.3 * u(rng))}};
+    const auto walls = jittered_room(rng);
     auto scan = scans::cast(-M_PI / 2, M_PI / 2, M_PI / (180 + 60 * (trial % 4)), walls, {}, 7.0);
     std::normal_distribution<double> noise(0, 0.005 + 0.01 * (trial % 3));
     std::uniform_int_distribution<int> gap(0, 40);
@@ -123,10 +138,7 @@ TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
         c.measured_sigma[static_cast<std::size_t>(b)] =
             b % 3 == 2 ? 0.0f : 0.002f + 0.01f * (b % 4);
     }
-    std::vector<Vector2d> p;
-    for (int j = 0; j < scan.size(); ++j)
-      p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
-                  Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j))));
+    const std::vector<Vector2d> p = points_of(scan);
     std::vector<layerscan::Cluster> literal;
     int previous = -1;
     for (int j = 0; j < scan.size(); ++j) {
@@ -203,10 +215,7 @@ TEST(Segmentation, MeasuredNoiseIsTheMedianDeviationPerMetre) {
     c.sigma_r = 0.001;
     c.sigma_r2 = 0.0;
     c.range_max = 30;
-    std::vector<Vector2d> p;
-    for (int j = 0; j < scan.size(); ++j)
-      p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
-                  Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j))));
+    const std::vector<Vector2d> p = points_of(scan);
     const auto clusters = layerscan::detect_clusters(scan, p, c);
     const auto noise = layerscan::estimate_noise(p, clusters, c);
     const auto literal = literal_noise_per_metre(p, clusters, c);
@@ -307,13 +316,8 @@ TEST(Segmentation, AdaptiveSupportsEqualEquationOneReadLiterally) {
   std::mt19937 rng(11);
   int compared = 0;
   for (int trial = 0; trial < 40; ++trial) {
+    const auto walls = jittered_room(rng);
     std::uniform_real_distribution<double> u(-1, 1);
-    const std::vector<scans::Segment> walls = {
-        {Vector2d(-1, -3 + u(rng)), Vector2d(6, -3)},
-        {Vector2d(6, -3), Vector2d(6, 3 + u(rng))},
-        {Vector2d(6, 3), Vector2d(-1, 3)},
-        {Vector2d(2 + u(rng), -1), Vector2d(2.5, -0.5 + 0.3 * u(rng))},
-        {Vector2d(2.5, -0.5), Vector2d(2.2, 0.1)}};
     const std::vector<scans::Circle> columns = {{Vector2d(3.5 + 0.5 * u(rng), 1.2), 0.25}};
     auto scan = scans::cast(-M_PI / 2, M_PI / 2, M_PI / 360, walls, columns, 80.0);
     std::normal_distribution<double> noise(0, 0.002 + 0.01 * (trial % 4));
@@ -329,10 +333,7 @@ TEST(Segmentation, AdaptiveSupportsEqualEquationOneReadLiterally) {
       for (int b = 0; b < layerscan::ExtractorConfig::kNoiseBins; ++b)
         c.measured_sigma[static_cast<std::size_t>(b)] = b % 4 == 1 ? 0.0f : 0.004f + 0.003f * b;
     }
-    std::vector<Vector2d> p;
-    for (int j = 0; j < scan.size(); ++j)
-      p.push_back(static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) *
-                  Vector2d(std::cos(scan.angle(j)), std::sin(scan.angle(j))));
+    const std::vector<Vector2d> p = points_of(scan);
     const auto clusters = layerscan::detect_clusters(scan, p, c);
     const auto curvature = layerscan::adaptive_curvature(p, clusters, c);
     for (const auto& cl : clusters) {
