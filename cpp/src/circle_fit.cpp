@@ -70,23 +70,34 @@ inline __attribute__((always_inline)) std::optional<CurveSegment> fit_circle_imp
   const auto& [mean, scatter] = spread;
   const Axes axes = axes_of(scatter);
   if (!(axes.least > 1e-12 * axes.most)) return std::nullopt;  // collinear: no circle
-  // Kasa: x^2 + y^2 + D x + E y + F = 0 in the least-squares sense, by its normal equations
-  // (centred data keep them well conditioned).
-  double xx = 0, xy = 0, x = 0, yy = 0, y = 0, bx = 0, by = 0, b = 0;
+  // Taubin's algebraic fit (Chernov's form: the root of a cubic in the moments of the centred
+  // points, by Newton from 0), a start for the geometric fit far less biased than Kasa's on
+  // the short arcs a scan sees.
+  double xx = 0, yy = 0, xy = 0, xz = 0, yz = 0, zz = 0;
   const double mx = mean.x(), my = mean.y();
-#pragma omp simd reduction(+ : xx, xy, x, yy, y, bx, by, b)
+#pragma omp simd reduction(+ : xx, yy, xy, xz, yz, zz)
   for (int j = first; j <= last; ++j) {
-    const double qx = p[j].x() - mx, qy = p[j].y() - my, q2 = qx * qx + qy * qy;
-    xx += qx * qx, xy += qx * qy, x += qx, yy += qy * qy, y += qy;
-    bx -= qx * q2, by -= qy * q2, b -= q2;
+    const double qx = p[j].x() - mx, qy = p[j].y() - my, z = qx * qx + qy * qy;
+    xx += qx * qx, yy += qy * qy, xy += qx * qy, xz += qx * z, yz += qy * z, zz += z * z;
   }
-  const Symmetric3 kasa{xx, xy, x, yy, y, static_cast<double>(n)};
-  const auto sol = kasa.solve(Eigen::Vector3d(bx, by, b));
-  if (!sol) return std::nullopt;
-  Eigen::Vector2d c(-(*sol)(0) / 2, -(*sol)(1) / 2);
-  double r2 = c.squaredNorm() - (*sol)(2);
-  if (!(r2 > 0) || !c.allFinite()) return std::nullopt;
-  double r = std::sqrt(r2);
+  xx /= n, yy /= n, xy /= n, xz /= n, yz /= n, zz /= n;
+  const double mz = xx + yy, cov_xy = xx * yy - xy * xy, var_z = zz - mz * mz;
+  const double a3 = 4 * mz, a2 = -3 * mz * mz - zz;
+  const double a1 = var_z * mz + 4 * cov_xy * mz - xz * xz - yz * yz;
+  const double a0 = xz * (xz * yy - yz * xy) + yz * (yz * xx - xz * xy) - var_z * cov_xy;
+  double eta = 0, value = a0;
+  for (int it = 0; it < 20; ++it) {
+    const double slope = a1 + eta * (2 * a2 + 3 * a3 * eta);
+    const double next = eta - value / slope;
+    if (next == eta || !std::isfinite(next)) break;
+    const double next_value = a0 + next * (a1 + next * (a2 + next * a3));
+    if (std::abs(next_value) >= std::abs(value)) break;
+    eta = next, value = next_value;
+  }
+  const double det = eta * eta - eta * mz + cov_xy;
+  Eigen::Vector2d c((xz * (yy - eta) - yz * xy) / det / 2, (yz * (xx - eta) - xz * xy) / det / 2);
+  if (!c.allFinite()) return std::nullopt;
+  double r = std::sqrt(c.squaredNorm() + mz);
   // Gauss-Newton on the geometric distances |q - c| - r: the Jacobian's rows are
   // (-u_x, -u_y, -1), u the unit vector from the centre to the point.
   for (int it = 0; it < 10; ++it) {
