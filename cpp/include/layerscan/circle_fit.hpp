@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Section IV.C.2: the circle of a curve segment, algebraic (Kasa) fit refined geometrically.
+// Section IV.C.2: the circle of a curve segment, algebraic (Taubin) fit refined geometrically.
 #pragma once
 
 #include <Eigen/Core>
