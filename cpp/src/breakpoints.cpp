@@ -55,7 +55,7 @@ LAYERSCAN_AVX512 void jumps_avx512(const Scan& scan, const double* steps, double
   const float* ranges = scan.ranges.data();
   const __m512d reach_v = _mm512_set1_pd(reach), three = _mm512_set1_pd(3.0);
   for (int j = 1; j < n; j += 8) {
-    const __mmask8 lanes = static_cast<__mmask8>(n - j >= 8 ? 0xFF : (1u << (n - j)) - 1);
+    const __mmask8 lanes = first_lanes(n - j);
     const __m512d r = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(lanes, ranges + j - 1));
     const __m512d threshold =
         _mm512_add_pd(_mm512_mul_pd(r, reach_v), _mm512_mul_pd(three, sigma_at_avx512(r, c)));
@@ -75,7 +75,7 @@ LAYERSCAN_AVX512 void steps_avx512(const Eigen::Vector2d* p, int n, double* step
     load_points_avx512(xy, j, m, x1, y1);
     const __m512d dx = _mm512_sub_pd(x1, x0), dy = _mm512_sub_pd(y1, y0);
     _mm512_mask_storeu_pd(
-        steps + j, static_cast<__mmask8>((1u << m) - 1),
+        steps + j, first_lanes(m),
         _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy))));
   }
 }

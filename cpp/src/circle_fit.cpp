@@ -11,15 +11,11 @@ namespace layerscan {
 
 namespace {
 
-/// A symmetric 3 x 3 matrix summed from outer products a a^T, solved in closed form by its
-/// adjugate (the normal equations of the circle fits; no allocation, no pivoting, and one
-/// division where Cholesky factors chain three square roots and nine divisions).
+/// A symmetric 3 x 3 matrix (the Gauss-Newton normal equations of the circle fit), solved in
+/// closed form by its adjugate (no allocation, no pivoting, and one division where Cholesky
+/// factors chain three square roots and nine divisions).
 struct Symmetric3 {
   double m00 = 0, m01 = 0, m02 = 0, m11 = 0, m12 = 0, m22 = 0;
-  void add(double a0, double a1, double a2) {
-    m00 += a0 * a0, m01 += a0 * a1, m02 += a0 * a2;
-    m11 += a1 * a1, m12 += a1 * a2, m22 += a2 * a2;
-  }
   /// x with M x = b; empty unless M is positive definite (its leading minors m00, m00 m11 -
   /// m01^2 and det positive, Sylvester's criterion).
   std::optional<Eigen::Vector3d> solve(const Eigen::Vector3d& b) const {

@@ -10,10 +10,6 @@
 #include "layerscan/virtual_laser.hpp"
 #include "scratch.hpp"
 
-#if LAYERSCAN_HAS_AVX512_CLONES
-#include <immintrin.h>
-#endif
-
 namespace layerscan {
 
 namespace {
@@ -128,9 +124,8 @@ LAYERSCAN_AVX512 void allowances_avx512(const double* x, const double* y, const 
                                         int first, int last, const ExtractorConfig& c,
                                         double* excess_f, double* excess_b) {
   const __m512d two = _mm512_set1_pd(2.0), tolerance = _mm512_set1_pd(c.noise_tolerance);
-  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
   for (int i = first; i <= last; i += 8) {
-    const __mmask8 lanes = static_cast<__mmask8>(last - i >= 7 ? 0xFF : (1u << (last - i + 1)) - 1);
+    const __mmask8 lanes = first_lanes(last - i + 1);
     const __m512d xi = _mm512_maskz_loadu_pd(lanes, x + i),
                   yi = _mm512_maskz_loadu_pd(lanes, y + i);
     const __m512d r = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(xi, xi), _mm512_mul_pd(yi, yi)));
@@ -139,7 +134,7 @@ LAYERSCAN_AVX512 void allowances_avx512(const double* x, const double* y, const 
     const __m512d a = _mm512_maskz_loadu_pd(lanes, arc + i);
     for (const int side : {+1, -1}) {
       const __m512d neighbour = _mm512_maskz_loadu_pd(lanes, arc + i + side);
-      const __m512d s = _mm512_and_pd(_mm512_sub_pd(neighbour, a), abs_mask);
+      const __m512d s = _mm512_abs_pd(_mm512_sub_pd(neighbour, a));
       const __m512d grown = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(s, s), two_var));
       _mm512_mask_storeu_pd((side > 0 ? excess_f : excess_b) + i, lanes,
                             _mm512_mul_pd(_mm512_sub_pd(grown, s), tolerance));
@@ -149,10 +144,8 @@ LAYERSCAN_AVX512 void allowances_avx512(const double* x, const double* y, const 
 
 /// polynomial_bearing(x, y) for eight pairs (the same operations in the same order).
 LAYERSCAN_AVX512 inline __m512d polynomial_bearing_avx512(__m512d x, __m512d y) {
-  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
-  const __m512d sign_mask =
-      _mm512_castsi512_pd(_mm512_set1_epi64(static_cast<long long>(1ULL << 63)));
-  const __m512d ax = _mm512_and_pd(x, abs_mask), ay = _mm512_and_pd(y, abs_mask);
+  const __m512d sign_mask = _mm512_set1_pd(-0.0);
+  const __m512d ax = _mm512_abs_pd(x), ay = _mm512_abs_pd(y);
   // std::min(ax, ay) is ay < ax ? ay : ax, std::max(ax, ay) is ax < ay ? ay : ax.
   const __mmask8 ay_less = _mm512_cmp_pd_mask(ay, ax, _CMP_LT_OQ);
   const __mmask8 ax_less = _mm512_cmp_pd_mask(ax, ay, _CMP_LT_OQ);
@@ -168,7 +161,7 @@ LAYERSCAN_AVX512 inline __m512d polynomial_bearing_avx512(__m512d x, __m512d y) 
   const __mmask8 x_negative =
       _mm512_test_epi64_mask(_mm512_castpd_si512(x), _mm512_castpd_si512(sign_mask));
   p = _mm512_mask_sub_pd(p, x_negative, _mm512_set1_pd(M_PI), p);
-  return _mm512_or_pd(_mm512_and_pd(p, abs_mask), _mm512_and_pd(y, sign_mask));
+  return _mm512_or_pd(_mm512_abs_pd(p), _mm512_and_pd(y, sign_mask));
 }
 
 /// Eqs. 2-3 for the readings first..last, eight at a time: kappa as the scalar loop of
@@ -176,10 +169,9 @@ LAYERSCAN_AVX512 inline __m512d polynomial_bearing_avx512(__m512d x, __m512d y) 
 LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, int last,
                                    const int* kf, const int* kb, double* kappa) {
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
-  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
   const __m256i ramp = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
   for (int i = first; i <= last; i += 8) {
-    const __mmask8 lanes = static_cast<__mmask8>(last - i >= 7 ? 0xFF : (1u << (last - i + 1)) - 1);
+    const __mmask8 lanes = first_lanes(last - i + 1);
     const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(i), ramp);
     const __m256i ahead = _mm256_add_epi32(at, _mm256_maskz_loadu_epi32(lanes, kf + i));
     const __m256i behind = _mm256_sub_epi32(at, _mm256_maskz_loadu_epi32(lanes, kb + i));
@@ -196,7 +188,7 @@ LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, 
     const __m512d cross = _mm512_sub_pd(_mm512_mul_pd(fx, by), _mm512_mul_pd(fy, bx));
     const __m512d dot = _mm512_add_pd(_mm512_mul_pd(fx, bx), _mm512_mul_pd(fy, by));
     const __m512d minus_dot = _mm512_xor_pd(dot, _mm512_set1_pd(-0.0));
-    const __m512d bearing = polynomial_bearing_avx512(minus_dot, _mm512_and_pd(cross, abs_mask));
+    const __m512d bearing = polynomial_bearing_avx512(minus_dot, _mm512_abs_pd(cross));
     const __mmask8 turns_left = _mm512_cmp_pd_mask(cross, zero, _CMP_GE_OQ);
     const __m512d sign = _mm512_mask_blend_pd(turns_left, _mm512_set1_pd(-1.0), one);
     _mm512_mask_storeu_pd(kappa + i, defined, _mm512_mul_pd(sign, bearing));

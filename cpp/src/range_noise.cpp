@@ -11,10 +11,6 @@
 #include "cpu_features.hpp"
 #include "scratch.hpp"
 
-#if LAYERSCAN_HAS_AVX512_CLONES
-#include <immintrin.h>
-#endif
-
 namespace layerscan {
 
 namespace {
@@ -43,7 +39,7 @@ std::size_t deviations(const Eigen::Vector2d* p, int first, int last, double* va
     const double deviation = std::abs(chord.x() * w.y() - chord.y() * w.x());
     const double across = std::abs(chord.x() * p[i].y() - chord.y() * p[i].x());
     values[count] = deviation * r / std::max(across, kMinIncidence * len * r);
-    bins[count] = static_cast<std::int32_t>(std::min(r, static_cast<double>(kBins - 1)));
+    bins[count] = ExtractorConfig::noise_bin(r);
     r2[count++] = r * r;
   }
   return count;
@@ -58,9 +54,7 @@ LAYERSCAN_AVX512 std::size_t deviations_avx512(const Eigen::Vector2d* p, int fir
                                                double* values, std::int32_t* bins, double* r2,
                                                std::size_t count) {
   const double* xy = p[0].data();
-  const __m512d abs_mask = _mm512_castsi512_pd(_mm512_set1_epi64(0x7FFFFFFFFFFFFFFF));
   const __m512d zero = _mm512_setzero_pd(), incidence = _mm512_set1_pd(kMinIncidence);
-  const __m512d last_bin = _mm512_set1_pd(kBins - 1);
   for (int i = first; i <= last; i += 8) {
     const int n = std::min(8, last - i + 1);
     __m512d bx, by, px, py, ax, ay;
@@ -71,21 +65,19 @@ LAYERSCAN_AVX512 std::size_t deviations_avx512(const Eigen::Vector2d* p, int fir
     const __m512d len = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(cx, cx), _mm512_mul_pd(cy, cy)));
     const __m512d wx = _mm512_sub_pd(px, bx), wy = _mm512_sub_pd(py, by);
     const __m512d r = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(px, px), _mm512_mul_pd(py, py)));
-    const __mmask8 keep = static_cast<__mmask8>((1u << n) - 1) &
-                          _mm512_cmp_pd_mask(len, zero, _CMP_GT_OQ) &
+    const __mmask8 keep = first_lanes(n) & _mm512_cmp_pd_mask(len, zero, _CMP_GT_OQ) &
                           _mm512_cmp_pd_mask(r, zero, _CMP_GT_OQ);
     const __m512d deviation =
-        _mm512_and_pd(_mm512_sub_pd(_mm512_mul_pd(cx, wy), _mm512_mul_pd(cy, wx)), abs_mask);
+        _mm512_abs_pd(_mm512_sub_pd(_mm512_mul_pd(cx, wy), _mm512_mul_pd(cy, wx)));
     const __m512d across =
-        _mm512_and_pd(_mm512_sub_pd(_mm512_mul_pd(cx, py), _mm512_mul_pd(cy, px)), abs_mask);
+        _mm512_abs_pd(_mm512_sub_pd(_mm512_mul_pd(cx, py), _mm512_mul_pd(cy, px)));
     const __m512d floor = _mm512_mul_pd(_mm512_mul_pd(incidence, len), r);
     // std::max(across, floor) is across < floor ? floor : across.
     const __m512d shown =
         _mm512_mask_blend_pd(_mm512_cmp_pd_mask(across, floor, _CMP_LT_OQ), across, floor);
     const __m512d value = _mm512_div_pd(_mm512_mul_pd(deviation, r), shown);
-    const __m256i bin = _mm512_cvttpd_epi32(_mm512_min_pd(r, last_bin));
     _mm512_mask_compressstoreu_pd(values + count, keep, value);
-    _mm256_mask_compressstoreu_epi32(bins + count, keep, bin);
+    _mm256_mask_compressstoreu_epi32(bins + count, keep, noise_bin_avx512(r));
     _mm512_mask_compressstoreu_pd(r2 + count, keep, _mm512_mul_pd(r, r));
     count += static_cast<std::size_t>(__builtin_popcount(keep));
   }
@@ -108,7 +100,7 @@ LAYERSCAN_AVX512 double kth_smallest_avx512(double* a, double* b, double* c, int
     const __m512d p = _mm512_set1_pd(pivot);
     int lo = 0, hi = 0;
     for (int i = 0; i < n; i += 8) {
-      const __mmask8 lanes = static_cast<__mmask8>(n - i >= 8 ? 0xFF : (1u << (n - i)) - 1);
+      const __mmask8 lanes = first_lanes(n - i);
       const __m512d v = _mm512_maskz_loadu_pd(lanes, in + i);
       const __mmask8 less = lanes & _mm512_cmp_pd_mask(v, p, _CMP_LT_OQ);
       const __mmask8 more = lanes & _mm512_cmp_pd_mask(v, p, _CMP_GT_OQ);
@@ -136,9 +128,9 @@ LAYERSCAN_AVX512_KERNELS_END
 #endif
 
 /// Every cluster's deviations (deviations()) into scratch.deviation, their bins and squared
-/// ranges beside; their count.
-std::size_t all_deviations(const std::vector<Eigen::Vector2d>& p,
-                           const std::vector<Cluster>& clusters, SegmentationScratch& scratch) {
+/// ranges beside.
+void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Cluster>& clusters,
+                    SegmentationScratch& scratch) {
   auto& values = scratch.deviation;
   auto& bins = scratch.deviation_bin;
   auto& r2 = scratch.deviation_r2;
@@ -160,7 +152,6 @@ std::size_t all_deviations(const std::vector<Eigen::Vector2d>& p,
   values.resize(count);
   bins.resize(count);
   r2.resize(count);
-  return count;
 }
 
 /// The deviations and squared ranges grouped by bin (a stable counting sort) into

@@ -321,17 +321,13 @@ def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_
     # lines come back as often as laser_line_extraction's split-and-merge lines (within 0.01),
     # with at least 0.85 times as many, and 40 % of its real corners come back (0.45 and 0.50
     # measured).
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-    from laser_repeatability import LOGS, repeatability
-    from split_and_merge import SplitAndMerge
-
+    bench = _bench("laser_repeatability")
+    baseline = _bench("split_and_merge").SplitAndMerge()
     ours = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
-    for log in (LOGS[0], LOGS[3]):
+    for log in (bench.LOGS[0], bench.LOGS[3]):
         records = read_carmen(SHARED / log)
-        theirs = repeatability(records, "split_and_merge", SplitAndMerge())
-        mine = repeatability(records, "layerscan", ours)
+        theirs = bench.repeatability(records, "split_and_merge", baseline)
+        mine = bench.repeatability(records, "layerscan", ours)
         where = (log, mine, theirs)
         assert mine["line_repeatability"] >= theirs["line_repeatability"] - 0.01, where
         assert mine["lines_per_scan"] >= 0.85 * theirs["lines_per_scan"], where
@@ -341,13 +337,19 @@ def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_
 DATA = Path(__file__).resolve().parents[1] / "data" / "real"
 
 
-def _tabletop():
+def _bench(name):
+    """A script of tests/bench (the measurement the test holds) as a module."""
+    import importlib
     import sys
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-    import tabletop_eval
+    bench = str(Path(__file__).resolve().parents[1] / "bench")
+    if bench not in sys.path:
+        sys.path.insert(0, bench)
+    return importlib.import_module(name)
 
-    return tabletop_eval
+
+def _tabletop():
+    return _bench("tabletop_eval")
 
 
 def test_tabletop_cylinders_are_found_as_circles():
@@ -378,10 +380,5 @@ def test_landmarks_hold_when_the_calibration_is_off_by_a_little():
     """The pitch off by 0.2 degrees or cx by half a pixel (tests/bench/stability.py): on 20
     structured-light rooms at most 3 % of a frame's lines and 5 % of its corners change (a
     corner peak whose faces barely turn came and went with such a shift)."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-    from stability import changes
-
-    for name, s in changes(20).items():
+    for name, s in _bench("stability").changes(20).items():
         assert s[:, 0].mean() <= 0.03 and s[:, 1].mean() <= 0.05, (name, s.mean(0))

@@ -35,11 +35,15 @@ struct ExtractorConfig {
   /// constant for lasers).
   double sigma_at(double r) const {
     if (noise_measured) {
-      const int bin = r < 0 ? 0 : r >= kNoiseBins - 1 ? kNoiseBins - 1 : static_cast<int>(r);
-      if (measured_sigma[static_cast<std::size_t>(bin)] > 0)
-        return measured_sigma[static_cast<std::size_t>(bin)];
+      const auto bin = static_cast<std::size_t>(noise_bin(r));
+      if (measured_sigma[bin] > 0) return measured_sigma[bin];
     }
     return sigma_r + sigma_r2 * r * r;
+  }
+  /// The metre of range r (m), the index of measured_sigma: 0 .. kNoiseBins - 1, the last
+  /// taking every range beyond.
+  static int noise_bin(double r) {
+    return r < 0 ? 0 : r >= kNoiseBins - 1 ? kNoiseBins - 1 : static_cast<int>(r);
   }
 
   /// The robust nearest surface's window (robust_scan): a reading's ranges up to this (m) above
