@@ -71,8 +71,9 @@ inline __attribute__((always_inline)) void cells_of_block_impl(const float* xyz,
     const double f = t - std::floor(t);
     // & rather than &&: no branch, so that float and double lanes mix in one loop.
     const bool clear = (f > g.margin) & (f < 1 - g.margin) & (t >= 0) & (t < g.readings);
-    const bool kept = (z[k] >= g.lo) & (z[k] < g.hi) & (std::abs(x[k]) <= kMax) &
-                      (std::abs(y[k]) <= kMax) & (ground >= g.range_min) & (ground < g.reach);
+    const double ax = std::abs(dx), ay = std::abs(dy);  // (no call inside the & chain)
+    const bool kept = (z[k] >= g.lo) & (z[k] < g.hi) & (ax <= kMax) & (ay <= kMax) &
+                      (ground >= g.range_min) & (ground < g.reach);
     const auto j = static_cast<std::int32_t>(clear ? t : 0.0);
     cell[k] = kept ? (clear ? j : kUndecided) : kNoReading;
     r[k] = ground;
