@@ -5,8 +5,10 @@ the labels alone: per layer (every 2 cm above the table, whose plane estimate_fl
 object's labelled points give a circle (cylinders) or the visible vertices of their minimum-area
 rectangle (boxes: a vertex where both faces beside it are seen).
 
-    .venv/bin/python tests/bench/tabletop_eval.py [clouds...]   (default: the mOSD clouds of
-        tests/data/real and ../shared/data/real/pcl_data_mOSD)
+    .venv/bin/python tests/bench/tabletop_eval.py [clouds...] [--sim N [--seed S]]
+        (default: the mOSD clouds of tests/data/real and ../shared/data/real/pcl_data_mOSD;
+        --sim N also scores N simulated tabletops of boxes and N of cups and tins, from
+        sim.random_tabletop under structured-light noise, with the same truth)
 
 Prints a table per cloud like the paper's Table III (corners, lines, curves per layer) and
 TruePos / FalsePos of circles and box corners.
@@ -14,13 +16,15 @@ TruePos / FalsePos of circles and box corners.
 
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 import numpy as np
 
 import layerscan
+from layerscan import sim
 from layerscan.io import read_pcd
+from layerscan.sim.ground_truth import BOX, CYLINDER, FLOOR, decode
 
 HERE = Path(__file__).resolve().parent
 HEIGHTS = [round(0.01 + 0.02 * i, 3) for i in range(16)]  # m above the table
@@ -46,14 +50,16 @@ def is_cylinder_scene(path: Path) -> bool:
     return 33 <= n <= 44
 
 
-def _bearings(q, cfg) -> int:
-    return len(
-        set(
-            np.floor(
-                (np.arctan2(q[:, 1], q[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5
-            ).astype(int)
-        )
+def _bearing_bins(q, cfg):
+    return (
+        np.floor((np.arctan2(q[:, 1], q[:, 0]) - cfg.angle_min) / cfg.angle_increment + 0.5)
+        .astype(int)
+        .clip(0)
     )
+
+
+def _bearings(q, cfg) -> int:
+    return len(set(_bearing_bins(q, cfg)))
 
 
 def _circle(q):
@@ -64,78 +70,82 @@ def _circle(q):
     return c, float(np.sqrt(max(c @ c - F, 0.0)))
 
 
-def _cross(a, b) -> float:
-    return float(a[0] * b[1] - a[1] * b[0])
-
-
-def _hull(q):
-    q = np.unique(q, axis=0)
-    q = q[np.lexsort((q[:, 1], q[:, 0]))]
-
-    def half(points):
-        out = []
-        for p in points:
-            while len(out) >= 2 and _cross(out[-1] - out[-2], p - out[-2]) <= 0:
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(q), half(q[::-1])
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def _rectangle(q):
-    """Vertices of the minimum-area rectangle around q (rotating the hull's edges)."""
-    h = _hull(q)
+    """Vertices of the rectangle whose boundary the points lie on best: a box's faces seen in a
+    band form an L, whose minimum-area rectangle may as well lie along its diagonal (the two
+    have the same area), so the orientation is the one (in 0.5 degree steps) that minimises the
+    points' distances to the nearest side of their bounding rectangle."""
     best = None
-    for i in range(len(h)):
-        e = h[(i + 1) % len(h)] - h[i]
-        e = e / max(np.linalg.norm(e), 1e-12)
-        n = np.array([-e[1], e[0]])
-        u, v = h @ e, h @ n
-        area = (u.max() - u.min()) * (v.max() - v.min())
-        if best is None or area < best[0]:
-            best = (area, e, n, u.min(), u.max(), v.min(), v.max())
+    for th in np.radians(np.arange(0.0, 90.0, 0.5)):
+        e, n = np.array([np.cos(th), np.sin(th)]), np.array([-np.sin(th), np.cos(th)])
+        u, v = q @ e, q @ n
+        u0, u1, v0, v1 = u.min(), u.max(), v.min(), v.max()
+        cost = np.minimum(np.minimum(u - u0, u1 - u), np.minimum(v - v0, v1 - v)).sum()
+        if best is None or cost < best[0]:
+            best = (cost, e, n, u0, u1, v0, v1)
     _, e, n, u0, u1, v0, v1 = best
     return [u * e + v * n for u, v in ((u0, v0), (u1, v0), (u1, v1), (u0, v1))]
 
 
-def _seen_vertices(q, cfg):
-    """Rectangle vertices whose two faces both hold MIN_BEARINGS readings' worth of points."""
+def _visible(xy, cfg):
+    """Which of a band's points a virtual laser sees: per bearing, those within 1 cm of the
+    nearest (a low object in front hides what the camera sees above it)."""
+    b = _bearing_bins(xy, cfg)
+    r = np.hypot(xy[:, 0], xy[:, 1])
+    nearest = np.full(b.max() + 1 if len(b) else 0, np.inf)
+    np.minimum.at(nearest, b, r)
+    return r <= nearest[b] + 0.01
+
+
+def _seen_vertices(q, seen, cfg):
+    """Rectangle vertices (of an object's points q) whose two faces both hold MIN_BEARINGS
+    readings' worth of the points a virtual laser sees (seen), and those whose faces are both
+    seen, but not that well: a corner found there is right, one missed there no miss."""
     rect = _rectangle(q)
-    out = []
+    required, optional = [], []
     for i in range(4):
-        faces_seen = 0
+        bearings = []
         for j in ((i - 1) % 4, (i + 1) % 4):
             a, b = rect[i], rect[j]
             t = (b - a) / max(np.linalg.norm(b - a), 1e-12)
-            s = (q - a) @ t
-            d = np.abs((q - a) @ np.array([-t[1], t[0]]))
-            on = q[(d < 0.012) & (s > 0.01) & (s < np.linalg.norm(b - a) - 0.01)]
-            faces_seen += len(on) > 0 and _bearings(on, cfg) >= MIN_BEARINGS
-        if faces_seen == 2:
-            out.append(rect[i])
-    return out
+            s = (seen - a) @ t
+            d = np.abs((seen - a) @ np.array([-t[1], t[0]]))
+            on = seen[(d < 0.012) & (s > 0.01) & (s < np.linalg.norm(b - a) - 0.01)]
+            bearings.append(_bearings(on, cfg) if len(on) else 0)
+        if min(bearings) >= MIN_BEARINGS:
+            required.append(rect[i])
+        elif min(bearings) > 0:
+            optional.append(rect[i])
+    return required, optional
 
 
 def evaluate(path: Path, show: bool = True) -> dict:
     cloud = read_pcd(path)
-    label = cloud.fields["label"].reshape(-1)
-    floor = layerscan.estimate_floor(cloud.points)
+    return evaluate_cloud(
+        cloud.points, cloud.fields["label"], is_cylinder_scene(path), path.name, show
+    )
+
+
+def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True) -> dict:
+    """points: an organized (H, W, 3) cloud in the camera frame, NaN where nothing was seen;
+    label: the mOSD per-point labels (0 none, 1-9 table, 10 k + part for object k)."""
+    label = np.asarray(label).reshape(-1)
+    floor = layerscan.estimate_floor(points)
     T = np.asarray(floor.T_base_camera)
-    p = cloud.points.reshape(-1, 3).astype(np.float64)
+    p = np.asarray(points).reshape(-1, 3).astype(np.float64)
     ok = np.isfinite(p).all(1)
     base, label = p[ok] @ T[:3, :3].T + T[:3, 3], label[ok]
     cfg = config()
     desc = layerscan.Extractor(cfg).process_points(base.astype(np.float32))
-    cylinders = is_cylinder_scene(path)
     objects = sorted(set((label // 10).astype(int)) - {0})
     top = {o: np.percentile(base[label // 10 == o, 2], 99) for o in objects}
     tally = {"truth": 0, "found": 0, "detected": 0, "false": 0}
     rows = []
     for i, layer in enumerate(desc.layers):
         band = (base[:, 2] >= HEIGHTS[i]) & (base[:, 2] < HEIGHTS[i + 1])
-        truths, left_out = [], []
+        truths, left_out, optional = [], [], []
+        seen = np.zeros(len(base), bool)
+        seen[band] = _visible(base[band, :2], cfg)
         for obj in sorted(set((label[band] // 10).astype(int)) - {0}):
             q = base[band & (label // 10 == obj), :2]
             # An object whose top lies in (or just above) the band shows its top surface there,
@@ -148,7 +158,10 @@ def evaluate(path: Path, show: bool = True) -> dict:
             if cylinders:
                 truths.append(_circle(q))
             else:
-                truths += [(v, 0.0) for v in _seen_vertices(q, cfg)]
+                seen_q = base[band & seen & (label // 10 == obj), :2]
+                required, maybe = _seen_vertices(q, seen_q, cfg)
+                truths += [(v, 0.0) for v in required]
+                optional += maybe
 
         def counted(point):
             return not any(np.min(np.hypot(*(q - point).T)) < 0.03 for q in left_out)
@@ -175,10 +188,14 @@ def evaluate(path: Path, show: bool = True) -> dict:
             j = next((j for j, d in enumerate(det) if j not in used and match(d, t)), None)
             if j is not None:
                 used.add(j)
+        # A corner found at a vertex seen too thinly to be asked for counts neither way.
+        spare = sum(
+            j not in used and any(match(d, (v, 0.0)) for v in optional) for j, d in enumerate(det)
+        )
         tally["truth"] += len(truths)
         tally["found"] += len(used)
-        tally["detected"] += len(det)
-        tally["false"] += len(det) - len(used)
+        tally["detected"] += len(det) - spare
+        tally["false"] += len(det) - len(used) - spare
         rows.append(
             (
                 HEIGHTS[i],
@@ -192,7 +209,7 @@ def evaluate(path: Path, show: bool = True) -> dict:
     if show:
         kind = "circles" if cylinders else "box corners"
         print(
-            f"\n{path.name}: floor (table) {floor.height:.3f} m below the camera, pitch "
+            f"\n{name}: floor (table) {floor.height:.3f} m below the camera, pitch "
             f"{np.degrees(floor.pitch):.1f} deg; truth: {kind}"
         )
         print(
@@ -217,10 +234,55 @@ def default_clouds() -> list[Path]:
     return out
 
 
+def simulated_cloud(spec, seed: int):
+    """The organized camera-frame cloud of a simulated tabletop under structured-light noise,
+    with mOSD labels (1 table, 10 (k + 2) for the scene's k-th box or cylinder)."""
+    cam = spec.camera()
+    depth, hits = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed))
+    kind, index, _ = decode(hits)
+    label = np.zeros(depth.shape, np.int32)
+    label[kind == FLOOR] = 1
+    obj = (kind == BOX) | (kind == CYLINDER)
+    label[obj] = 10 * (2 + index[obj])
+    return sim.organized_cloud(depth, cam, frame="camera"), label
+
+
+def evaluate_simulated(count: int, seed: int = 0, show: bool = False) -> dict:
+    """Totals over count random tabletops of boxes and count of cups and tins (seeded)."""
+    out = {}
+    for cylinders in (True, False):
+        total = {"truth": 0, "found": 0, "detected": 0, "false": 0}
+        for i in range(seed, seed + count):
+            spec = sim.random_tabletop(i, cylinders)
+            points, label = simulated_cloud(spec, i)
+            t = evaluate_cloud(points, label, cylinders, spec.name, show)
+            for k in total:
+                total[k] += t[k]
+        out["circles" if cylinders else "box corners"] = total
+    return out
+
+
+def _rates(t: dict) -> str:
+    tp = t["found"] / t["truth"] if t["truth"] else float("nan")
+    fp = t["false"] / t["detected"] if t["detected"] else float("nan")
+    return f"TruePos {tp:.3f} FalsePos {fp:.3f} ({t['truth']} true, {t['detected']} detected)"
+
+
 def main() -> None:
-    paths = [Path(a) for a in sys.argv[1:]] or default_clouds()
-    for p in paths:
-        evaluate(p)
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.add_argument("clouds", nargs="*", type=Path)
+    p.add_argument(
+        "--sim", type=int, default=0, help="also score N simulated tabletops of each kind"
+    )
+    p.add_argument("--seed", type=int, default=0, help="first seed of the simulated tabletops")
+    args = p.parse_args()
+    for path in args.clouds or default_clouds():
+        evaluate(path)
+    if args.sim:
+        for kind, t in evaluate_simulated(args.sim, args.seed).items():
+            print(f"simulated tabletops, {kind}: {_rates(t)}")
 
 
 if __name__ == "__main__":

@@ -376,6 +376,51 @@ def test_tabletop_boxes_invent_nothing_large():
         assert sum(c.kind.name == "real" for c in layer.corners) <= 2
 
 
+def test_tabletop_truth_from_labels_is_the_scene_geometry():
+    """The label-based truth of tabletop_eval, on simulated tabletops whose boxes are known
+    exactly: every vertex it asks for is a true box vertex (within 1.5 cm), the rectangle an L of
+    two seen faces gives is the box, not its diagonal, and it asks for some vertices."""
+    tt = _tabletop()
+    asked = 0
+    for seed in range(8):
+        spec = sim.random_tabletop(seed, cylinders=False)
+        points, label = tt.simulated_cloud(spec, seed)
+        floor = layerscan.estimate_floor(points)
+        T = np.asarray(floor.T_base_camera)
+        p = np.asarray(points).reshape(-1, 3).astype(np.float64)
+        ok = np.isfinite(p).all(1)
+        base, lab = p[ok] @ T[:3, :3].T + T[:3, 3], label.reshape(-1)[ok]
+        band = (base[:, 2] >= 0.03) & (base[:, 2] < 0.05)
+        seen = np.zeros(len(base), bool)
+        seen[band] = tt._visible(base[band, :2], tt.config())
+        for k, box in enumerate(spec.scene.boxes):
+            q = base[band & (lab // 10 == k + 2), :2]
+            if len(q) < 30:
+                continue
+            c, s_ = np.cos(box.yaw), np.sin(box.yaw)
+            R = np.array([[c, -s_], [s_, c]])
+            corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * np.asarray(box.size) / 2
+            true = corners @ R.T + np.asarray(box.center)
+            required, _ = tt._seen_vertices(
+                q, base[band & seen & (lab // 10 == k + 2), :2], tt.config()
+            )
+            for v in required:
+                assert np.min(np.hypot(*(true - v).T)) < 0.015, (seed, k, v, true)
+            asked += len(required)
+    assert asked >= 10
+
+
+def test_simulated_tabletops_give_circles_and_box_corners():
+    """Cups, tins and boxes on simulated tables under structured-light noise, 2 cm layers
+    (tabletop_eval --sim): cross-sections as circles, box vertices as real corners."""
+    result = _tabletop().evaluate_simulated(6)
+    for kind, (tp, fp) in {"circles": (0.85, 0.15), "box corners": (0.85, 0.10)}.items():
+        t = result[kind]
+        assert t["truth"] >= 40, (kind, t)
+        assert t["found"] / t["truth"] >= tp, (kind, t)
+        assert t["false"] <= fp * t["detected"], (kind, t)
+
+
 def test_landmarks_hold_when_the_calibration_is_off_by_a_little():
     """The pitch off by 0.2 degrees or cx by half a pixel (tests/bench/stability.py): on 20
     structured-light rooms at most 3 % of a frame's lines and 5 % of its corners change (a

@@ -10,6 +10,7 @@ from .scenes import (
     load_scene,
     random_room,
     random_scene,
+    random_tabletop,
     scene_from_dict,
 )
 from .scoring import Tally, score_description, score_layer
@@ -34,6 +35,7 @@ __all__ = [
     "load_scene",
     "random_room",
     "random_scene",
+    "random_tabletop",
     "render",
     "scene_from_dict",
     "score_description",

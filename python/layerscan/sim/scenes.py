@@ -288,3 +288,36 @@ def random_room(seed: int) -> SceneSpec:
         camera_pitch=float(rng.uniform(0.0, 0.15)),
         description=f"random room for structured-light noise, seed {seed}",
     )
+
+
+def random_tabletop(seed: int, cylinders: bool) -> SceneSpec:
+    """A random tabletop like the mOSD ones (the table is the floor): a camera 0.55-0.65 m above
+    it looking 33-42 deg down at 2-4 objects 0.6-1.2 m away, either boxes (footprints 6-30 cm,
+    any yaw, 8-30 cm high) or cups and tins (r 3-8 cm); the same seed gives the same table."""
+    rng = np.random.default_rng(20_000 + seed + (0 if cylinders else 50_000))
+    placed: list[tuple[tuple[float, float], float]] = []
+    boxes, tins = [], []
+    for _ in range(int(rng.integers(2, 5))):
+        for _attempt in range(60):
+            c = (float(rng.uniform(0.6, 1.2)), float(rng.uniform(-0.35, 0.35)))
+            size = rng.uniform(0.06, 0.3, size=2)
+            radius = float(rng.uniform(0.03, 0.08)) if cylinders else 0.5 * float(np.hypot(*size))
+            if abs(c[1]) > 0.45 * c[0] or not _far_from(c, placed, radius + 0.04):
+                continue
+            placed.append((c, radius))
+            height = float(rng.uniform(0.08, 0.3))
+            if cylinders:
+                tins.append(_sim.Cylinder(list(c), radius, height))
+            else:
+                yaw = float(rng.uniform(-math.pi, math.pi))
+                boxes.append(_sim.Box(list(c), size.tolist(), yaw, height))
+            break
+    s = _sim.Scene()
+    s.boxes, s.cylinders = boxes, tins
+    return SceneSpec(
+        name=f"tabletop_{'tins' if cylinders else 'boxes'}_{seed}",
+        scene=s,
+        camera_height=float(rng.uniform(0.55, 0.65)),
+        camera_pitch=math.radians(float(rng.uniform(33.0, 42.0))),
+        description=f"random tabletop of {'cups and tins' if cylinders else 'boxes'}, seed {seed}",
+    )
