@@ -155,22 +155,25 @@ def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True)
                 continue
             if len(q) < 30 or _bearings(q, cfg) < MIN_BEARINGS:
                 continue
+            seen_q = base[band & seen & (label // 10 == obj), :2]
             if cylinders:
-                truths.append(_circle(q))
+                # A cylinder hidden (in the band) by one in front is no circle to find.
+                if len(seen_q) and _bearings(seen_q, cfg) >= MIN_BEARINGS:
+                    truths.append(_circle(q))
             else:
-                seen_q = base[band & seen & (label // 10 == obj), :2]
                 required, maybe = _seen_vertices(q, seen_q, cfg)
                 truths += [(v, 0.0) for v in required]
                 optional += maybe
 
-        def counted(point):
-            return not any(np.min(np.hypot(*(q - point).T)) < 0.03 for q in left_out)
+        def counted(point, radius=0.0):
+            """Not a landmark of an object left out (a circle's centre lies radius inside it)."""
+            return not any(np.min(np.hypot(*(q - point).T)) < radius + 0.03 for q in left_out)
 
         if cylinders:
             det = [
                 (np.asarray(c.center), c.radius)
                 for c in layer.curves
-                if counted(np.asarray(c.center))
+                if counted(np.asarray(c.center), c.radius)
             ]
             match = lambda d, t: (
                 np.linalg.norm(d[0] - t[0]) <= max(0.02, t[1] / 2)  # noqa: E731
