@@ -30,6 +30,12 @@ HERE = Path(__file__).resolve().parent
 HEIGHTS = [round(0.01 + 0.02 * i, 3) for i in range(16)]  # m above the table
 CORNER_TOLERANCE = 0.03  # m
 MIN_BEARINGS = 8  # readings an object's face (or arc) needs to count as seen
+# Depth noise (m) added to the simulator's structured-light model on simulated tables, shared
+# by SIM_WINDOW x SIM_WINDOW pixels: the model alone gives 0.2-0.6 mm RMS about a cup's circle
+# in the virtual scan at 0.6-1.2 m (its per-pixel noise averages out in a bearing's many
+# points), learn33's cups 1.0-3.2 mm (quartiles).
+SIM_SIGMA = 0.003
+SIM_WINDOW = 9
 
 
 def config() -> layerscan.ExtractorConfig:
@@ -237,11 +243,24 @@ def default_clouds() -> list[Path]:
     return out
 
 
-def simulated_cloud(spec, seed: int):
-    """The organized camera-frame cloud of a simulated tabletop under structured-light noise,
-    with mOSD labels (1 table, 10 (k + 2) for the scene's k-th box or cylinder)."""
+def _correlated_noise(shape, width: int, rng):
+    """Unit-variance Gaussian noise averaged over width x width pixels: a structured-light
+    camera matches its pattern over a window, so neighbouring pixels share their depth error."""
+    w = rng.standard_normal((shape[0] + width, shape[1] + width))
+    c = np.pad(w.cumsum(0).cumsum(1), ((1, 0), (1, 0)))
+    box = c[width:, width:] - c[:-width, width:] - c[width:, :-width] + c[:-width, :-width]
+    return box[: shape[0], : shape[1]] / width
+
+
+def simulated_cloud(spec, seed: int, sigma: float = SIM_SIGMA):
+    """The organized camera-frame cloud of a simulated tabletop under structured-light noise
+    and sigma (m) of depth noise shared by neighbouring pixels (SIM_WINDOW), with mOSD labels
+    (1 table, 10 (k + 2) for the scene's k-th box or cylinder)."""
     cam = spec.camera()
     depth, hits = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed))
+    if sigma > 0:
+        noise = _correlated_noise(depth.shape, SIM_WINDOW, np.random.default_rng(seed))
+        depth = np.where(depth > 0, depth + sigma * noise, 0.0).astype(np.float32)
     kind, index, _ = decode(hits)
     label = np.zeros(depth.shape, np.int32)
     label[kind == FLOOR] = 1
