@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 
+#include "avx512_kernels.hpp"
+#include "cpu_features.hpp"
 #include "layerscan/circle_fit.hpp"
 #include "layerscan/line_fit.hpp"
 #include "scratch.hpp"
@@ -20,19 +23,97 @@ struct Run {
   bool contains(int i) const { return i >= first && i <= last; }
 };
 
-/// Maximal runs of readings in [first, last] for which pred holds.
-template <typename Pred>
-scratch_vector<Run> runs(int first, int last, Pred pred) {
-  scratch_vector<Run> out;
-  for (int j = first; j <= last; ++j) {
-    if (!pred(j)) continue;
-    if (!out.empty() && out.back().last == j - 1)
-      out.back().last = j;
-    else
-      out.push_back({j, j});
+/// One bit per reading of the scan, set where a predicate holds: its maximal runs are found a
+/// 64-bit word at a time (no branch per reading, which noisy kappa mispredicts).
+class ReadingBits {
+ public:
+  /// Bit j set where pred(j), for the readings 0..n-1; bits(w) gives word w (readings 64 w on).
+  template <typename Pred>
+  void assign(int n, Pred pred) {
+    words_.resize(static_cast<std::size_t>(std::max(n, 0) / 64 + 1));
+    for (int w = 0, j = 0; w < static_cast<int>(words_.size()); ++w) {
+      std::uint64_t bits = 0;  // built in a register: no chain through memory
+      for (int b = 0; b < 64 && j < n; ++b, ++j) bits |= std::uint64_t{pred(j)} << b;
+      words_[static_cast<std::size_t>(w)] = bits;
+    }
   }
-  return out;
+  /// The bits of readings 0..n-1 as bytes (reading j is bit j % 8 of byte j / 8), all clear.
+  std::uint8_t* bytes(int n) {
+    words_.assign(static_cast<std::size_t>(std::max(n, 0) / 64 + 1), 0);
+    return reinterpret_cast<std::uint8_t*>(words_.data());
+  }
+  /// runs(first, last, pred) of the predicate the bits were set by.
+  scratch_vector<Run> runs(int first, int last) const {
+    scratch_vector<Run> out;
+    int start = -1;  // the first reading of a run not closed yet
+    for (int w = first >> 6; first <= last && w <= last >> 6; ++w) {
+      const int base = w << 6;
+      std::uint64_t bits = words_[static_cast<std::size_t>(w)];
+      if (base < first) bits &= ~std::uint64_t{0} << (first - base);
+      if (last - base < 63) bits &= ~std::uint64_t{0} >> (63 - (last - base));
+      std::uint64_t ahead = ~std::uint64_t{0};  // the bit positions not looked at yet
+      for (;;) {
+        if (start < 0) {
+          const std::uint64_t set = bits & ahead;
+          if (!set) break;
+          const int b = __builtin_ctzll(set);
+          start = base + b;
+          ahead = ~std::uint64_t{0} << b;
+        }
+        const std::uint64_t clear = ~bits & ahead;
+        if (!clear) break;  // the run goes on into the next word
+        const int e = __builtin_ctzll(clear);
+        out.push_back({start, base + e - 1});
+        start = -1;
+        ahead = ~std::uint64_t{0} << e;
+      }
+    }
+    if (start >= 0) out.push_back({start, last});
+    return out;
+  }
+
+ private:
+  scratch_vector<std::uint64_t> words_;
+};
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512_KERNELS_BEGIN
+/// Turns' three predicates for eight readings at a time (the same comparisons: the same bits).
+LAYERSCAN_AVX512 void turn_bits_avx512(const double* kappa, int n, double theta, std::uint8_t* left,
+                                       std::uint8_t* right, std::uint8_t* straight) {
+  const __m512d th = _mm512_set1_pd(theta), sign = _mm512_set1_pd(-0.0);
+  for (int j = 0; j < n; j += 8) {
+    const __mmask8 lanes = first_lanes(n - j);
+    const __m512d k = _mm512_maskz_loadu_pd(lanes, kappa + j);
+    const auto at = static_cast<std::size_t>(j / 8);
+    left[at] = lanes & _mm512_cmp_pd_mask(k, th, _CMP_GE_OQ);
+    right[at] = lanes & _mm512_cmp_pd_mask(_mm512_xor_pd(k, sign), th, _CMP_GE_OQ);
+    straight[at] = lanes & _mm512_cmp_pd_mask(_mm512_abs_pd(k), th, _CMP_LT_OQ);
+  }
 }
+LAYERSCAN_AVX512_KERNELS_END
+#endif
+
+/// The readings whose curvature turns by theta_min at least, either way, and those where it is
+/// straight (|kappa| < theta_min): the runs that lines, arcs and curves are cut from.
+struct Turns {
+  Turns(const Curvature& k, const ExtractorConfig& c) {
+    const int n = static_cast<int>(k.kappa.size());
+#if LAYERSCAN_HAS_AVX512_CLONES
+    if (has_avx512()) {
+      turn_bits_avx512(k.kappa.data(), n, c.theta_min, left.bytes(n), right.bytes(n),
+                       straight.bytes(n));
+      return;
+    }
+#endif
+    left.assign(n, [&](int j) { return k.kappa[j] >= c.theta_min; });
+    right.assign(n, [&](int j) { return -k.kappa[j] >= c.theta_min; });
+    straight.assign(n, [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; });
+  }
+  /// left for sign +1, right for -1.
+  const ReadingBits& turning(int sign) const { return sign > 0 ? left : right; }
+  ReadingBits left, right, straight;
+};
 
 /// Runs whose gaps are at most max_gap readings joined into one (a noise dip inside a curve).
 scratch_vector<Run> bridged(const scratch_vector<Run>& in, int max_gap) {
@@ -260,7 +341,7 @@ struct Gap {
 /// lying on it (within 3 sigma(r)), up to a curvature peak: near a corner the adaptive window
 /// bends kappa for a few readings that still belong to the face. The grown line needs l_min.
 scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature& k,
-                                 const ExtractorConfig& c) {
+                                 const Turns& turns, const ExtractorConfig& c) {
   const auto& p = m.p;
   const Cluster& cl = m.cl;
   scratch_vector<Piece> lines;
@@ -270,16 +351,13 @@ scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature
   // of curvature with a high cornerity index, eq. 4) stay for the curve or corner tests.
   scratch_vector<Run> arcs;
   for (int sign : {+1, -1})
-    for (const Run& r : bridged(runs(defined.first, defined.last,
-                                     [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
-                                c.k_min))
+    for (const Run& r : bridged(turns.turning(sign).runs(defined.first, defined.last), c.k_min))
       if (r.size() >= c.l_min && cornerity_index(k.kappa, r.first, r.last) > c.u_c)
         arcs.push_back(r);
   auto in_arc = [&](int j) {
     return std::any_of(arcs.begin(), arcs.end(), [&](Run r) { return r.contains(j); });
   };
-  for (Run r : runs(defined.first, defined.last,
-                    [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; })) {
+  for (Run r : turns.straight.runs(defined.first, defined.last)) {
     if (r.first == defined.first) r.first = cl.first;
     if (r.last == defined.last) r.last = cl.last;
     if (r.size() < seed_size || r.first < floor_index) continue;
@@ -417,13 +495,11 @@ void find_corner_peaks(const Readings& m, const Curvature& k, Gap& gap, const Ex
 /// IV.C.2 in one gap: curves are same-sign runs of |kappa| >= theta_min, l_min long, whose
 /// cornerity index (eq. 4) exceeds U_c, unless two straight pieces meeting explain them better
 /// (then their peak is a real corner); then the corner peaks outside the curves.
-void classify_gap(const Readings& m, Run defined, const Curvature& k, const ExtractorConfig& c,
-                  Gap& gap) {
+void classify_gap(const Readings& m, Run defined, const Curvature& k, const Turns& turns,
+                  const ExtractorConfig& c, Gap& gap) {
   const Cluster& cl = m.cl;
   for (int sign : {+1, -1})
-    for (const Run& r : bridged(runs(gap.run.first, gap.run.last,
-                                     [&](int j) { return sign * k.kappa[j] >= c.theta_min; }),
-                                c.k_min)) {
+    for (const Run& r : bridged(turns.turning(sign).runs(gap.run.first, gap.run.last), c.k_min)) {
       // Like a line, a curve reaching the last defined reading runs on to the cluster end.
       const Run arc{r.first == defined.first ? cl.first : r.first,
                     r.last == defined.last ? cl.last : r.last};
@@ -586,14 +662,15 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
                                const std::vector<Cluster>& clusters, const Curvature& k,
                                const ExtractorConfig& c, Layer& layer) {
   const ScratchScope scratch;  // the temporaries below come from this thread's scratch memory
+  const Turns turns(k, c);
   for (const auto& cl : clusters) {
     // kappa is defined on readings with k_min neighbours on both sides in the cluster.
     const Run defined{cl.first + c.k_min, cl.last - c.k_min};
     if (cl.size() < c.min_cluster_size || defined.last < defined.first) continue;
     const Readings readings(p, cl);
-    auto lines = grow_lines(readings, defined, k, c);
+    auto lines = grow_lines(readings, defined, k, turns, c);
     auto gaps = gaps_between(lines, defined);
-    for (Gap& gap : gaps) classify_gap(readings, defined, k, c, gap);
+    for (Gap& gap : gaps) classify_gap(readings, defined, k, turns, c, gap);
     merge_collinear(readings, c, lines, gaps);
     place_corners(readings, k, lines, gaps, c, layer);
     for (const auto& piece : lines) layer.lines.push_back(piece.line);
