@@ -111,7 +111,9 @@ struct Turns {
     straight.assign(n, [&](int j) { return std::abs(k.kappa[j]) < c.theta_min; });
   }
   /// left for sign +1, right for -1.
-  const ReadingBits& turning(int sign) const { return sign > 0 ? left : right; }
+  const ReadingBits& turning(int sign) const {
+    return sign > 0 ? left : right;
+  }
   ReadingBits left, right, straight;
 };
 

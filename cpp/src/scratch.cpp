@@ -15,6 +15,7 @@ void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
   SegmentationScratch& s = segmentation_scratch();
   for (auto* v : {&s.dirs, &s.points, &s.filtered, &s.both}) v->reserve(n);
   s.window.reserve(std::min(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1, n));
+  s.medians.reserve(n);
   s.clusters.reserve(n);
   for (auto* v :
        {&s.steps, &s.curvature.kappa, &s.excess_f, &s.excess_b, &s.deviation, &s.deviation_grouped,

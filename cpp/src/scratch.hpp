@@ -136,7 +136,7 @@ using scratch_vector = std::vector<T, ScratchAllocator<T>>;
 struct SegmentationScratch {
   std::vector<Eigen::Vector2d> dirs, points, filtered;  ///< describe_layer
   double dirs_angle_min = NAN, dirs_increment = NAN;    ///< the grid dirs were made for
-  std::vector<float> window;                            ///< its median filter
+  std::vector<float> window, medians;                   ///< its median filter
   std::vector<Cluster> clusters;
   std::vector<double> steps;         ///< distances between neighbouring readings (the detector's)
   std::vector<std::uint8_t> breaks;  ///< ... and where they jump (detect_clusters)

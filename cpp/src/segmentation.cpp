@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "avx512_kernels.hpp"
+#include "cpu_features.hpp"
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/curvature.hpp"
 #include "layerscan/landmarks.hpp"
@@ -25,19 +27,88 @@ float median_of(const float* r, int n, std::vector<float>& window) {
   return window[static_cast<std::size_t>(n / 2)];
 }
 
+/// out[j] = r[j] dirs[j] for the readings first..last (a range times its unit bearing).
+void scale_bearings(const float* r, const std::vector<Eigen::Vector2d>& dirs, int first, int last,
+                    std::vector<Eigen::Vector2d>& out) {
+  for (int j = first; j <= last; ++j) out[j] = static_cast<double>(r[j]) * dirs[j];
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512_KERNELS_BEGIN
+
+/// scale_bearings eight readings at a time (the same products).
+LAYERSCAN_AVX512 void scale_bearings_avx512(const float* r,
+                                            const std::vector<Eigen::Vector2d>& dirs, int first,
+                                            int last, std::vector<Eigen::Vector2d>& out) {
+  const __m512i low = _mm512_set_epi64(3, 3, 2, 2, 1, 1, 0, 0);
+  const __m512i high = _mm512_set_epi64(7, 7, 6, 6, 5, 5, 4, 4);
+  const double* d = dirs[0].data();
+  double* o = out[0].data();
+  for (int j = first; j <= last; j += 8) {
+    const int m = std::min(8, last - j + 1);
+    const __m512d rj = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(first_lanes(m), r + j));
+    const __mmask8 a = first_lanes(2 * m), b = first_lanes(2 * m - 8);
+    const std::size_t at = 2 * static_cast<std::size_t>(j);
+    _mm512_mask_storeu_pd(
+        o + at, a, _mm512_mul_pd(_mm512_permutexvar_pd(low, rj), _mm512_maskz_loadu_pd(a, d + at)));
+    _mm512_mask_storeu_pd(
+        o + at + 8, b,
+        _mm512_mul_pd(_mm512_permutexvar_pd(high, rj), _mm512_maskz_loadu_pd(b, d + at + 8)));
+  }
+}
+
+/// median_of over three neighbours for the readings first..last (each with both neighbours),
+/// sixteen at a time: std::min(x, y) is _mm512_min_ps(y, x), std::max(x, y) _mm512_max_ps(y, x).
+LAYERSCAN_AVX512 void medians_of_three_avx512(const float* r, int first, int last, float* out) {
+  for (int j = first; j <= last; j += 16) {
+    const auto lanes =
+        static_cast<__mmask16>(last - j + 1 >= 16 ? 0xFFFF : (1u << (last - j + 1)) - 1);
+    const __m512 a = _mm512_maskz_loadu_ps(lanes, r + j - 1),
+                 b = _mm512_maskz_loadu_ps(lanes, r + j),
+                 c = _mm512_maskz_loadu_ps(lanes, r + j + 1);
+    const __m512 median = _mm512_max_ps(_mm512_min_ps(_mm512_max_ps(b, a), c), _mm512_min_ps(b, a));
+    _mm512_mask_storeu_ps(out + j, lanes, median);
+  }
+}
+
+LAYERSCAN_AVX512_KERNELS_END
+#endif
+
+/// r[j] dirs[j] for the readings first..last, by the vector kernel where there is one.
+void ranges_to_points(const float* r, const std::vector<Eigen::Vector2d>& dirs, int first, int last,
+                      std::vector<Eigen::Vector2d>& out) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return scale_bearings_avx512(r, dirs, first, last, out);
+#endif
+  scale_bearings(r, dirs, first, last, out);
+}
+
 /// Points of the scan with each range replaced by the median of the readings within half_width
 /// of it in its cluster: it damps range noise and keeps the corners. dirs: the readings' unit
-/// bearing vectors.
+/// bearing vectors; medians: room for the filtered ranges.
 void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
                      const std::vector<Eigen::Vector2d>& dirs, int half_width,
-                     std::vector<float>& window, std::vector<Eigen::Vector2d>& points) {
+                     std::vector<float>& window, std::vector<float>& medians,
+                     std::vector<Eigen::Vector2d>& points) {
   points.assign(scan.ranges.size(), Eigen::Vector2d::Zero());
-  for (const auto& cl : clusters)
-    for (int j = cl.first; j <= cl.last; ++j) {
+  medians.resize(scan.ranges.size());
+  const float* r = scan.ranges.data();
+  for (const auto& cl : clusters) {
+    auto filter = [&](int j) {
       const int lo = std::max(cl.first, j - half_width), hi = std::min(cl.last, j + half_width);
-      points[j] = static_cast<double>(median_of(scan.ranges.data() + lo, hi - lo + 1, window)) *
-                  dirs[static_cast<std::size_t>(j)];
+      medians[j] = median_of(r + lo, hi - lo + 1, window);
+    };
+    bool inside_done = false;  // the readings with both neighbours, by the vector kernel
+#if LAYERSCAN_HAS_AVX512_CLONES
+    if (half_width == 1 && cl.size() >= 3 && has_avx512()) {
+      medians_of_three_avx512(r, cl.first + 1, cl.last - 1, medians.data());
+      inside_done = true;
     }
+#endif
+    for (int j = cl.first; j <= cl.last; j = inside_done && j == cl.first ? cl.last : j + 1)
+      filter(j);
+    ranges_to_points(medians.data(), dirs, cl.first, cl.last, points);
+  }
 }
 
 /// Clears the layer's landmark lists and reserves them to the most a scan of n readings can
@@ -81,8 +152,7 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
     ws.dirs_increment = scan.angle_increment;
   }
   points.resize(scan.ranges.size());
-  for (int j = 0; j < scan.size(); ++j)
-    points[j] = static_cast<double>(scan.ranges[static_cast<std::size_t>(j)]) * dirs[j];
+  if (scan.size() > 0) ranges_to_points(scan.ranges.data(), dirs, 0, scan.size() - 1, points);
 
   // The range noise (section III's statistical error) is measured on the scan, on clusters cut
   // with the config's model; the thresholds that follow use the measured one.
@@ -118,7 +188,7 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
 
   // IV.B: adaptive curvature, on median-filtered ranges; IV.C: landmarks, fitted to the raw
   // readings.
-  median_filtered(scan, clusters, dirs, config.smoothing, ws.window, ws.filtered);
+  median_filtered(scan, clusters, dirs, config.smoothing, ws.window, ws.medians, ws.filtered);
   adaptive_curvature(ws.filtered, clusters, config, ws.curvature);
   layer.curvature = ws.curvature.kappa;
   find_segments_and_corners(points, clusters, ws.curvature, config, layer);
