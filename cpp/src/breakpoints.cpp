@@ -80,6 +80,64 @@ LAYERSCAN_AVX512 void steps_avx512(const Eigen::Vector2d* p, int n, double* step
   }
 }
 
+/// 64 readings' bytes from j on as bits (bit i for byte j + i), set where the byte is nonzero;
+/// none past n.
+LAYERSCAN_AVX512 inline std::uint64_t nonzero_bits(const std::uint8_t* bytes, int j, int n) {
+  if (j >= n) return 0;
+  const int m = std::min(64, n - j);
+  const __mmask64 lanes = m == 64 ? ~__mmask64{0} : (__mmask64{1} << m) - 1;
+  const __m512i b = _mm512_maskz_loadu_epi8(lanes, bytes + j);
+  return _mm512_mask_test_epi8_mask(lanes, b, b);
+}
+
+/// IV.A's loop over the readings 64 at a time: a cluster starts at a reading with a return whose
+/// neighbour before has none or lies a jump away, and ends where the next one does; the ends'
+/// kinds as the reading-by-reading loop gives them.
+LAYERSCAN_AVX512 void clusters_avx512(const Scan& scan, const std::uint8_t* breaks,
+                                      std::vector<Cluster>& clusters) {
+  const int n = scan.size();
+  const std::uint8_t* no_return = scan.no_return.data();
+  const std::uint64_t all = ~std::uint64_t{0};
+  std::uint64_t valid = all & ~nonzero_bits(no_return, 0, n), jump = nonzero_bits(breaks, 0, n);
+  if (n < 64) valid &= (std::uint64_t{1} << n) - 1;
+  std::uint64_t valid_before = 0;  // bit 63 of the previous word's valid
+  for (int base = 0; base < n; base += 64) {
+    const int m_next = std::min(64, n - base - 64);
+    std::uint64_t valid_next = 0, jump_next = 0;
+    if (m_next > 0) {
+      valid_next = ~nonzero_bits(no_return, base + 64, n);
+      if (m_next < 64) valid_next &= (std::uint64_t{1} << m_next) - 1;
+      jump_next = nonzero_bits(breaks, base + 64, n);
+    }
+    const std::uint64_t before = valid << 1 | valid_before;        // reading j - 1 has a return
+    const std::uint64_t after = valid >> 1 | valid_next << 63;     // reading j + 1 has one
+    const std::uint64_t jump_after = jump >> 1 | jump_next << 63;  // ... and j to j + 1 jumps
+    std::uint64_t starts = valid & ~(before & ~jump), ends = valid & ~(after & ~jump_after);
+    for (;;) {
+      if (clusters.empty() || clusters.back().last >= 0) {  // no cluster open
+        if (!starts) break;
+        const int b = __builtin_ctzll(starts);
+        const int j = base + b;
+        starts &= starts - 1;
+        clusters.push_back({j, -1,
+                            j == 0                   ? ClusterEnd::ScanBorder
+                            : (before >> b & 1) != 0 ? ClusterEnd::Breakpoint
+                                                     : ClusterEnd::Rupture});
+      }
+      if (!ends) break;  // the open cluster goes on into the next word
+      const int e = __builtin_ctzll(ends);
+      ends &= ends - 1;
+      Cluster& cl = clusters.back();
+      cl.last = base + e;
+      if (cl.last < n - 1)
+        cl.last_end = (after >> e & 1) != 0 ? ClusterEnd::Breakpoint : ClusterEnd::Rupture;
+    }
+    valid_before = valid >> 63;
+    valid = valid_next;
+    jump = jump_next;
+  }
+}
+
 LAYERSCAN_AVX512_KERNELS_END
 #endif
 
@@ -114,7 +172,10 @@ void detect_clusters(const Scan& scan, const std::vector<double>& steps,
   else
 #endif
     jumps(scan, steps.data(), reach, config, breaks.data());
-  // IV.A over the readings.
+    // IV.A over the readings.
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return clusters_avx512(scan, breaks.data(), clusters);
+#endif
   int previous = -1;  // last reading with a return
   for (int j = 0; j < n; ++j) {
     if (!scan.valid(j)) continue;

@@ -119,9 +119,15 @@ TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
   // cluster or extends the last one exactly as IV.A reads, pair by pair.
   std::mt19937 rng(5);
   int compared = 0;
-  for (int trial = 0; trial < 30; ++trial) {
+  using End = layerscan::ClusterEnd;
+  for (int trial = 0; trial < 40; ++trial) {
     const auto walls = jittered_room(rng);
-    auto scan = scans::cast(-M_PI / 2, M_PI / 2, M_PI / (180 + 60 * (trial % 4)), walls, {}, 7.0);
+    // Scans of 181 to 361 readings, and of 63 to 65 and 128 (the vector loop's 64-reading words).
+    const int sizes[] = {63, 64, 65, 128};
+    const double span = trial < 30 ? M_PI : M_PI * (sizes[trial % 4] - 1) / 180.0;
+    auto scan =
+        scans::cast(-M_PI / 2, -M_PI / 2 + span,
+                    trial < 30 ? M_PI / (180 + 60 * (trial % 4)) : M_PI / 180, walls, {}, 7.0);
     std::normal_distribution<double> noise(0, 0.005 + 0.01 * (trial % 3));
     std::uniform_int_distribution<int> gap(0, 40);
     const float bad[] = {std::numeric_limits<float>::quiet_NaN(),
@@ -148,17 +154,26 @@ TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
           (p[j] - p[previous]).norm() <=
               layerscan::breakpoint_threshold(scan.ranges[static_cast<std::size_t>(previous)],
                                               std::abs(scan.angle_increment), c);
-      if (joins)
+      // An end is a breakpoint between two readings with a return, a rupture next to one
+      // without, the scan's border at its first or last reading.
+      const auto kind = previous == j - 1 ? End::Breakpoint : End::Rupture;
+      if (joins) {
         literal.back().last = j;
-      else
-        literal.push_back({j, j});
+      } else {
+        if (!literal.empty()) literal.back().last_end = kind;
+        literal.push_back({j, j, j == 0 ? End::ScanBorder : kind});
+      }
       previous = j;
     }
+    if (!literal.empty() && literal.back().last < scan.size() - 1)
+      literal.back().last_end = End::Rupture;
     const auto clusters = layerscan::detect_clusters(scan, p, c);
     ASSERT_EQ(clusters.size(), literal.size()) << "trial " << trial;
     for (std::size_t k = 0; k < literal.size(); compared += literal[k++].size()) {
       ASSERT_EQ(clusters[k].first, literal[k].first) << "trial " << trial << " cluster " << k;
       ASSERT_EQ(clusters[k].last, literal[k].last) << "trial " << trial << " cluster " << k;
+      ASSERT_EQ(clusters[k].first_end, literal[k].first_end) << "trial " << trial << " " << k;
+      ASSERT_EQ(clusters[k].last_end, literal[k].last_end) << "trial " << trial << " " << k;
     }
   }
   EXPECT_GT(compared, 5000);  // readings
