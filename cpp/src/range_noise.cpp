@@ -120,8 +120,19 @@ LAYERSCAN_AVX512 double kth_smallest_avx512(double* a, double* b, double* c, int
       std::swap(in, above);
     }
   }
-  std::nth_element(in, in + k, in + n);
-  return in[k];
+  // At most sixteen values left: the k-th smallest is the value with at most k values below it
+  // and more than k at or below it (counted against all sixteen lanes at once, no branch).
+  const __mmask8 low = first_lanes(n), high = first_lanes(n - 8);
+  const __m512d v0 = _mm512_maskz_loadu_pd(low, in), v1 = _mm512_maskz_loadu_pd(high, in + 8);
+  for (int i = 0; i < n; ++i) {
+    const __m512d x = _mm512_set1_pd(in[i]);
+    const int below = __builtin_popcount(low & _mm512_cmp_pd_mask(v0, x, _CMP_LT_OQ)) +
+                      __builtin_popcount(high & _mm512_cmp_pd_mask(v1, x, _CMP_LT_OQ));
+    const int at_or_below = __builtin_popcount(low & _mm512_cmp_pd_mask(v0, x, _CMP_LE_OQ)) +
+                            __builtin_popcount(high & _mm512_cmp_pd_mask(v1, x, _CMP_LE_OQ));
+    if (below <= k && k < at_or_below) return in[i];
+  }
+  return in[k];  // not reached for finite values
 }
 
 LAYERSCAN_AVX512_KERNELS_END
