@@ -104,10 +104,51 @@ LAYERSCAN_AVX512 int first_short_chord_avx512(const double* x, const double* y, 
   return k_max;
 }
 
+/// first_short_chord_avx512 where all its windows, k_min + 1 .. k_max (k_min <= k_max <=
+/// k_min + 8), fit one vector: the same windows computed alike, but no loop and no branch, so
+/// that consecutive readings' windows overlap in the pipeline.
+LAYERSCAN_AVX512 inline int one_vector_chord_avx512(const double* x, const double* y,
+                                                    const double* arc, int i, int k_min, int k_max,
+                                                    int step, double u_k, double excess) {
+  const int w0 = k_min + 1, valid = k_max - k_min;
+  const __m512d lanes =
+      step > 0 ? _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0) : _mm512_set_pd(0, 1, 2, 3, 4, 5, 6, 7);
+  const int at = step > 0 ? i + w0 : i - w0 - 7;
+  const __m512d w = _mm512_add_pd(_mm512_set1_pd(w0), lanes);
+  const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + at), _mm512_set1_pd(x[i]));
+  const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + at), _mm512_set1_pd(y[i]));
+  const __m512d chord2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+  const __m512d aj = _mm512_loadu_pd(arc + at), ai = _mm512_set1_pd(arc[i]);
+  const __m512d along = step > 0 ? _mm512_sub_pd(aj, ai) : _mm512_sub_pd(ai, aj);
+  const __m512d bound = _mm512_sub_pd(_mm512_sub_pd(along, _mm512_set1_pd(u_k)),
+                                      _mm512_mul_pd(w, _mm512_set1_pd(excess)));
+  const __m512d zero = _mm512_setzero_pd();
+  const __mmask8 negative = _mm512_cmp_pd_mask(bound, zero, _CMP_LT_OQ);
+  const __mmask8 pass =
+      (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
+      (~negative & _mm512_cmp_pd_mask(chord2, _mm512_mul_pd(bound, bound), _CMP_GT_OQ));
+  const unsigned in_range = step > 0 ? (1u << valid) - 1 : (0xFFu << (8 - valid)) & 0xFFu;
+  const unsigned fail = ~static_cast<unsigned>(pass) & in_range;
+  // The first failing window, or a sentinel lane just past the valid ones that gives k_max.
+  if (step > 0) return w0 + __builtin_ctz(fail | 1u << valid) - 1;
+  const int lane = 31 - __builtin_clz(fail << 1 | 1u << (8 - valid)) - 1;
+  return w0 + 7 - lane - 1;
+}
+
 LAYERSCAN_AVX512 void supports_avx512(const double* x, const double* y, const double* arc,
                                       int first, int last, int cl_first, int cl_last,
                                       const double* excess_f, const double* excess_b,
                                       const ExtractorConfig& c, int* kf, int* kb) {
+  if (c.k_min <= c.k_max && c.k_max - c.k_min <= 8) {
+    // Readings first..last have k_min readings at least on both sides in their cluster.
+    for (int i = first; i <= last; ++i) {
+      kf[i] = one_vector_chord_avx512(x, y, arc, i, c.k_min, std::min(c.k_max, cl_last - i), +1,
+                                      c.u_k, excess_f[i]);
+      kb[i] = one_vector_chord_avx512(x, y, arc, i, c.k_min, std::min(c.k_max, i - cl_first), -1,
+                                      c.u_k, excess_b[i]);
+    }
+    return;
+  }
   for (int i = first; i <= last; ++i) {
     kf[i] = first_short_chord_avx512(x, y, arc, i, std::min(c.k_min, cl_last - i),
                                      std::min(c.k_max, cl_last - i), +1, c.u_k, excess_f[i]);
