@@ -3,6 +3,7 @@
 
 #include "layerscan/line_fit.hpp"
 
+#include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 
 #include <cmath>
@@ -57,9 +58,11 @@ inline __attribute__((always_inline)) NormalSums gauss_newton_sums_impl(const Ei
   return {{uxx, uxy, ux, uyy, uy, count}, Eigen::Vector3d(ex, ey, e)};
 }
 
-/// fit_circle, its loops over the points vectorised (reductions) wherever it is compiled.
+/// fit_circle, its loops over the points vectorised (reductions) wherever it is compiled; sums:
+/// gauss_newton_sums_impl's signature and result.
+template <typename Sums>
 inline __attribute__((always_inline)) std::optional<CurveSegment> fit_circle_impl(
-    const Eigen::Vector2d* p, int first, int last, const Spread& spread) {
+    const Eigen::Vector2d* p, int first, int last, const Spread& spread, Sums sums_at) {
   const int n = last - first + 1;
   if (n < 3) return std::nullopt;
   // Centred data for conditioning.
@@ -97,7 +100,7 @@ inline __attribute__((always_inline)) std::optional<CurveSegment> fit_circle_imp
   // Gauss-Newton on the geometric distances |q - c| - r: the Jacobian's rows are
   // (-u_x, -u_y, -1), u the unit vector from the centre to the point.
   for (int it = 0; it < 10; ++it) {
-    const NormalSums sums = gauss_newton_sums_impl(p, first, last, mx + c.x(), my + c.y(), r);
+    const NormalSums sums = sums_at(p, first, last, mx + c.x(), my + c.y(), r);
     const auto step = sums.normal.solve(sums.rhs);
     if (!step || !step->allFinite()) break;
     c += step->head<2>();
@@ -132,9 +135,53 @@ inline __attribute__((always_inline)) std::optional<CurveSegment> fit_circle_imp
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512_KERNELS_BEGIN
+/// gauss_newton_sums_impl eight points at a time, the last vector masked (no scalar tail).
+LAYERSCAN_AVX512 NormalSums gauss_newton_sums_avx512(const Eigen::Vector2d* p, int first, int last,
+                                                     double ox, double oy, double r) {
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
+  const __m512d half = _mm512_set1_pd(0.5), three_halves = _mm512_set1_pd(1.5);
+  const __m512d o_x = _mm512_set1_pd(ox), o_y = _mm512_set1_pd(oy), rr = _mm512_set1_pd(r);
+  __m512d uxx = zero, uxy = zero, ux = zero, uyy = zero, uy = zero, count = zero, ex = zero,
+          ey = zero, e = zero;
+  const double* xy = p[0].data();
+  for (int j = first; j <= last; j += 8) {
+    const int m = std::min(8, last - j + 1);
+    __m512d x, y;
+    load_points_avx512(xy, j, m, x, y);
+    const __m512d qx = _mm512_sub_pd(x, o_x), qy = _mm512_sub_pd(y, o_y);
+    const __m512d dist2 = _mm512_add_pd(_mm512_mul_pd(qx, qx), _mm512_mul_pd(qy, qy));
+    // Lanes past the last point, and a point at the centre, add nothing.
+    const __mmask8 w = first_lanes(m) & _mm512_cmp_pd_mask(dist2, zero, _CMP_GT_OQ);
+    // 1 / dist by the 14-bit reciprocal square root and two Newton steps (to a few units in the
+    // last place, where sqrt and a division took most of a step's time), dist = dist2 / dist.
+    __m512d inv = _mm512_maskz_rsqrt14_pd(w, dist2);
+    for (int k = 0; k < 2; ++k)
+      inv = _mm512_mul_pd(inv, _mm512_sub_pd(three_halves, _mm512_mul_pd(_mm512_mul_pd(half, dist2),
+                                                                         _mm512_mul_pd(inv, inv))));
+    const __m512d dist = _mm512_mul_pd(dist2, inv);
+    const __m512d vx = _mm512_mul_pd(qx, inv), vy = _mm512_mul_pd(qy, inv);
+    const __m512d d = _mm512_maskz_sub_pd(w, dist, rr);
+    uxx = _mm512_add_pd(uxx, _mm512_mul_pd(vx, vx));
+    uxy = _mm512_add_pd(uxy, _mm512_mul_pd(vx, vy));
+    ux = _mm512_add_pd(ux, vx);
+    uyy = _mm512_add_pd(uyy, _mm512_mul_pd(vy, vy));
+    uy = _mm512_add_pd(uy, vy);
+    count = _mm512_mask_add_pd(count, w, count, one);
+    ex = _mm512_add_pd(ex, _mm512_mul_pd(vx, d));
+    ey = _mm512_add_pd(ey, _mm512_mul_pd(vy, d));
+    e = _mm512_add_pd(e, d);
+  }
+  return {
+      {_mm512_reduce_add_pd(uxx), _mm512_reduce_add_pd(uxy), _mm512_reduce_add_pd(ux),
+       _mm512_reduce_add_pd(uyy), _mm512_reduce_add_pd(uy), _mm512_reduce_add_pd(count)},
+      Eigen::Vector3d(_mm512_reduce_add_pd(ex), _mm512_reduce_add_pd(ey), _mm512_reduce_add_pd(e))};
+}
+LAYERSCAN_AVX512_KERNELS_END
+
 LAYERSCAN_AVX512 std::optional<CurveSegment> fit_circle_avx512(const Eigen::Vector2d* p, int first,
                                                                int last, const Spread& spread) {
-  return fit_circle_impl(p, first, last, spread);
+  return fit_circle_impl(p, first, last, spread, gauss_newton_sums_avx512);
 }
 #endif
 
@@ -145,7 +192,7 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
 #if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return fit_circle_avx512(p.data(), first, last, spread);
 #endif
-  return fit_circle_impl(p.data(), first, last, spread);
+  return fit_circle_impl(p.data(), first, last, spread, gauss_newton_sums_impl);
 }
 
 std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, int first, int last) {
