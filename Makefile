@@ -119,7 +119,8 @@ soak: install
 
 bench: install cpp-build
 	$(PY) tests/bench/bench_table.py
-	$(CPP_BUILD)/tests/bench/cpp/bench_baselines
+	$(PY) tests/bench/carmen_scans.py build/real_scans.txt
+	$(CPP_BUILD)/tests/bench/cpp/bench_baselines 40 build/real_scans.txt
 	$(PY) tests/bench/bench_extractor.py
 
 clean:

@@ -5,7 +5,8 @@
 //    pass over the cloud per band as its nodelet does (NaN test, height band, range, atan2,
 //    index, minimum), on a simulated VGA frame of a room, as a cloud in the base frame;
 //  - process_scan against laser_line_extraction's split-and-merge (split_and_merge.hpp) on
-//    simulated laser scans of the same room, 221, 361 and 1081 readings.
+//    simulated laser scans of the same room, 221, 361 and 1081 readings, and, given a file of
+//    real scans (bench_baselines ROUNDS FILE), on those.
 // One thread, medians over the rounds.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -81,6 +82,59 @@ void p2l_band(const pcl::PointCloud<pcl::PointXYZ>& cloud, double min_height, do
     if (range < ranges[static_cast<std::size_t>(index)])
       ranges[static_cast<std::size_t>(index)] = static_cast<float>(range);
   }
+}
+
+/// process_scan against the split-and-merge on real scans: a text file of m scans of n readings
+/// ("m n angle_min angle_increment range_max", then the ranges; tests/bench/carmen_scans.py
+/// writes one from a CARMEN log), each scan timed in turn by both, rounds times; medians.
+void real_scans(const char* path, int rounds) {
+  std::FILE* in = std::fopen(path, "r");
+  int m = 0, n = 0;
+  double a0 = 0, inc = 0, range_max = 0;
+  if (!in || std::fscanf(in, "%d %d %lf %lf %lf", &m, &n, &a0, &inc, &range_max) != 5 || m < 1 ||
+      n < 2) {
+    std::printf("real scans: %s not readable, skipped\n", path);
+    if (in) std::fclose(in);
+    return;
+  }
+  std::vector<std::vector<float>> ranges(static_cast<std::size_t>(m),
+                                         std::vector<float>(static_cast<std::size_t>(n)));
+  bool ok = true;
+  for (auto& scan : ranges)
+    for (float& r : scan) ok = ok && std::fscanf(in, "%f", &r) == 1;
+  std::fclose(in);
+  if (!ok) {
+    std::printf("real scans: %s ends early, skipped\n", path);
+    return;
+  }
+  ExtractorConfig c = preset("sick_lms");
+  c.num_threads = 1;
+  const Extractor ex(c);
+  baseline::SplitAndMerge sam;
+  Layer layer;
+  std::vector<double> a_ms, b_ms;
+  double our_lines = 0, their_lines = 0;
+  for (int round = 0; round < rounds; ++round)
+    for (const auto& r : ranges) {
+      Scan scan;
+      scan.angle_min = a0;
+      scan.angle_increment = inc;
+      scan.range_min = c.range_min;
+      scan.range_max = std::min(range_max, c.range_max);
+      scan.ranges = r;
+      scan.no_return.assign(r.size(), 0);
+      for (std::size_t j = 0; j < r.size(); ++j) scan.no_return[j] = !(r[j] < scan.range_max);
+      a_ms.push_back(ms_of([&] { ex.process_scan(scan, layer); }));
+      std::size_t theirs = 0;
+      b_ms.push_back(ms_of([&] { theirs = sam.extract(r, a0, inc, scan.range_max).size(); }));
+      our_lines += static_cast<double>(layer.lines.size());
+      their_lines += static_cast<double>(theirs);
+    }
+  const double a = median(a_ms), b = median(b_ms), count = static_cast<double>(a_ms.size());
+  std::printf(
+      "real scans (%d of %d readings, sick_lms, %s): process_scan %.1f us (%.2f lines a scan), "
+      "split-and-merge %.1f us (%.2f lines): x%.1f\n",
+      m, n, path, a * 1e3, our_lines / count, b * 1e3, their_lines / count, b / a);
 }
 
 }  // namespace
@@ -174,5 +228,6 @@ int main(int argc, char** argv) {
         "(%zu lines): x%.1f\n",
         s.readings, s.preset, a * 1e3, our_lines, b * 1e3, their_lines, b / a);
   }
+  if (argc > 2) real_scans(argv[2], rounds);
   return 0;
 }
