@@ -260,12 +260,32 @@ class Readings {
   scratch_vector<double> sums_;
 };
 
+/// A circle fitted to readings of one cluster on first use (fits are the costliest step of the
+/// curve tests, and many runs are settled without one).
+class LazyCircle {
+ public:
+  LazyCircle(const Readings& m, Run run) : m_(m), run_(run) {}
+  Run run() const { return run_; }
+  const std::optional<CurveSegment>& get() const {
+    if (!fitted_) circle_ = m_.circle(run_.first, run_.last), fitted_ = true;
+    return circle_;
+  }
+
+ private:
+  const Readings& m_;
+  Run run_;
+  mutable bool fitted_ = false;
+  mutable std::optional<CurveSegment> circle_;
+};
+
 /// Two straight pieces that meet, rather than a curve (section IV.C: real corners are due to a
 /// change in the orientation of the surface): the run's readings, with up to k_max straight
 /// neighbours on each side, are fitted by two lines split at the best reading at least as well
 /// as by one circle, and the lines turn by more than theta_min. Each line has more than k_min
 /// readings besides the split (a face of k_min readings at a cluster's end bent the fit).
-bool two_lines_explain(const Readings& m, Run run, const CurveSegment* circle,
+/// circle: the run's own circle (no circle: two lines explain it), fitted only where the
+/// answer depends on it.
+bool two_lines_explain(const Readings& m, Run run, const LazyCircle& circle,
                        const ExtractorConfig& c) {
   const int first = std::max(m.cl.first, run.first - c.k_max);
   const int last = std::min(m.cl.last, run.last + c.k_max);
@@ -280,15 +300,19 @@ bool two_lines_explain(const Readings& m, Run run, const CurveSegment* circle,
   const auto a = m.line(first, split, 0.0), b = m.line(split, last, 0.0);
   if (!a || !b || angle_between(*a, *b) < c.theta_min) return false;
   const double lines_rms = std::sqrt(best / (last - first + 2));
-  if (!circle) return true;
-  // Far worse than the circle on the run alone: a curve (no second fit needed). Else the
-  // circle is fitted to the same readings, for a fair comparison of the two models.
-  if (lines_rms > 3.0 * std::max(circle->residual, sigma_of(m.p, first, last, c))) return false;
-  // (The run's circle itself when the run already spans these readings.)
-  const auto same = circle->first == first && circle->last == last
-                        ? std::optional<CurveSegment>(*circle)
-                        : m.circle(first, last);
-  return !same || lines_rms <= same->residual;
+  // Far worse than the circle on the run alone: a curve (no second fit needed). Within three
+  // sigma this holds for any circle, whose residual is not looked at then.
+  const double sigma = sigma_of(m.p, first, last, c);
+  if (lines_rms > 3.0 * sigma) {
+    if (!circle.get()) return true;
+    if (lines_rms > 3.0 * std::max(circle.get()->residual, sigma)) return false;
+  }
+  // Else the circle is fitted to the same readings, for a fair comparison of the two models
+  // (the run's circle itself when the run already spans these readings).
+  const Run own = circle.run();
+  const auto same = own.first == first && own.last == last ? circle.get() : m.circle(first, last);
+  if (!same || lines_rms <= same->residual) return true;
+  return !circle.get();  // two lines lose to the circle of the same readings
 }
 
 /// Arc angle (rad) of a fitted circle between its end points, through the side facing p_mid.
@@ -507,8 +531,8 @@ void classify_gap(const Readings& m, Run defined, const Curvature& k, const Turn
                     r.last == defined.last ? cl.last : r.last};
       const double ci = cornerity_index(k.kappa, r.first, r.last);
       if (arc.size() < c.l_min || ci <= c.u_c) continue;
-      const auto circle = m.circle(arc.first, arc.last);
-      if (two_lines_explain(m, r, circle ? &*circle : nullptr, c)) {
+      const LazyCircle circle(m, arc);
+      if (two_lines_explain(m, r, circle, c)) {
         // A peak at the first or last reading with a curvature is no peak seen: the scan may
         // turn further in the readings the curvature does not reach.
         const int peak = peak_of(k, r);
@@ -517,8 +541,8 @@ void classify_gap(const Readings& m, Run defined, const Curvature& k, const Turn
       }
       // A curved run is no corner even when no circle fits it (a noisy column).
       gap.curved.push_back(r);
-      if (circle && supported_circle(m.p, arc, *circle, c)) {
-        gap.curves.push_back(*circle);
+      if (const auto& fit = circle.get(); fit && supported_circle(m.p, arc, *fit, c)) {
+        gap.curves.push_back(*fit);
         gap.curves.back().cornerity = ci;
       }
     }
