@@ -144,6 +144,8 @@ class DistanceTo {
  public:
   explicit DistanceTo(const LineSegment& s)
       : nx_(std::cos(s.alpha)), ny_(std::sin(s.alpha)), d_(s.d) {}
+  /// The line n . q = d (n a unit normal).
+  DistanceTo(const Eigen::Vector2d& n, double d) : nx_(n.x()), ny_(n.y()), d_(d) {}
   double operator()(const Eigen::Vector2d& q) const {
     return std::abs(q.x() * nx_ + q.y() * ny_ - d_);
   }
@@ -234,6 +236,20 @@ class Readings {
     // The scatter's least eigenvalue, axes_of(scatter).least without the direction.
     const double half = 0.5 * (m(0, 0) - m(1, 1));
     return std::max(0.0, 0.5 * (m(0, 0) + m(1, 1)) - std::sqrt(half * half + m(0, 1) * m(0, 1)));
+  }
+  /// The distances to fit_line's line over readings a..b, without the rest of the fit (its
+  /// direction angle, end points and covariance); none where fit_line gives no line.
+  std::optional<DistanceTo> line_distances(int a, int b) const {
+    if (b - a + 1 < 2) return std::nullopt;
+    const auto [mean, scatter] = spread(a, b);
+    Eigen::Vector2d normal = axes_of(scatter).least_direction;
+    double d = normal.dot(mean);
+    if (d < 0) normal = -normal, d = -d;
+    const Eigen::Vector2d tangent(-normal.y(), normal.x());
+    const Eigen::Vector2d start = d * normal + tangent.dot(p[a]) * tangent;
+    const Eigen::Vector2d end = d * normal + tangent.dot(p[b]) * tangent;
+    if ((end - start).norm() <= 0) return std::nullopt;
+    return DistanceTo(normal, d);
   }
   /// fit_line over readings a..b.
   std::optional<LineSegment> line(int a, int b, double sigma) const {
@@ -387,9 +403,9 @@ scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature
     if (r.first == defined.first) r.first = cl.first;
     if (r.last == defined.last) r.last = cl.last;
     if (r.size() < seed_size || r.first < floor_index) continue;
-    const auto seed = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c));
+    const auto seed = m.line_distances(r.first, r.last);
     if (!seed) continue;
-    const DistanceTo off_seed(*seed);
+    const DistanceTo& off_seed = *seed;
     // Reading j, next to `inner` on the line, joins it when it lies on the line and the
     // curvature does not peak between them: the line never grows across a corner.
     auto fits = [&](int j, int inner) {
