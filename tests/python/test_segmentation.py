@@ -182,3 +182,82 @@ def test_virtual_layers_carry_landmarks(ex):
     assert all(len(layer.curvature) == len(layer.scan.ranges) for layer in desc.layers)
     assert sum(len(layer.lines) for layer in desc.layers) >= 5
     assert any(layer.curves for layer in desc.layers)
+
+
+def _noisy_room_landmarks():
+    """Landmarks (to_dict, times left out) of seeded noisy scans of rooms with boxes, a column
+    and readings of no return, for three presets: sick_lms (eq. 1's windows in one vector),
+    kinect (several) and hokuyo_utm."""
+    rng = np.random.default_rng(7)
+    out = []
+    for trial in range(24):
+        depth, half = rng.uniform(3, 7), rng.uniform(1.5, 3)
+        walls = [
+            ((-1, -half), (depth, -half)),
+            ((depth, -half), (depth, half)),
+            ((depth, half), (-1, half)),
+        ]
+        bx, by, s = rng.uniform(1.5, depth - 1), rng.uniform(-1, 1), rng.uniform(0.3, 0.8)
+        box = [
+            (bx, by),
+            (bx + s, by + 0.3 * s),
+            (bx + 0.7 * s, by + 1.3 * s),
+            (bx - 0.3 * s, by + s),
+        ]
+        walls += [(box[i], box[(i + 1) % 4]) for i in range(4)]
+        column = [((rng.uniform(1.5, depth - 0.5), rng.uniform(-half + 0.5, -0.5)), 0.2)]
+        name = ("sick_lms", "kinect", "hokuyo_utm")[trial % 3]
+        a = angles(-math.pi / 2, math.pi / 2, math.pi / (180 + 180 * (trial % 2)))
+        r = cast(a, walls, column, 30.0)
+        r = r + rng.normal(0, 0.004 + 0.004 * (trial % 4), len(r)).astype(np.float32)
+        r[rng.integers(0, len(r), 6)] = np.inf
+        layer = layerscan.Extractor(layerscan.ExtractorConfig.preset(name)).process_scan(
+            r, float(a[0]), float(a[1] - a[0])
+        )
+        d = layer.to_dict()
+        d.pop("time_ms", None)
+        out.append(d)
+    return out
+
+
+def _close(a, b, path="") -> list:
+    """Where a and b (JSON-like) differ: in structure, or in a number by more than 1e-9."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        if a.keys() != b.keys():
+            return [path]
+        return [p for k in a for p in _close(a[k], b[k], f"{path}.{k}")]
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [path]
+        return [p for i, (x, y) in enumerate(zip(a, b)) for p in _close(x, y, f"{path}[{i}]")]
+    if isinstance(a, float) or isinstance(b, float):
+        both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
+        return [] if both_nan or abs(a - b) <= 1e-9 else [path]
+    return [] if a == b else [path]
+
+
+def test_the_baseline_kernels_give_the_same_landmarks():
+    """The segmentation's AVX-512 kernels are picked at run time; the baseline ones must give
+    the same landmarks (the same lines, corners, curves and cluster ends; numbers within 1e-9,
+    the circle fit's sums being added in another order), run in a child process with AVX-512
+    turned off."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    here = os.path.dirname(__file__)
+    script = (
+        f"import sys, json; sys.path.insert(0, {here!r}); import test_segmentation as t; "
+        "print(json.dumps(t._noisy_room_landmarks()))"
+    )
+    env = dict(os.environ, LAYERSCAN_DISABLE_AVX512="1")
+    out = subprocess.run(
+        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert out.returncode == 0, out.stderr
+    baseline = json.loads(out.stdout)
+    ours = json.loads(json.dumps(_noisy_room_landmarks()))
+    assert sum(len(d["lines"]) for d in ours) > 100
+    assert sum(len(d["corners"]) for d in ours) > 20
+    assert _close(ours, baseline) == []
