@@ -165,6 +165,40 @@ void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Clu
   r2.resize(count);
 }
 
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512_KERNELS_BEGIN
+/// run_starts sixteen values at a time: a run starts where a value differs from the one before.
+LAYERSCAN_AVX512 void run_starts_avx512(const std::int32_t* v, std::size_t n,
+                                        std::vector<std::size_t>& starts) {
+  for (std::size_t j = 1; j < n; j += 16) {
+    const std::size_t left = n - j;
+    const auto lanes = static_cast<__mmask16>(left >= 16 ? 0xFFFF : (1u << left) - 1);
+    const __m512i here = _mm512_maskz_loadu_epi32(lanes, v + j);
+    const __m512i before = _mm512_maskz_loadu_epi32(lanes, v + j - 1);
+    for (unsigned changed = _mm512_mask_cmpneq_epi32_mask(lanes, here, before); changed;
+         changed &= changed - 1)
+      starts.push_back(j + static_cast<std::size_t>(__builtin_ctz(changed)));
+  }
+}
+LAYERSCAN_AVX512_KERNELS_END
+#endif
+
+/// The first index of each run of equal values in v[0..n), then n (just n when v is empty).
+void run_starts(const std::int32_t* v, std::size_t n, std::vector<std::size_t>& starts) {
+  starts.clear();
+  if (n > 0) starts.push_back(0);
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) {
+    run_starts_avx512(v, n, starts);
+    starts.push_back(n);
+    return;
+  }
+#endif
+  for (std::size_t j = 1; j < n; ++j)
+    if (v[j] != v[j - 1]) starts.push_back(j);
+  starts.push_back(n);
+}
+
 /// The deviations and squared ranges grouped by bin (a stable counting sort) into
 /// scratch.deviation_grouped and deviation_r2_grouped: bin b's are [start[b], start[b + 1]),
 /// start returned. Neighbouring readings mostly share a metre of range, so the counts and
@@ -172,11 +206,13 @@ void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Clu
 std::array<std::size_t, kBins + 1> group_by_metre(SegmentationScratch& scratch) {
   const auto& bins = scratch.deviation_bin;
   const std::size_t count = bins.size();
+  // Where a run of one bin starts (and, last, count): found sixteen values at a time under
+  // AVX-512, the runs then walked twice without looking at each value again.
+  auto& starts = scratch.bin_run_starts;
+  run_starts(bins.data(), count, starts);
   auto for_each_run = [&](auto&& f) {
-    for (std::size_t from = 0, to = 0; from < count; from = to) {
-      while (to < count && bins[to] == bins[from]) ++to;
-      f(static_cast<std::size_t>(bins[from]), from, to);
-    }
+    for (std::size_t k = 0; k + 1 < starts.size(); ++k)
+      f(static_cast<std::size_t>(bins[starts[k]]), starts[k], starts[k + 1]);
   };
   std::array<std::size_t, kBins + 1> start{};
   for_each_run([&](std::size_t b, std::size_t from, std::size_t to) { start[b + 1] += to - from; });

@@ -25,6 +25,7 @@ void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
   s.curvature.k_forward.reserve(n);
   s.curvature.k_backward.reserve(n);
   s.deviation_bin.reserve(n);
+  s.bin_run_starts.reserve(n + 1);
   s.breaks.reserve(n);
   s.measured = config;
   // The temporaries of one scan: a few runs, gaps and fits per reading at most, with room to

@@ -148,8 +148,9 @@ struct SegmentationScratch {
   std::vector<double> deviation, deviation_grouped;        ///< estimate_noise: per reading at most
   std::vector<std::int32_t> deviation_bin;                 ///< ... each deviation's metre of range
   std::vector<double> deviation_r2, deviation_r2_grouped;  ///< ... and its squared range
-  std::vector<double> select_b, select_c;  ///< ... and the work space of their medians
-  std::vector<Eigen::Vector2d> both;       ///< merge_across_clusters: two lines' readings
+  std::vector<double> select_b, select_c;   ///< ... and the work space of their medians
+  std::vector<std::size_t> bin_run_starts;  ///< ... and where their runs of one bin start
+  std::vector<Eigen::Vector2d> both;        ///< merge_across_clusters: two lines' readings
 };
 
 /// Scans of up to this many readings have their memory reserved in full (a config may ask for a
