@@ -6,7 +6,7 @@
 //    index, minimum), on a simulated VGA frame of a room, as a cloud in the base frame;
 //  - process_scan against laser_line_extraction's split-and-merge (split_and_merge.hpp) on
 //    simulated laser scans of the same room, 221, 361 and 1081 readings, and, given a file of
-//    real scans (bench_baselines ROUNDS FILE), on those.
+//    real scans (bench_baselines ROUNDS FILE), on those: scan by scan, and each over all of them.
 // One thread, medians over the rounds.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -114,19 +114,24 @@ void real_scans(const char* path, int rounds) {
   Layer layer;
   std::vector<double> a_ms, b_ms;
   double our_lines = 0, their_lines = 0;
+  std::vector<Scan> scans;
+  for (const auto& r : ranges) {
+    Scan scan;
+    scan.angle_min = a0;
+    scan.angle_increment = inc;
+    scan.range_min = c.range_min;
+    scan.range_max = std::min(range_max, c.range_max);
+    scan.ranges = r;
+    scan.no_return.assign(r.size(), 0);
+    for (std::size_t j = 0; j < r.size(); ++j) scan.no_return[j] = !(r[j] < scan.range_max);
+    scans.push_back(std::move(scan));
+  }
   for (int round = 0; round < rounds; ++round)
-    for (const auto& r : ranges) {
-      Scan scan;
-      scan.angle_min = a0;
-      scan.angle_increment = inc;
-      scan.range_min = c.range_min;
-      scan.range_max = std::min(range_max, c.range_max);
-      scan.ranges = r;
-      scan.no_return.assign(r.size(), 0);
-      for (std::size_t j = 0; j < r.size(); ++j) scan.no_return[j] = !(r[j] < scan.range_max);
+    for (const auto& scan : scans) {
       a_ms.push_back(ms_of([&] { ex.process_scan(scan, layer); }));
       std::size_t theirs = 0;
-      b_ms.push_back(ms_of([&] { theirs = sam.extract(r, a0, inc, scan.range_max).size(); }));
+      b_ms.push_back(
+          ms_of([&] { theirs = sam.extract(scan.ranges, a0, inc, scan.range_max).size(); }));
       our_lines += static_cast<double>(layer.lines.size());
       their_lines += static_cast<double>(theirs);
     }
@@ -135,6 +140,22 @@ void real_scans(const char* path, int rounds) {
       "real scans (%d of %d readings, sick_lms, %s): process_scan %.1f us (%.2f lines a scan), "
       "split-and-merge %.1f us (%.2f lines): x%.1f\n",
       m, n, path, a * 1e3, our_lines / count, b * 1e3, their_lines / count, b / a);
+  // The same scans with each method over all of them in turn (the rounds alternate): neither
+  // evicts the other's memory between scans, as it does scan by scan above.
+  std::vector<double> a_log, b_log;
+  for (int round = 0; round < rounds; ++round) {
+    a_log.push_back(ms_of([&] {
+      for (const auto& scan : scans) ex.process_scan(scan, layer);
+    }));
+    b_log.push_back(ms_of([&] {
+      for (const auto& scan : scans) sam.extract(scan.ranges, a0, inc, scan.range_max);
+    }));
+  }
+  const double per = 1e3 / static_cast<double>(m), la = median(a_log), lb = median(b_log);
+  std::printf(
+      "real scans, each method over all %d in turn: process_scan %.1f us a scan, "
+      "split-and-merge %.1f us: x%.1f\n",
+      m, la * per, lb * per, lb / la);
 }
 
 }  // namespace
