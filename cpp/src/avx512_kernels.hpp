@@ -8,6 +8,8 @@
 #if LAYERSCAN_HAS_AVX512_CLONES
 #include <immintrin.h>
 
+#include <cstdint>
+
 #include "layerscan/config.hpp"
 
 namespace layerscan {
@@ -17,6 +19,16 @@ LAYERSCAN_AVX512_KERNELS_BEGIN
 /// The first n of eight lanes (none for n <= 0, all for n >= 8): a loop's last, partial vector.
 inline __mmask8 first_lanes(int n) {
   return static_cast<__mmask8>(n >= 8 ? 0xFF : n <= 0 ? 0 : (1u << n) - 1);
+}
+
+/// first_lanes of sixteen lanes (floats, 32-bit integers).
+inline __mmask16 first_lanes16(int n) {
+  return static_cast<__mmask16>(n >= 16 ? 0xFFFF : n <= 0 ? 0 : (1u << n) - 1);
+}
+
+/// first_lanes of 64 lanes (bytes), or of a 64-bit word of bits.
+inline std::uint64_t first_lanes64(int n) {
+  return n >= 64 ? ~std::uint64_t{0} : n <= 0 ? 0 : (std::uint64_t{1} << n) - 1;
 }
 
 /// Points j .. j + n - 1 (n <= 8) of interleaved x, y (an Eigen::Vector2d array) as an x and a

@@ -84,8 +84,7 @@ LAYERSCAN_AVX512 void steps_avx512(const Eigen::Vector2d* p, int n, double* step
 /// none past n.
 LAYERSCAN_AVX512 inline std::uint64_t nonzero_bits(const std::uint8_t* bytes, int j, int n) {
   if (j >= n) return 0;
-  const int m = std::min(64, n - j);
-  const __mmask64 lanes = m == 64 ? ~__mmask64{0} : (__mmask64{1} << m) - 1;
+  const __mmask64 lanes = first_lanes64(n - j);
   const __m512i b = _mm512_maskz_loadu_epi8(lanes, bytes + j);
   return _mm512_mask_test_epi8_mask(lanes, b, b);
 }
@@ -97,18 +96,14 @@ LAYERSCAN_AVX512 void clusters_avx512(const Scan& scan, const std::uint8_t* brea
                                       std::vector<Cluster>& clusters) {
   const int n = scan.size();
   const std::uint8_t* no_return = scan.no_return.data();
-  const std::uint64_t all = ~std::uint64_t{0};
-  std::uint64_t valid = all & ~nonzero_bits(no_return, 0, n), jump = nonzero_bits(breaks, 0, n);
-  if (n < 64) valid &= (std::uint64_t{1} << n) - 1;
+  // Per word: the readings with a return, and those a jump away from the one before.
+  std::uint64_t valid = first_lanes64(n) & ~nonzero_bits(no_return, 0, n);
+  std::uint64_t jump = nonzero_bits(breaks, 0, n);
   std::uint64_t valid_before = 0;  // bit 63 of the previous word's valid
   for (int base = 0; base < n; base += 64) {
-    const int m_next = std::min(64, n - base - 64);
-    std::uint64_t valid_next = 0, jump_next = 0;
-    if (m_next > 0) {
-      valid_next = ~nonzero_bits(no_return, base + 64, n);
-      if (m_next < 64) valid_next &= (std::uint64_t{1} << m_next) - 1;
-      jump_next = nonzero_bits(breaks, base + 64, n);
-    }
+    const int next = base + 64;
+    const std::uint64_t valid_next = first_lanes64(n - next) & ~nonzero_bits(no_return, next, n);
+    const std::uint64_t jump_next = nonzero_bits(breaks, next, n);
     const std::uint64_t before = valid << 1 | valid_before;        // reading j - 1 has a return
     const std::uint64_t after = valid >> 1 | valid_next << 63;     // reading j + 1 has one
     const std::uint64_t jump_after = jump >> 1 | jump_next << 63;  // ... and j to j + 1 jumps
@@ -172,10 +167,10 @@ void detect_clusters(const Scan& scan, const std::vector<double>& steps,
   else
 #endif
     jumps(scan, steps.data(), reach, config, breaks.data());
-    // IV.A over the readings.
 #if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) return clusters_avx512(scan, breaks.data(), clusters);
+  if (has_avx512()) return clusters_avx512(scan, breaks.data(), clusters);  // IV.A, 64 at a time
 #endif
+  // IV.A over the readings.
   int previous = -1;  // last reading with a return
   for (int j = 0; j < n; ++j) {
     if (!scan.valid(j)) continue;

@@ -68,49 +68,14 @@ void supports_scalar(const Eigen::Vector2d* p, const double* arc, int first, int
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
-/// The windows of first_short_chord eight at a time, each computed alike (the same operations
-/// in the same order, no fused multiply-adds in this file: the same K to the bit). x, y, arc
-/// have kCurvaturePad readable values before the first reading and after the last.
-LAYERSCAN_AVX512 int first_short_chord_avx512(const double* x, const double* y, const double* arc,
-                                              int i, int k_min, int k_max, int step, double u_k,
-                                              double excess) {
-  const __m512d xi = _mm512_set1_pd(x[i]), yi = _mm512_set1_pd(y[i]), ai = _mm512_set1_pd(arc[i]);
-  const __m512d uk = _mm512_set1_pd(u_k), ex = _mm512_set1_pd(excess), zero = _mm512_setzero_pd();
-  // Lane l holds window w0 + l forward, w0 + 7 - l backward (readings i + w, i - w: one load).
-  const __m512d lanes =
-      step > 0 ? _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0) : _mm512_set_pd(0, 1, 2, 3, 4, 5, 6, 7);
-  for (int w0 = k_min + 1; w0 <= k_max; w0 += 8) {
-    const int at = step > 0 ? i + w0 : i - w0 - 7;
-    const __m512d w = _mm512_add_pd(_mm512_set1_pd(w0), lanes);
-    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + at), xi);
-    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + at), yi);
-    const __m512d chord2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-    const __m512d aj = _mm512_loadu_pd(arc + at);
-    const __m512d along = step > 0 ? _mm512_sub_pd(aj, ai) : _mm512_sub_pd(ai, aj);
-    const __m512d bound = _mm512_sub_pd(_mm512_sub_pd(along, uk), _mm512_mul_pd(w, ex));
-    const __mmask8 negative = _mm512_cmp_pd_mask(bound, zero, _CMP_LT_OQ);
-    const __mmask8 pass =
-        (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
-        (~negative & _mm512_cmp_pd_mask(chord2, _mm512_mul_pd(bound, bound), _CMP_GT_OQ));
-    // Windows beyond k_max (lanes past it) do not count.
-    const int valid = std::min(8, k_max - w0 + 1);
-    const unsigned in_range = step > 0 ? (1u << valid) - 1 : (0xFFu << (8 - valid)) & 0xFFu;
-    const unsigned fail = ~static_cast<unsigned>(pass) & in_range;
-    if (fail) {
-      const int lane = step > 0 ? __builtin_ctz(fail) : 31 - __builtin_clz(fail);
-      return (step > 0 ? w0 + lane : w0 + 7 - lane) - 1;
-    }
-  }
-  return k_max;
-}
-
-/// first_short_chord_avx512 where all its windows, k_min + 1 .. k_max (k_min <= k_max <=
-/// k_min + 8), fit one vector: the same windows computed alike, but no loop and no branch, so
-/// that consecutive readings' windows overlap in the pipeline.
-LAYERSCAN_AVX512 inline int one_vector_chord_avx512(const double* x, const double* y,
-                                                    const double* arc, int i, int k_min, int k_max,
-                                                    int step, double u_k, double excess) {
-  const int w0 = k_min + 1, valid = k_max - k_min;
+/// Eq. 1's test for the eight windows w0 .. w0 + 7 from reading i toward step, each computed as
+/// first_short_chord computes it (the same operations in the same order, no fused multiply-adds
+/// in this file: the same K to the bit): the failing ones among the first `valid` as lane bits.
+/// Lane l holds window w0 + l forward, w0 + 7 - l backward (readings i + w, i - w: one load). x,
+/// y, arc have kCurvaturePad readable values before the first reading and after the last.
+LAYERSCAN_AVX512 inline unsigned failing_windows_avx512(const double* x, const double* y,
+                                                        const double* arc, int i, int w0, int valid,
+                                                        int step, double u_k, double excess) {
   const __m512d lanes =
       step > 0 ? _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0) : _mm512_set_pd(0, 1, 2, 3, 4, 5, 6, 7);
   const int at = step > 0 ? i + w0 : i - w0 - 7;
@@ -127,8 +92,34 @@ LAYERSCAN_AVX512 inline int one_vector_chord_avx512(const double* x, const doubl
   const __mmask8 pass =
       (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
       (~negative & _mm512_cmp_pd_mask(chord2, _mm512_mul_pd(bound, bound), _CMP_GT_OQ));
+  // Windows beyond k_max (lanes past `valid`) do not count.
   const unsigned in_range = step > 0 ? (1u << valid) - 1 : (0xFFu << (8 - valid)) & 0xFFu;
-  const unsigned fail = ~static_cast<unsigned>(pass) & in_range;
+  return ~static_cast<unsigned>(pass) & in_range;
+}
+
+/// first_short_chord's windows eight at a time.
+LAYERSCAN_AVX512 int first_short_chord_avx512(const double* x, const double* y, const double* arc,
+                                              int i, int k_min, int k_max, int step, double u_k,
+                                              double excess) {
+  for (int w0 = k_min + 1; w0 <= k_max; w0 += 8) {
+    const unsigned fail =
+        failing_windows_avx512(x, y, arc, i, w0, std::min(8, k_max - w0 + 1), step, u_k, excess);
+    if (fail) {
+      const int lane = step > 0 ? __builtin_ctz(fail) : 31 - __builtin_clz(fail);
+      return (step > 0 ? w0 + lane : w0 + 7 - lane) - 1;
+    }
+  }
+  return k_max;
+}
+
+/// first_short_chord_avx512 where all its windows, k_min + 1 .. k_max (k_min <= k_max <=
+/// k_min + 8), fit one vector: no loop and no branch, so that consecutive readings' windows
+/// overlap in the pipeline.
+LAYERSCAN_AVX512 inline int one_vector_chord_avx512(const double* x, const double* y,
+                                                    const double* arc, int i, int k_min, int k_max,
+                                                    int step, double u_k, double excess) {
+  const int w0 = k_min + 1, valid = k_max - k_min;
+  const unsigned fail = failing_windows_avx512(x, y, arc, i, w0, valid, step, u_k, excess);
   // The first failing window, or a sentinel lane just past the valid ones that gives k_max.
   if (step > 0) return w0 + __builtin_ctz(fail | 1u << valid) - 1;
   const int lane = 31 - __builtin_clz(fail << 1 | 1u << (8 - valid)) - 1;

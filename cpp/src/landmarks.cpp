@@ -132,15 +132,9 @@ class Readings {
   /// direction angle, end points and covariance); none where fit_line gives no line.
   std::optional<DistanceTo> line_distances(int a, int b) const {
     if (b - a + 1 < 2) return std::nullopt;
-    const auto [mean, scatter] = spread(a, b);
-    Eigen::Vector2d normal = axes_of(scatter).least_direction;
-    double d = normal.dot(mean);
-    if (d < 0) normal = -normal, d = -d;
-    const Eigen::Vector2d tangent(-normal.y(), normal.x());
-    const Eigen::Vector2d start = d * normal + tangent.dot(p[a]) * tangent;
-    const Eigen::Vector2d end = d * normal + tangent.dot(p[b]) * tangent;
-    if ((end - start).norm() <= 0) return std::nullopt;
-    return DistanceTo(normal, d);
+    const NormalForm line = normal_form(spread(a, b));
+    if ((line.foot(p[b]) - line.foot(p[a])).norm() <= 0) return std::nullopt;
+    return DistanceTo(line.normal, line.d);
   }
   /// fit_line over readings a..b.
   std::optional<LineSegment> line(int a, int b, double sigma) const {

@@ -34,6 +34,17 @@ Axes axes_of(const Eigen::Matrix2d& m) {
   return {centre - radius, centre + radius, Eigen::Vector2d(-sin_t, cos_t)};
 }
 
+NormalForm normal_form(const Spread& spread) {
+  // Total least squares: the normal is the direction of least spread.
+  Eigen::Vector2d normal = axes_of(spread.scatter).least_direction;
+  double d = normal.dot(spread.mean);
+  if (d < 0) {
+    normal = -normal;
+    d = -d;
+  }
+  return {normal, d};
+}
+
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& p, int first, int last,
                                     double sigma) {
   const int n = last - first + 1;
@@ -46,22 +57,15 @@ std::optional<LineSegment> fit_line(const Spread& spread, int n, const Eigen::Ve
                                     double sigma) {
   if (n < 2) return std::nullopt;
   const auto& [mean, scatter] = spread;
-  // Total least squares: the normal is the direction of least spread.
-  Eigen::Vector2d normal = axes_of(scatter).least_direction;
-  double d = normal.dot(mean);
-  if (d < 0) {
-    normal = -normal;
-    d = -d;
-  }
+  const NormalForm line = normal_form(spread);
+  const Eigen::Vector2d& normal = line.normal;
+  const double d = line.d;
   LineSegment s;
   s.alpha = std::atan2(normal.y(), normal.x());
   s.d = d;
-  const Eigen::Vector2d tangent(-normal.y(), normal.x());
-  auto project = [&](const Eigen::Vector2d& q) -> Eigen::Vector2d {
-    return d * normal + tangent.dot(q) * tangent;
-  };
-  s.start = project(first_point);
-  s.end = project(last_point);
+  const Eigen::Vector2d tangent = line.tangent();
+  s.start = line.foot(first_point);
+  s.end = line.foot(last_point);
   if ((s.end - s.start).norm() <= 0) return std::nullopt;
   s.first = first;
   s.last = last;

@@ -171,8 +171,7 @@ LAYERSCAN_AVX512_KERNELS_BEGIN
 LAYERSCAN_AVX512 void run_starts_avx512(const std::int32_t* v, std::size_t n,
                                         std::vector<std::size_t>& starts) {
   for (std::size_t j = 1; j < n; j += 16) {
-    const std::size_t left = n - j;
-    const auto lanes = static_cast<__mmask16>(left >= 16 ? 0xFFFF : (1u << left) - 1);
+    const __mmask16 lanes = first_lanes16(static_cast<int>(std::min<std::size_t>(n - j, 16)));
     const __m512i here = _mm512_maskz_loadu_epi32(lanes, v + j);
     const __m512i before = _mm512_maskz_loadu_epi32(lanes, v + j - 1);
     for (unsigned changed = _mm512_mask_cmpneq_epi32_mask(lanes, here, before); changed;

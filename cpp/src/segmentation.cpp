@@ -61,8 +61,7 @@ LAYERSCAN_AVX512 void scale_bearings_avx512(const float* r,
 /// sixteen at a time: std::min(x, y) is _mm512_min_ps(y, x), std::max(x, y) _mm512_max_ps(y, x).
 LAYERSCAN_AVX512 void medians_of_three_avx512(const float* r, int first, int last, float* out) {
   for (int j = first; j <= last; j += 16) {
-    const auto lanes =
-        static_cast<__mmask16>(last - j + 1 >= 16 ? 0xFFFF : (1u << (last - j + 1)) - 1);
+    const __mmask16 lanes = first_lanes16(last - j + 1);
     const __m512 a = _mm512_maskz_loadu_ps(lanes, r + j - 1),
                  b = _mm512_maskz_loadu_ps(lanes, r + j),
                  c = _mm512_maskz_loadu_ps(lanes, r + j + 1);
@@ -98,15 +97,19 @@ void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
       const int lo = std::max(cl.first, j - half_width), hi = std::min(cl.last, j + half_width);
       medians[j] = median_of(r + lo, hi - lo + 1, window);
     };
-    bool inside_done = false;  // the readings with both neighbours, by the vector kernel
 #if LAYERSCAN_HAS_AVX512_CLONES
-    if (half_width == 1 && cl.size() >= 3 && has_avx512()) {
-      medians_of_three_avx512(r, cl.first + 1, cl.last - 1, medians.data());
-      inside_done = true;
-    }
+    const bool vector = half_width == 1 && cl.size() >= 3 && has_avx512();
+    // The readings with both neighbours by the vector kernel, the cluster's two ends below.
+    if (vector) medians_of_three_avx512(r, cl.first + 1, cl.last - 1, medians.data());
+#else
+    const bool vector = false;
 #endif
-    for (int j = cl.first; j <= cl.last; j = inside_done && j == cl.first ? cl.last : j + 1)
-      filter(j);
+    if (vector) {
+      filter(cl.first);
+      filter(cl.last);
+    } else {
+      for (int j = cl.first; j <= cl.last; ++j) filter(j);
+    }
     ranges_to_points(medians.data(), dirs, cl.first, cl.last, points);
   }
 }

@@ -132,15 +132,20 @@ def evaluate(path: Path, show: bool = True) -> dict:
     )
 
 
-def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True) -> dict:
-    """points: an organized (H, W, 3) cloud in the camera frame, NaN where nothing was seen;
-    label: the mOSD per-point labels (0 none, 1-9 table, 10 k + part for object k)."""
-    label = np.asarray(label).reshape(-1)
+def base_frame(points, label):
+    """The finite points of an organized camera-frame cloud (H, W, 3) in the frame of the table
+    (estimate_floor's: z up, the table at z = 0), their labels beside, and the floor found."""
     floor = layerscan.estimate_floor(points)
     T = np.asarray(floor.T_base_camera)
     p = np.asarray(points).reshape(-1, 3).astype(np.float64)
     ok = np.isfinite(p).all(1)
-    base, label = p[ok] @ T[:3, :3].T + T[:3, 3], label[ok]
+    return p[ok] @ T[:3, :3].T + T[:3, 3], np.asarray(label).reshape(-1)[ok], floor
+
+
+def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True) -> dict:
+    """points: an organized (H, W, 3) cloud in the camera frame, NaN where nothing was seen;
+    label: the mOSD per-point labels (0 none, 1-9 table, 10 k + part for object k)."""
+    base, label, floor = base_frame(points, label)
     cfg = config()
     desc = layerscan.Extractor(cfg).process_points(base.astype(np.float32))
     objects = sorted(set((label // 10).astype(int)) - {0})

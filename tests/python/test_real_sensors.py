@@ -362,10 +362,7 @@ def test_tabletop_cylinders_are_found_as_circles():
 def test_tabletop_boxes_invent_nothing_large():
     tt = _tabletop()
     cloud = layerscan.io.read_pcd(DATA / "mosd_learn0.pcd")
-    floor = layerscan.estimate_floor(cloud.points)
-    T = np.asarray(floor.T_base_camera)
-    p = cloud.points.reshape(-1, 3).astype(np.float64)
-    p = p[np.isfinite(p).all(1)] @ T[:3, :3].T + T[:3, 3]
+    p, _, _ = tt.base_frame(cloud.points, cloud.fields["label"])
     desc = layerscan.Extractor(tt.config()).process_points(p.astype(np.float32))
     for i, layer in enumerate(desc.layers):
         band = p[(p[:, 2] >= tt.HEIGHTS[i]) & (p[:, 2] < tt.HEIGHTS[i + 1]), :2]
@@ -384,12 +381,7 @@ def test_tabletop_truth_from_labels_is_the_scene_geometry():
     asked = 0
     for seed in range(8):
         spec = sim.random_tabletop(seed, cylinders=False)
-        points, label = tt.simulated_cloud(spec, seed)
-        floor = layerscan.estimate_floor(points)
-        T = np.asarray(floor.T_base_camera)
-        p = np.asarray(points).reshape(-1, 3).astype(np.float64)
-        ok = np.isfinite(p).all(1)
-        base, lab = p[ok] @ T[:3, :3].T + T[:3, 3], label.reshape(-1)[ok]
+        base, lab, _ = tt.base_frame(*tt.simulated_cloud(spec, seed))
         band = (base[:, 2] >= 0.03) & (base[:, 2] < 0.05)
         seen = np.zeros(len(base), bool)
         seen[band] = tt._visible(base[band, :2], tt.config())
@@ -397,10 +389,7 @@ def test_tabletop_truth_from_labels_is_the_scene_geometry():
             q = base[band & (lab // 10 == k + 2), :2]
             if len(q) < 30:
                 continue
-            c, s_ = np.cos(box.yaw), np.sin(box.yaw)
-            R = np.array([[c, -s_], [s_, c]])
-            corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * np.asarray(box.size) / 2
-            true = corners @ R.T + np.asarray(box.center)
+            true = np.array([np.asarray(v) for v in box.corners()])
             required, _ = tt._seen_vertices(
                 q, base[band & seen & (lab // 10 == k + 2), :2], tt.config()
             )

@@ -26,6 +26,18 @@ struct Axes {
 };
 Axes axes_of(const Eigen::Matrix2d& scatter);
 
+/// The total-least-squares line of a spread, n . q = d with n its unit normal and d >= 0 (the
+/// line fit_line gives); foot(q) is q's projection onto it.
+struct NormalForm {
+  Eigen::Vector2d normal;
+  double d;
+  Eigen::Vector2d tangent() const { return {-normal.y(), normal.x()}; }
+  Eigen::Vector2d foot(const Eigen::Vector2d& q) const {
+    return d * normal + tangent().dot(q) * tangent();
+  }
+};
+NormalForm normal_form(const Spread& spread);
+
 /// Fits points[first..last]; end points are the projections of the first and last point.
 /// sigma (m) is the noise of one point. Empty when fewer than 2 distinct points.
 std::optional<LineSegment> fit_line(const std::vector<Eigen::Vector2d>& points, int first, int last,

@@ -115,23 +115,16 @@ void real_scans(const char* path, int rounds) {
   std::vector<double> a_ms, b_ms;
   double our_lines = 0, their_lines = 0;
   std::vector<Scan> scans;
-  for (const auto& r : ranges) {
-    Scan scan;
-    scan.angle_min = a0;
-    scan.angle_increment = inc;
-    scan.range_min = c.range_min;
-    scan.range_max = std::min(range_max, c.range_max);
-    scan.ranges = r;
-    scan.no_return.assign(r.size(), 0);
-    for (std::size_t j = 0; j < r.size(); ++j) scan.no_return[j] = !(r[j] < scan.range_max);
-    scans.push_back(std::move(scan));
-  }
+  for (const auto& r : ranges)
+    scans.push_back(make_scan(r, a0, inc, c.range_min, std::min(range_max, c.range_max)));
+  // (split-and-merge reads the ranges as logged; make_scan puts range_max where none returned)
   for (int round = 0; round < rounds; ++round)
-    for (const auto& scan : scans) {
+    for (std::size_t k = 0; k < scans.size(); ++k) {
+      const Scan& scan = scans[k];
       a_ms.push_back(ms_of([&] { ex.process_scan(scan, layer); }));
       std::size_t theirs = 0;
       b_ms.push_back(
-          ms_of([&] { theirs = sam.extract(scan.ranges, a0, inc, scan.range_max).size(); }));
+          ms_of([&] { theirs = sam.extract(ranges[k], a0, inc, scan.range_max).size(); }));
       our_lines += static_cast<double>(layer.lines.size());
       their_lines += static_cast<double>(theirs);
     }
@@ -148,7 +141,7 @@ void real_scans(const char* path, int rounds) {
       for (const auto& scan : scans) ex.process_scan(scan, layer);
     }));
     b_log.push_back(ms_of([&] {
-      for (const auto& scan : scans) sam.extract(scan.ranges, a0, inc, scan.range_max);
+      for (const auto& r : ranges) sam.extract(r, a0, inc, scans[0].range_max);
     }));
   }
   const double per = 1e3 / static_cast<double>(m), la = median(a_log), lb = median(b_log);
