@@ -32,75 +32,92 @@ struct BlockGrid {
 /// A float bearing this near a reading's edge (rad) is settled by atan2 (14 x its error).
 constexpr double kFloatBearingMargin = 4e-6;
 
-/// x, y and z of m points read with the given stride (kStride when not 0).
+/// x, y and z of the points of m read with the given stride (kStride when not 0) whose height
+/// lies within the bands (NaN does not), in their order; how many.
 template <int kStride>
-inline __attribute__((always_inline)) void gather_block(const float* xyz, std::size_t stride, int m,
-                                                        float* x, float* y, float* z) {
+inline __attribute__((always_inline)) int gather_block(const float* xyz, std::size_t stride, int m,
+                                                       float lo, float hi, float* x, float* y,
+                                                       float* z) {
   const std::size_t s = kStride ? static_cast<std::size_t>(kStride) : stride;
-  for (int k = 0; k < m; ++k) {
+  int n = 0;
+  for (int k = 0; k < m; ++k) {  // no branch: each point written, the next one over it if out
     const float* p = xyz + static_cast<std::size_t>(k) * s;
-    x[k] = p[0];
-    y[k] = p[1];
-    z[k] = p[2];
+    x[n] = p[0];
+    y[n] = p[1];
+    z[n] = p[2];
+    n += (p[2] >= lo) & (p[2] < hi);
   }
+  return n;
 }
 
-/// The cell (band * readings + reading) of every point of a block whose float bearing lies
-/// clearly inside one reading (kFloatBearingMargin), kNoReading for the points no reading takes,
-/// kUndecided for the others (ScanBinner::bin_of settles them with atan2); r is the ground range,
-/// computed as ScanBinner::reading_of computes it (the same values). No branch, so that the loops
-/// vectorise.
-inline __attribute__((always_inline)) void cells_of_block_impl(const float* xyz, std::size_t stride,
-                                                               int m, const BlockGrid& g, float* x,
-                                                               float* y, float* z, float* phi,
-                                                               double* r, std::int32_t* cell) {
-  if (stride == 4)  // PointXYZ and PointCloud2's x y z pad: a constant stride vectorises
-    gather_block<4>(xyz, stride, m, x, y, z);
-  else if (stride == 3)
-    gather_block<3>(xyz, stride, m, x, y, z);
-  else
-    gather_block<0>(xyz, stride, m, x, y, z);
-  // The bearing in float, twice as many lanes wide as double (within 2.8e-7 rad of atan2).
-  for (int k = 0; k < m; ++k) phi[k] = polynomial_bearing(x[k], y[k]);
+/// The points of a block within the bands' heights (most of a room's cloud is not: floor,
+/// ceiling, the walls above the top plane), gathered into x, y, z; for each, the cell (band *
+/// readings + reading) where its float bearing lies clearly inside one reading
+/// (kFloatBearingMargin), kNoReading where no reading takes it, kUndecided for the others
+/// (ScanBinner::bin_of settles them with atan2); r is the ground range, computed as
+/// ScanBinner::reading_of computes it (the same values). How many points were gathered. Loops
+/// without branches, so that they vectorise.
+inline __attribute__((always_inline)) int cells_of_block_impl(const float* xyz, std::size_t stride,
+                                                              int m, const BlockGrid& g, float* x,
+                                                              float* y, float* z, double* r,
+                                                              std::int32_t* cell) {
+  const int n = stride == 4   ? gather_block<4>(xyz, stride, m, g.lo, g.hi, x, y, z)
+                : stride == 3 ? gather_block<3>(xyz, stride, m, g.lo, g.hi, x, y, z)
+                              : gather_block<0>(xyz, stride, m, g.lo, g.hi, x, y, z);
+  // The bearing and the reading in float, twice as many lanes wide as double: phi within
+  // 2.8e-7 rad of atan2, t's rounding within 1e-7 rad (6e-8 relative, at most 2 pi from
+  // angle_min), both well inside the margin.
+  const float angle_min = static_cast<float>(g.angle_min);
+  const float inv_increment = static_cast<float>(g.inv_increment);
+  const float margin = static_cast<float>(g.margin), last = static_cast<float>(g.readings);
+  for (int k = 0; k < n; ++k) {
+    const float t = (polynomial_bearing(x[k], y[k]) - angle_min) * inv_increment + 0.5f;
+    const float f = t - std::floor(t);
+    // & rather than &&: no branch, so that the loop vectorises.
+    const bool clear = (f > margin) & (f < 1 - margin) & (t >= 0) & (t < last);
+    cell[k] = clear ? static_cast<std::int32_t>(t) : kUndecided;
+  }
   constexpr float kMax = std::numeric_limits<float>::max();
-  for (int k = 0; k < m; ++k) {
+  for (int k = 0; k < n; ++k) {
     // ScanBinner::reading_of's range, in double as there (the same value).
     const double dx = x[k], dy = y[k];
     const double ground = std::sqrt(dx * dx + dy * dy);
-    const double t = (static_cast<double>(phi[k]) - g.angle_min) * g.inv_increment + 0.5;
-    const double f = t - std::floor(t);
-    // & rather than &&: no branch, so that float and double lanes mix in one loop.
-    const bool clear = (f > g.margin) & (f < 1 - g.margin) & (t >= 0) & (t < g.readings);
     const double ax = std::abs(dx), ay = std::abs(dy);  // (no call inside the & chain)
-    const bool kept = (z[k] >= g.lo) & (z[k] < g.hi) & (ax <= kMax) & (ay <= kMax) &
-                      (ground >= g.range_min) & (ground < g.reach);
-    const auto j = static_cast<std::int32_t>(clear ? t : 0.0);
-    cell[k] = kept ? (clear ? j : kUndecided) : kNoReading;
+    const bool kept = (ax <= kMax) & (ay <= kMax) & (ground >= g.range_min) & (ground < g.reach);
+    cell[k] = kept ? cell[k] : kNoReading;
     r[k] = ground;
   }
   const int bands = g.bands, readings = g.readings;  // locals: cell cannot alias them
   for (int b = 1; b < bands; ++b) {  // band_of(), the planes outside the loop over points
     const float plane = g.planes[b];
-    for (int k = 0; k < m; ++k) cell[k] += (cell[k] >= 0 && z[k] >= plane) ? readings : 0;
+    for (int k = 0; k < n; ++k) cell[k] += (cell[k] >= 0 && z[k] >= plane) ? readings : 0;
   }
+  return n;
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
-LAYERSCAN_AVX512 void cells_of_block_avx512(const float* xyz, std::size_t stride, int m,
-                                            const BlockGrid& g, float* x, float* y, float* z,
-                                            float* phi, double* r, std::int32_t* cell) {
-  cells_of_block_impl(xyz, stride, m, g, x, y, z, phi, r, cell);
+LAYERSCAN_AVX512 int cells_of_block_avx512(const float* xyz, std::size_t stride, int m,
+                                           const BlockGrid& g, float* x, float* y, float* z,
+                                           double* r, std::int32_t* cell) {
+  return cells_of_block_impl(xyz, stride, m, g, x, y, z, r, cell);
+}
+
+LAYERSCAN_AVX2 int cells_of_block_avx2(const float* xyz, std::size_t stride, int m,
+                                       const BlockGrid& g, float* x, float* y, float* z, double* r,
+                                       std::int32_t* cell) {
+  return cells_of_block_impl(xyz, stride, m, g, x, y, z, r, cell);
 }
 #endif
 
-/// The points xyz[0 .. m * stride) of a block: their x, y, z, ground range r and cell (see
-/// cells_of_block_impl).
-void cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid& g, float* x,
-                    float* y, float* z, float* phi, double* r, std::int32_t* cell) {
+/// The points xyz[0 .. m * stride) of a block within the bands' heights: their x, y, z, ground
+/// range r and cell (see cells_of_block_impl); how many.
+int cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid& g, float* x,
+                   float* y, float* z, double* r, std::int32_t* cell) {
 #if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) return cells_of_block_avx512(xyz, stride, m, g, x, y, z, phi, r, cell);
+  if (has_avx512()) return cells_of_block_avx512(xyz, stride, m, g, x, y, z, r, cell);
+  if (has_avx2()) return cells_of_block_avx2(xyz, stride, m, g, x, y, z, r, cell);
 #endif
-  cells_of_block_impl(xyz, stride, m, g, x, y, z, phi, r, cell);
+  return cells_of_block_impl(xyz, stride, m, g, x, y, z, r, cell);
 }
 
 /// The robust nearest surface from the recorded (cell, range) of every binned point (cells past
@@ -169,13 +186,13 @@ void slice_fused(const float* xyz, std::size_t n, std::size_t stride, const Extr
                        config.num_layers(),
                        readings};
   alignas(64) double ground[kBlock];
-  alignas(64) float x[kBlock], y[kBlock], z[kBlock], phi[kBlock];
+  alignas(64) float x[kBlock], y[kBlock], z[kBlock];
   alignas(64) std::int32_t cell[kBlock];
   for (std::size_t i0 = 0; i0 < n; i0 += kBlock) {
     const int m = static_cast<int>(std::min<std::size_t>(kBlock, n - i0));
     // The projection to the ground.
-    cells_of_block(xyz + i0 * stride, stride, m, grid, x, y, z, phi, ground, cell);
-    for (int k = 0; k < m; ++k) {
+    const int kept = cells_of_block(xyz + i0 * stride, stride, m, grid, x, y, z, ground, cell);
+    for (int k = 0; k < kept; ++k) {
       std::int32_t c = cell[k];
       if (c == kNoReading) continue;
       if (c == kUndecided) {  // ScanBinner::bin_of's atan2 near an edge, or off the grid

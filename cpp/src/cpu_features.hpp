@@ -1,13 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Kernels compiled twice, for the baseline and for AVX-512, the one picked at run time where the
-// processor has AVX-512 (about twice as fast there, measured by the benchmarks in tests/bench).
+// Kernels compiled more than once, for the baseline (x86-64's SSE2), for AVX2 and for AVX-512,
+// the widest one the processor has picked at run time (each about twice as fast as the one
+// below it where its loops vectorise, measured by the benchmarks in tests/bench).
 #pragma once
 
 #include <cstdlib>
+#include <cstring>
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #define LAYERSCAN_HAS_AVX512_CLONES 1
 #define LAYERSCAN_AVX512 __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
+// AVX2 without FMA, as the AVX-512 target has none: the kernels round as the baseline does.
+#define LAYERSCAN_AVX2 __attribute__((target("avx2,bmi,bmi2,popcnt")))
 // GCC 12's AVX-512 headers pass _mm512_undefined_pd() (a self-initialised value) as the unused
 // source of unmasked sqrt, min and conversions, which -Wmaybe-uninitialized reports at -O3:
 // intrinsic kernels sit between these two, which silence that warning alone.
@@ -22,13 +26,37 @@
 
 namespace layerscan {
 
-/// LAYERSCAN_DISABLE_AVX512=1 in the environment keeps the baseline kernels (tests use it).
+/// The vector instructions the kernels use: the widest the processor has, at most
+/// LAYERSCAN_SIMD=baseline|avx2|avx512 from the environment (tests compare the levels);
+/// LAYERSCAN_DISABLE_AVX512=1 is LAYERSCAN_SIMD=avx2.
+enum class SimdLevel { Baseline = 0, Avx2 = 1, Avx512 = 2 };
+
+inline SimdLevel simd_level() {
+  static const SimdLevel level = [] {
+    SimdLevel best = SimdLevel::Baseline;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") &&
+        __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("popcnt"))
+      best = SimdLevel::Avx2;
+    if (best == SimdLevel::Avx2 && __builtin_cpu_supports("avx512f") &&
+        __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
+        __builtin_cpu_supports("avx512dq"))
+      best = SimdLevel::Avx512;
+    SimdLevel cap = SimdLevel::Avx512;
+    if (std::getenv("LAYERSCAN_DISABLE_AVX512")) cap = SimdLevel::Avx2;
+    if (const char* asked = std::getenv("LAYERSCAN_SIMD")) {
+      if (std::strcmp(asked, "baseline") == 0) cap = SimdLevel::Baseline;
+      if (std::strcmp(asked, "avx2") == 0) cap = SimdLevel::Avx2;
+    }
+    return best < cap ? best : cap;
+  }();
+  return level;
+}
+
 inline bool has_avx512() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                          __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512dq") &&
-                          !std::getenv("LAYERSCAN_DISABLE_AVX512");
-  return yes;
+  return simd_level() == SimdLevel::Avx512;
+}
+inline bool has_avx2() {
+  return simd_level() >= SimdLevel::Avx2;
 }
 
 }  // namespace layerscan

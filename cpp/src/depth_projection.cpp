@@ -139,6 +139,11 @@ LAYERSCAN_AVX512 void bin_row_avx512(const Pixel* row, const std::int16_t* readi
   bin_row_impl(row, reading, ray, width, k, sink);
 }
 
+template <typename Pixel, typename Sink>
+LAYERSCAN_AVX2 void bin_row_avx2(const Pixel* row, const std::int16_t* reading, RowRay ray,
+                                 int width, const RowConstants& k, const Sink& sink) {
+  bin_row_impl(row, reading, ray, width, k, sink);
+}
 #endif
 
 template <typename Pixel, typename Sink>
@@ -146,6 +151,7 @@ void bin_row(const Pixel* row, const std::int16_t* reading, RowRay ray, int widt
              const RowConstants& k, const Sink& sink) {
 #if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return bin_row_avx512(row, reading, ray, width, k, sink);
+  if (has_avx2()) return bin_row_avx2(row, reading, ray, width, k, sink);
 #endif
   bin_row_impl(row, reading, ray, width, k, sink);
 }
@@ -181,12 +187,19 @@ LAYERSCAN_AVX512 void edge_crossings_avx512(const double* cos_e, const double* s
                                             std::int32_t* up) {
   edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
 }
+
+LAYERSCAN_AVX2 void edge_crossings_avx2(const double* cos_e, const double* sin_e, int edges,
+                                        const double* ray, int width, std::int32_t* t,
+                                        std::int32_t* up) {
+  edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
+}
 #endif
 
 void edge_crossings(const double* cos_e, const double* sin_e, int edges, const double* ray,
                     int width, std::int32_t* t, std::int32_t* up) {
 #if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return edge_crossings_avx512(cos_e, sin_e, edges, ray, width, t, up);
+  if (has_avx2()) return edge_crossings_avx2(cos_e, sin_e, edges, ray, width, t, up);
 #endif
   edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
 }

@@ -236,11 +236,12 @@ def _close(a, b, path="") -> list:
     return [] if a == b else [path]
 
 
-def test_the_baseline_kernels_give_the_same_landmarks():
-    """The segmentation's AVX-512 kernels are picked at run time; the baseline ones must give
+@pytest.mark.parametrize("level", ["baseline", "avx2"])
+def test_the_baseline_kernels_give_the_same_landmarks(level):
+    """The segmentation's vector kernels are picked at run time; the narrower ones must give
     the same landmarks (the same lines, corners, curves and cluster ends; numbers within 1e-9,
-    the circle fit's sums being added in another order), run in a child process with AVX-512
-    turned off."""
+    the circle fit's sums being added in another order), run in a child process whose
+    LAYERSCAN_SIMD caps the level."""
     import json
     import os
     import subprocess
@@ -251,7 +252,7 @@ def test_the_baseline_kernels_give_the_same_landmarks():
         f"import sys, json; sys.path.insert(0, {here!r}); import test_segmentation as t; "
         "print(json.dumps(t._noisy_room_landmarks()))"
     )
-    env = dict(os.environ, LAYERSCAN_DISABLE_AVX512="1")
+    env = dict(os.environ, LAYERSCAN_SIMD=level)
     out = subprocess.run(
         [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120
     )

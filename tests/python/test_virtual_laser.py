@@ -225,9 +225,11 @@ def test_threads_do_not_change_the_result():
         np.testing.assert_array_equal(a.scan.ranges, b.scan.ranges)
 
 
-def test_the_baseline_kernel_agrees_too(tmp_path):
-    """The fused paths have AVX-512 kernels picked at run time; the baseline ones must give the
-    same scans (run in a child process that turns AVX-512 off)."""
+@pytest.mark.parametrize("level", ["baseline", "avx2"])
+def test_the_baseline_kernel_agrees_too(level):
+    """The fused paths have AVX2 and AVX-512 kernels picked at run time; the narrower ones must
+    give the same scans (run in a child process whose LAYERSCAN_SIMD caps the level; on a
+    processor without AVX2 both runs take the baseline)."""
     import os
     import subprocess
     import sys
@@ -238,7 +240,7 @@ def test_the_baseline_kernel_agrees_too(tmp_path):
         f"{__file__!r} + '::test_fused_depth_path_agrees_with_passthrough', "
         f"{__file__!r} + '::test_fused_cloud_path_equals_passthrough_bit_for_bit']))\n"
     )
-    env = dict(os.environ, LAYERSCAN_DISABLE_AVX512="1")
+    env = dict(os.environ, LAYERSCAN_SIMD=level)
     out = subprocess.run(
         [sys.executable, "-c", script],
         env=env,
