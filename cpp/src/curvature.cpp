@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "avx2_kernels.hpp"
 #include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 #include "layerscan/virtual_laser.hpp"
@@ -68,42 +69,79 @@ void supports_scalar(const Eigen::Vector2d* p, const double* arc, int first, int
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
-/// Eq. 1's test for the eight windows w0 .. w0 + 7 from reading i toward step, each computed as
-/// first_short_chord computes it (the same operations in the same order, no fused multiply-adds
-/// in this file: the same K to the bit): the failing ones among the first `valid` as lane bits.
-/// Lane l holds window w0 + l forward, w0 + 7 - l backward (readings i + w, i - w: one load). x,
-/// y, arc have kCurvaturePad readable values before the first reading and after the last.
-LAYERSCAN_AVX512 inline unsigned failing_windows_avx512(const double* x, const double* y,
-                                                        const double* arc, int i, int w0, int valid,
-                                                        int step, double u_k, double excess) {
-  const __m512d lanes =
-      step > 0 ? _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0) : _mm512_set_pd(0, 1, 2, 3, 4, 5, 6, 7);
-  const int at = step > 0 ? i + w0 : i - w0 - 7;
-  const __m512d w = _mm512_add_pd(_mm512_set1_pd(w0), lanes);
-  const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + at), _mm512_set1_pd(x[i]));
-  const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + at), _mm512_set1_pd(y[i]));
-  const __m512d chord2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-  const __m512d aj = _mm512_loadu_pd(arc + at), ai = _mm512_set1_pd(arc[i]);
-  const __m512d along = step > 0 ? _mm512_sub_pd(aj, ai) : _mm512_sub_pd(ai, aj);
-  const __m512d bound = _mm512_sub_pd(_mm512_sub_pd(along, _mm512_set1_pd(u_k)),
-                                      _mm512_mul_pd(w, _mm512_set1_pd(excess)));
-  const __m512d zero = _mm512_setzero_pd();
-  const __mmask8 negative = _mm512_cmp_pd_mask(bound, zero, _CMP_LT_OQ);
-  const __mmask8 pass =
-      (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
-      (~negative & _mm512_cmp_pd_mask(chord2, _mm512_mul_pd(bound, bound), _CMP_GT_OQ));
-  // Windows beyond k_max (lanes past `valid`) do not count.
-  const unsigned in_range = step > 0 ? (1u << valid) - 1 : (0xFFu << (8 - valid)) & 0xFFu;
-  return ~static_cast<unsigned>(pass) & in_range;
-}
+// Eq. 1's test for the eight windows w0 .. w0 + 7 from reading i toward step, each computed as
+// first_short_chord computes it (the same operations in the same order, no fused multiply-adds
+// in this file: the same K to the bit): Windows::failing gives the failing ones among the first
+// `valid` as lane bits. Lane l holds window w0 + l forward, w0 + 7 - l backward (readings i + w,
+// i - w: one load). x, y, arc have kCurvaturePad readable values before the first reading and
+// after the last. One kernel per instruction set; the loops around it are shared templates,
+// flattened into each kernel's function.
+
+/// The eight windows in one AVX-512 vector.
+struct Avx512Windows {
+  LAYERSCAN_AVX512 static unsigned failing(const double* x, const double* y, const double* arc,
+                                           int i, int w0, int valid, int step, double u_k,
+                                           double excess) {
+    const __m512d lanes =
+        step > 0 ? _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0) : _mm512_set_pd(0, 1, 2, 3, 4, 5, 6, 7);
+    const int at = step > 0 ? i + w0 : i - w0 - 7;
+    const __m512d w = _mm512_add_pd(_mm512_set1_pd(w0), lanes);
+    const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + at), _mm512_set1_pd(x[i]));
+    const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + at), _mm512_set1_pd(y[i]));
+    const __m512d chord2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+    const __m512d aj = _mm512_loadu_pd(arc + at), ai = _mm512_set1_pd(arc[i]);
+    const __m512d along = step > 0 ? _mm512_sub_pd(aj, ai) : _mm512_sub_pd(ai, aj);
+    const __m512d bound = _mm512_sub_pd(_mm512_sub_pd(along, _mm512_set1_pd(u_k)),
+                                        _mm512_mul_pd(w, _mm512_set1_pd(excess)));
+    const __m512d zero = _mm512_setzero_pd();
+    const __mmask8 negative = _mm512_cmp_pd_mask(bound, zero, _CMP_LT_OQ);
+    const __mmask8 pass =
+        (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
+        (~negative & _mm512_cmp_pd_mask(chord2, _mm512_mul_pd(bound, bound), _CMP_GT_OQ));
+    return ~static_cast<unsigned>(pass) & in_range(valid, step);
+  }
+  /// Windows beyond k_max (lanes past `valid`) do not count.
+  static unsigned in_range(int valid, int step) {
+    return step > 0 ? (1u << valid) - 1 : (0xFFu << (8 - valid)) & 0xFFu;
+  }
+};
+
+/// The same eight windows in two AVX2 vectors of four.
+struct Avx2Windows {
+  LAYERSCAN_AVX2 static unsigned failing(const double* x, const double* y, const double* arc, int i,
+                                         int w0, int valid, int step, double u_k, double excess) {
+    const int at = step > 0 ? i + w0 : i - w0 - 7;
+    const __m256d xi = _mm256_set1_pd(x[i]), yi = _mm256_set1_pd(y[i]), ai = _mm256_set1_pd(arc[i]);
+    const __m256d zero = _mm256_setzero_pd();
+    unsigned pass = 0;
+    for (int half = 0; half < 2; ++half) {
+      const int l = 4 * half;  // lanes l .. l + 3
+      const __m256d lanes = step > 0 ? _mm256_set_pd(l + 3, l + 2, l + 1, l)
+                                     : _mm256_set_pd(4 - l, 5 - l, 6 - l, 7 - l);
+      const __m256d w = _mm256_add_pd(_mm256_set1_pd(w0), lanes);
+      const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(x + at + l), xi);
+      const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(y + at + l), yi);
+      const __m256d chord2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+      const __m256d aj = _mm256_loadu_pd(arc + at + l);
+      const __m256d along = step > 0 ? _mm256_sub_pd(aj, ai) : _mm256_sub_pd(ai, aj);
+      const __m256d bound = _mm256_sub_pd(_mm256_sub_pd(along, _mm256_set1_pd(u_k)),
+                                          _mm256_mul_pd(w, _mm256_set1_pd(excess)));
+      const __m256d passes = _mm256_blendv_pd(
+          _mm256_cmp_pd(chord2, _mm256_mul_pd(bound, bound), _CMP_GT_OQ),
+          _mm256_cmp_pd(chord2, zero, _CMP_GE_OQ), _mm256_cmp_pd(bound, zero, _CMP_LT_OQ));
+      pass |= static_cast<unsigned>(_mm256_movemask_pd(passes)) << l;
+    }
+    return ~pass & Avx512Windows::in_range(valid, step);
+  }
+};
 
 /// first_short_chord's windows eight at a time.
-LAYERSCAN_AVX512 int first_short_chord_avx512(const double* x, const double* y, const double* arc,
-                                              int i, int k_min, int k_max, int step, double u_k,
-                                              double excess) {
+template <typename Windows>
+inline int first_short_chord_vector(const double* x, const double* y, const double* arc, int i,
+                                    int k_min, int k_max, int step, double u_k, double excess) {
   for (int w0 = k_min + 1; w0 <= k_max; w0 += 8) {
     const unsigned fail =
-        failing_windows_avx512(x, y, arc, i, w0, std::min(8, k_max - w0 + 1), step, u_k, excess);
+        Windows::failing(x, y, arc, i, w0, std::min(8, k_max - w0 + 1), step, u_k, excess);
     if (fail) {
       const int lane = step > 0 ? __builtin_ctz(fail) : 31 - __builtin_clz(fail);
       return (step > 0 ? w0 + lane : w0 + 7 - lane) - 1;
@@ -112,40 +150,59 @@ LAYERSCAN_AVX512 int first_short_chord_avx512(const double* x, const double* y, 
   return k_max;
 }
 
-/// first_short_chord_avx512 where all its windows, k_min + 1 .. k_max (k_min <= k_max <=
-/// k_min + 8), fit one vector: no loop and no branch, so that consecutive readings' windows
+/// first_short_chord_vector where all its windows, k_min + 1 .. k_max (k_min <= k_max <=
+/// k_min + 8), fit one test: no loop and no branch, so that consecutive readings' windows
 /// overlap in the pipeline.
-LAYERSCAN_AVX512 inline int one_vector_chord_avx512(const double* x, const double* y,
-                                                    const double* arc, int i, int k_min, int k_max,
-                                                    int step, double u_k, double excess) {
+template <typename Windows>
+inline int one_vector_chord(const double* x, const double* y, const double* arc, int i, int k_min,
+                            int k_max, int step, double u_k, double excess) {
   const int w0 = k_min + 1, valid = k_max - k_min;
-  const unsigned fail = failing_windows_avx512(x, y, arc, i, w0, valid, step, u_k, excess);
+  const unsigned fail = Windows::failing(x, y, arc, i, w0, valid, step, u_k, excess);
   // The first failing window, or a sentinel lane just past the valid ones that gives k_max.
   if (step > 0) return w0 + __builtin_ctz(fail | 1u << valid) - 1;
   const int lane = 31 - __builtin_clz(fail << 1 | 1u << (8 - valid)) - 1;
   return w0 + 7 - lane - 1;
 }
 
-LAYERSCAN_AVX512 void supports_avx512(const double* x, const double* y, const double* arc,
-                                      int first, int last, int cl_first, int cl_last,
-                                      const double* excess_f, const double* excess_b,
-                                      const ExtractorConfig& c, int* kf, int* kb) {
+/// supports_scalar with a vector kernel.
+template <typename Windows>
+inline void supports_vector(const double* x, const double* y, const double* arc, int first,
+                            int last, int cl_first, int cl_last, const double* excess_f,
+                            const double* excess_b, const ExtractorConfig& c, int* kf, int* kb) {
   if (c.k_min <= c.k_max && c.k_max - c.k_min <= 8) {
     // Readings first..last have k_min readings at least on both sides in their cluster.
     for (int i = first; i <= last; ++i) {
-      kf[i] = one_vector_chord_avx512(x, y, arc, i, c.k_min, std::min(c.k_max, cl_last - i), +1,
-                                      c.u_k, excess_f[i]);
-      kb[i] = one_vector_chord_avx512(x, y, arc, i, c.k_min, std::min(c.k_max, i - cl_first), -1,
-                                      c.u_k, excess_b[i]);
+      kf[i] = one_vector_chord<Windows>(x, y, arc, i, c.k_min, std::min(c.k_max, cl_last - i), +1,
+                                        c.u_k, excess_f[i]);
+      kb[i] = one_vector_chord<Windows>(x, y, arc, i, c.k_min, std::min(c.k_max, i - cl_first), -1,
+                                        c.u_k, excess_b[i]);
     }
     return;
   }
   for (int i = first; i <= last; ++i) {
-    kf[i] = first_short_chord_avx512(x, y, arc, i, std::min(c.k_min, cl_last - i),
-                                     std::min(c.k_max, cl_last - i), +1, c.u_k, excess_f[i]);
-    kb[i] = first_short_chord_avx512(x, y, arc, i, std::min(c.k_min, i - cl_first),
-                                     std::min(c.k_max, i - cl_first), -1, c.u_k, excess_b[i]);
+    kf[i] =
+        first_short_chord_vector<Windows>(x, y, arc, i, std::min(c.k_min, cl_last - i),
+                                          std::min(c.k_max, cl_last - i), +1, c.u_k, excess_f[i]);
+    kb[i] =
+        first_short_chord_vector<Windows>(x, y, arc, i, std::min(c.k_min, i - cl_first),
+                                          std::min(c.k_max, i - cl_first), -1, c.u_k, excess_b[i]);
   }
+}
+
+LAYERSCAN_AVX512 __attribute__((flatten)) void supports_avx512(
+    const double* x, const double* y, const double* arc, int first, int last, int cl_first,
+    int cl_last, const double* excess_f, const double* excess_b, const ExtractorConfig& c, int* kf,
+    int* kb) {
+  supports_vector<Avx512Windows>(x, y, arc, first, last, cl_first, cl_last, excess_f, excess_b, c,
+                                 kf, kb);
+}
+
+LAYERSCAN_AVX2 __attribute__((flatten)) void supports_avx2(
+    const double* x, const double* y, const double* arc, int first, int last, int cl_first,
+    int cl_last, const double* excess_f, const double* excess_b, const ExtractorConfig& c, int* kf,
+    int* kb) {
+  supports_vector<Avx2Windows>(x, y, arc, first, last, cl_first, cl_last, excess_f, excess_b, c, kf,
+                               kb);
 }
 
 LAYERSCAN_AVX512_KERNELS_BEGIN
@@ -227,6 +284,61 @@ LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, 
   }
 }
 LAYERSCAN_AVX512_KERNELS_END
+
+/// allowances_avx512 four readings at a time.
+LAYERSCAN_AVX2 void allowances_avx2(const double* x, const double* y, const double* arc, int first,
+                                    int last, const ExtractorConfig& c, double* excess_f,
+                                    double* excess_b) {
+  const __m256d two = _mm256_set1_pd(2.0), tolerance = _mm256_set1_pd(c.noise_tolerance);
+  for (int i = first; i <= last; i += 4) {
+    const __m256i lanes = first_lanes_avx2(last - i + 1);
+    const __m256d xi = _mm256_maskload_pd(x + i, lanes), yi = _mm256_maskload_pd(y + i, lanes);
+    const __m256d r = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(xi, xi), _mm256_mul_pd(yi, yi)));
+    const __m256d sigma = sigma_at_avx2(r, c);
+    const __m256d two_var = _mm256_mul_pd(_mm256_mul_pd(two, sigma), sigma);
+    const __m256d a = _mm256_maskload_pd(arc + i, lanes);
+    for (const int side : {+1, -1}) {
+      const __m256d neighbour = _mm256_maskload_pd(arc + i + side, lanes);
+      const __m256d s = abs_avx2(_mm256_sub_pd(neighbour, a));
+      const __m256d grown = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(s, s), two_var));
+      _mm256_maskstore_pd((side > 0 ? excess_f : excess_b) + i, lanes,
+                          _mm256_mul_pd(_mm256_sub_pd(grown, s), tolerance));
+    }
+  }
+}
+
+/// kappa_avx512 four readings at a time.
+LAYERSCAN_AVX2 void kappa_avx2(const double* x, const double* y, int first, int last, const int* kf,
+                               const int* kb, double* kappa) {
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m128i ramp = _mm_set_epi32(3, 2, 1, 0);
+  for (int i = first; i <= last; i += 4) {
+    const __m256i lanes = first_lanes_avx2(last - i + 1);
+    const __m128i lanes32 = first_lanes32_avx2(last - i + 1);
+    const __m128i at = _mm_add_epi32(_mm_set1_epi32(i), ramp);
+    // Lanes past last read reading i itself (their kf, kb taken as 0).
+    const __m128i ahead = _mm_add_epi32(at, _mm_maskload_epi32(kf + i, lanes32));
+    const __m128i behind = _mm_sub_epi32(at, _mm_maskload_epi32(kb + i, lanes32));
+    const __m256d xi = _mm256_maskload_pd(x + i, lanes), yi = _mm256_maskload_pd(y + i, lanes);
+    const __m256d lane_mask = _mm256_castsi256_pd(lanes);
+    const __m256d fx = _mm256_sub_pd(_mm256_mask_i32gather_pd(xi, x, ahead, lane_mask, 8), xi);
+    const __m256d fy = _mm256_sub_pd(_mm256_mask_i32gather_pd(yi, y, ahead, lane_mask, 8), yi);
+    const __m256d bx = _mm256_sub_pd(_mm256_mask_i32gather_pd(xi, x, behind, lane_mask, 8), xi);
+    const __m256d by = _mm256_sub_pd(_mm256_mask_i32gather_pd(yi, y, behind, lane_mask, 8), yi);
+    const __m256d f2 = _mm256_add_pd(_mm256_mul_pd(fx, fx), _mm256_mul_pd(fy, fy));
+    const __m256d b2 = _mm256_add_pd(_mm256_mul_pd(bx, bx), _mm256_mul_pd(by, by));
+    const __m256d defined = _mm256_and_pd(
+        lane_mask,
+        _mm256_and_pd(_mm256_cmp_pd(f2, zero, _CMP_GT_OQ), _mm256_cmp_pd(b2, zero, _CMP_GT_OQ)));
+    const __m256d cross = _mm256_sub_pd(_mm256_mul_pd(fx, by), _mm256_mul_pd(fy, bx));
+    const __m256d dot = _mm256_add_pd(_mm256_mul_pd(fx, bx), _mm256_mul_pd(fy, by));
+    const __m256d minus_dot = _mm256_xor_pd(dot, _mm256_set1_pd(-0.0));
+    const __m256d bearing = polynomial_bearing_avx2(minus_dot, abs_avx2(cross));
+    const __m256d sign =
+        _mm256_blendv_pd(_mm256_set1_pd(-1.0), one, _mm256_cmp_pd(cross, zero, _CMP_GE_OQ));
+    _mm256_maskstore_pd(kappa + i, _mm256_castpd_si256(defined), _mm256_mul_pd(sign, bearing));
+  }
+}
 #endif
 
 }  // namespace
@@ -260,7 +372,7 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
   ws.arc.assign(n + 2 * pad, 0.0);
   double* arc = ws.arc.data() + pad;
 #if LAYERSCAN_HAS_AVX512_CLONES
-  const bool vector_kernel = has_avx512();
+  const bool vector_kernel = has_avx2();
   if (vector_kernel) {
     ws.xs.assign(n + 2 * pad, 0.0);
     ws.ys.assign(n + 2 * pad, 0.0);
@@ -283,10 +395,17 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
     if (vector_kernel) {
       const double* x = ws.xs.data() + pad;
       const double* y = ws.ys.data() + pad;
-      allowances_avx512(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
-      supports_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
+      if (has_avx512()) {
+        allowances_avx512(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
+        supports_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
+                        ws.excess_b.data(), c, kf, kb);
+        kappa_avx512(x, y, first, last, kf, kb, out.kappa.data());
+      } else {
+        allowances_avx2(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
+        supports_avx2(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
                       ws.excess_b.data(), c, kf, kb);
-      kappa_avx512(x, y, first, last, kf, kb, out.kappa.data());
+        kappa_avx2(x, y, first, last, kf, kb, out.kappa.data());
+      }
       continue;
     }
 #endif
