@@ -60,9 +60,8 @@ LAYERSCAN_AVX2 inline __m256d sigma_at_avx2(__m256d r, const ExtractorConfig& c)
 LAYERSCAN_AVX2 inline __m256d polynomial_bearing_avx2(__m256d x, __m256d y) {
   const __m256d ax = abs_avx2(x), ay = abs_avx2(y);
   // std::min(ax, ay) is ay < ax ? ay : ax, std::max(ax, ay) is ax < ay ? ay : ax.
-  const __m256d t =
-      _mm256_div_pd(_mm256_blendv_pd(ax, ay, _mm256_cmp_pd(ay, ax, _CMP_LT_OQ)),
-                    _mm256_blendv_pd(ax, ay, _mm256_cmp_pd(ax, ay, _CMP_LT_OQ)));
+  const __m256d t = _mm256_div_pd(_mm256_blendv_pd(ax, ay, _mm256_cmp_pd(ay, ax, _CMP_LT_OQ)),
+                                  _mm256_blendv_pd(ax, ay, _mm256_cmp_pd(ax, ay, _CMP_LT_OQ)));
   const __m256d s = _mm256_mul_pd(t, t);
   __m256d p = _mm256_set1_pd(kBearingPolynomial[0]);
   for (int k = 1; k < kBearingTerms; ++k)

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <utility>
 
+#include "avx2_kernels.hpp"
 #include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 #include "scratch.hpp"
@@ -136,6 +137,45 @@ LAYERSCAN_AVX512 double kth_smallest_avx512(double* a, double* b, double* c, int
 }
 
 LAYERSCAN_AVX512_KERNELS_END
+
+/// deviations() four readings at a time (the same operations, the same values in the same
+/// order), the last one to three readings by deviations() itself.
+LAYERSCAN_AVX2 std::size_t deviations_avx2(const Eigen::Vector2d* p, int first, int last,
+                                           double* values, std::int32_t* bins, double* r2,
+                                           std::size_t count) {
+  const double* xy = p[0].data();
+  const __m256d zero = _mm256_setzero_pd(), incidence = _mm256_set1_pd(kMinIncidence);
+  int i = first;
+  for (; i + 3 <= last; i += 4) {
+    __m256d bx, by, px, py, ax, ay;
+    load_points_avx2(xy, i - 1, bx, by);
+    load_points_avx2(xy, i, px, py);
+    load_points_avx2(xy, i + 1, ax, ay);
+    const __m256d cx = _mm256_sub_pd(ax, bx), cy = _mm256_sub_pd(ay, by);
+    const __m256d len = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(cx, cx), _mm256_mul_pd(cy, cy)));
+    const __m256d wx = _mm256_sub_pd(px, bx), wy = _mm256_sub_pd(py, by);
+    const __m256d r = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)));
+    const int keep = _mm256_movemask_pd(
+        _mm256_and_pd(_mm256_cmp_pd(len, zero, _CMP_GT_OQ), _mm256_cmp_pd(r, zero, _CMP_GT_OQ)));
+    const __m256d deviation = abs_avx2(_mm256_sub_pd(_mm256_mul_pd(cx, wy), _mm256_mul_pd(cy, wx)));
+    const __m256d across = abs_avx2(_mm256_sub_pd(_mm256_mul_pd(cx, py), _mm256_mul_pd(cy, px)));
+    const __m256d floor = _mm256_mul_pd(_mm256_mul_pd(incidence, len), r);
+    // std::max(across, floor) is across < floor ? floor : across.
+    const __m256d shown = _mm256_blendv_pd(across, floor, _mm256_cmp_pd(across, floor, _CMP_LT_OQ));
+    alignas(32) double value[4], squared[4];
+    alignas(16) std::int32_t bin[4];
+    _mm256_store_pd(value, _mm256_div_pd(_mm256_mul_pd(deviation, r), shown));
+    _mm256_store_pd(squared, _mm256_mul_pd(r, r));
+    _mm_store_si128(reinterpret_cast<__m128i*>(bin), noise_bin_avx2(r));
+    for (int l = 0; l < 4; ++l) {  // the kept lanes packed, without a branch
+      values[count] = value[l];
+      bins[count] = bin[l];
+      r2[count] = squared[l];
+      count += static_cast<std::size_t>(keep >> l & 1);
+    }
+  }
+  return deviations(p, i, last, values, bins, r2, count);
+}
 #endif
 
 /// Every cluster's deviations (deviations()) into scratch.deviation, their bins and squared
@@ -154,6 +194,11 @@ void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Clu
     if (has_avx512()) {
       count = deviations_avx512(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(),
                                 r2.data(), count);
+      continue;
+    }
+    if (has_avx2()) {
+      count = deviations_avx2(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(),
+                              r2.data(), count);
       continue;
     }
 #endif
@@ -180,6 +225,22 @@ LAYERSCAN_AVX512 void run_starts_avx512(const std::int32_t* v, std::size_t n,
   }
 }
 LAYERSCAN_AVX512_KERNELS_END
+
+/// run_starts eight values at a time, the last few one by one.
+LAYERSCAN_AVX2 void run_starts_avx2(const std::int32_t* v, std::size_t n,
+                                    std::vector<std::size_t>& starts) {
+  std::size_t j = 1;
+  for (; j + 8 <= n; j += 8) {
+    const __m256i here = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + j));
+    const __m256i before = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + j - 1));
+    const auto same = static_cast<unsigned>(
+        _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(here, before))));
+    for (unsigned changed = ~same & 0xFFu; changed; changed &= changed - 1)
+      starts.push_back(j + static_cast<std::size_t>(__builtin_ctz(changed)));
+  }
+  for (; j < n; ++j)
+    if (v[j] != v[j - 1]) starts.push_back(j);
+}
 #endif
 
 /// The first index of each run of equal values in v[0..n), then n (just n when v is empty).
@@ -187,8 +248,11 @@ void run_starts(const std::int32_t* v, std::size_t n, std::vector<std::size_t>& 
   starts.clear();
   if (n > 0) starts.push_back(0);
 #if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) {
-    run_starts_avx512(v, n, starts);
+  if (has_avx512() || has_avx2()) {
+    if (has_avx512())
+      run_starts_avx512(v, n, starts);
+    else
+      run_starts_avx2(v, n, starts);
     starts.push_back(n);
     return;
   }
@@ -234,17 +298,69 @@ std::array<std::size_t, kBins + 1> group_by_metre(SegmentationScratch& scratch) 
   return start;
 }
 
-/// The median (the upper one of an even count) of values[0..n), whose order it changes.
-double median_of(double* values, int n, SegmentationScratch& scratch) {
-#if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) {
-    scratch.select_b.resize(static_cast<std::size_t>(n));
-    scratch.select_c.resize(static_cast<std::size_t>(n));
-    return kth_smallest_avx512(values, scratch.select_b.data(), scratch.select_c.data(), n, n / 2);
+/// kth_smallest_avx512 one value at a time: each value is written to both buffers and the
+/// cursor of the one it belongs to moves (no branch to mispredict, unlike std::nth_element's
+/// partitions); the last sixteen values by rank counting.
+inline __attribute__((always_inline)) double kth_smallest_impl(double* a, double* b, double* c,
+                                                               int n, int k) {
+  double* in = a;
+  double* below = b;
+  double* above = c;
+  while (n > 16) {
+    const double x = in[0], y = in[n / 2], z = in[n - 1];
+    const double pivot = std::max(std::min(x, y), std::min(std::max(x, y), z));
+    int lo = 0, hi = 0;
+    for (int i = 0; i < n; ++i) {
+      const double v = in[i];
+      below[lo] = v;
+      above[hi] = v;
+      lo += v < pivot;
+      hi += v > pivot;
+    }
+    if (k < lo) {
+      n = lo;
+      std::swap(in, below);
+    } else if (k < n - hi) {
+      return pivot;
+    } else {
+      k -= n - hi;
+      n = hi;
+      std::swap(in, above);
+    }
   }
+  for (int i = 0; i < n; ++i) {
+    int less = 0, at_or_below = 0;
+    for (int j = 0; j < n; ++j) {
+      less += in[j] < in[i];
+      at_or_below += in[j] <= in[i];
+    }
+    if (less <= k && k < at_or_below) return in[i];
+  }
+  return in[k];  // not reached for finite values
+}
+
+double kth_smallest(double* a, double* b, double* c, int n, int k) {
+  return kth_smallest_impl(a, b, c, n, k);
+}
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX2 double kth_smallest_avx2(double* a, double* b, double* c, int n, int k) {
+  return kth_smallest_impl(a, b, c, n, k);
+}
 #endif
-  std::nth_element(values, values + n / 2, values + n);
-  return values[n / 2];
+
+/// The median (the upper one of an even count) of values[0..n) (finite), whose order it
+/// changes.
+double median_of(double* values, int n, SegmentationScratch& scratch) {
+  scratch.select_b.resize(static_cast<std::size_t>(n));
+  scratch.select_c.resize(static_cast<std::size_t>(n));
+  double* b = scratch.select_b.data();
+  double* c = scratch.select_c.data();
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return kth_smallest_avx512(values, b, c, n, n / 2);
+  if (has_avx2()) return kth_smallest_avx2(values, b, c, n, n / 2);
+#endif
+  return kth_smallest(values, b, c, n, n / 2);
 }
 
 }  // namespace
