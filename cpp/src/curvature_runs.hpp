@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "avx2_kernels.hpp"
 #include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 #include "layerscan/config.hpp"
@@ -92,6 +93,35 @@ LAYERSCAN_AVX512 inline void turn_bits_avx512(const double* kappa, int n, double
   }
 }
 LAYERSCAN_AVX512_KERNELS_END
+
+/// turn_bits_avx512 in two AVX2 vectors of four readings.
+LAYERSCAN_AVX2 inline void turn_bits_avx2(const double* kappa, int n, double theta,
+                                          std::uint8_t* left, std::uint8_t* right,
+                                          std::uint8_t* straight) {
+  const __m256d th = _mm256_set1_pd(theta), sign = _mm256_set1_pd(-0.0);
+  for (int j = 0; j < n; j += 8) {
+    unsigned l = 0, r = 0, s = 0;
+    for (int half = 0; half < 2; ++half) {
+      const __m256i lanes = first_lanes_avx2(n - j - 4 * half);
+      const __m256d k = _mm256_maskload_pd(kappa + j + 4 * half, lanes);
+      const __m256d in = _mm256_castsi256_pd(lanes);
+      const int shift = 4 * half;
+      l |= static_cast<unsigned>(
+               _mm256_movemask_pd(_mm256_and_pd(in, _mm256_cmp_pd(k, th, _CMP_GE_OQ))))
+           << shift;
+      r |= static_cast<unsigned>(_mm256_movemask_pd(
+               _mm256_and_pd(in, _mm256_cmp_pd(_mm256_xor_pd(k, sign), th, _CMP_GE_OQ))))
+           << shift;
+      s |= static_cast<unsigned>(_mm256_movemask_pd(
+               _mm256_and_pd(in, _mm256_cmp_pd(_mm256_andnot_pd(sign, k), th, _CMP_LT_OQ))))
+           << shift;
+    }
+    const auto at = static_cast<std::size_t>(j / 8);
+    left[at] = static_cast<std::uint8_t>(l);
+    right[at] = static_cast<std::uint8_t>(r);
+    straight[at] = static_cast<std::uint8_t>(s);
+  }
+}
 #endif
 
 /// The readings whose curvature turns by theta_min at least, either way, and those where it is
@@ -103,6 +133,11 @@ struct Turns {
     if (has_avx512()) {
       turn_bits_avx512(k.kappa.data(), n, c.theta_min, left.bytes(n), right.bytes(n),
                        straight.bytes(n));
+      return;
+    }
+    if (has_avx2()) {
+      turn_bits_avx2(k.kappa.data(), n, c.theta_min, left.bytes(n), right.bytes(n),
+                     straight.bytes(n));
       return;
     }
 #endif

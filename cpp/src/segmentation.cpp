@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "avx2_kernels.hpp"
 #include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 #include "layerscan/breakpoints.hpp"
@@ -18,10 +19,14 @@ namespace layerscan {
 namespace {
 
 /// The median of r[0..n) (the upper one of an even count), in closed form for up to 3 values.
+float median_of3(const float* r) {
+  return std::max(std::min(r[0], r[1]), std::min(std::max(r[0], r[1]), r[2]));
+}
+
 float median_of(const float* r, int n, std::vector<float>& window) {
   if (n == 1) return r[0];
   if (n == 2) return std::max(r[0], r[1]);
-  if (n == 3) return std::max(std::min(r[0], r[1]), std::min(std::max(r[0], r[1]), r[2]));
+  if (n == 3) return median_of3(r);
   window.assign(r, r + n);
   std::nth_element(window.begin(), window.begin() + n / 2, window.end());
   return window[static_cast<std::size_t>(n / 2)];
@@ -71,6 +76,36 @@ LAYERSCAN_AVX512 void medians_of_three_avx512(const float* r, int first, int las
 }
 
 LAYERSCAN_AVX512_KERNELS_END
+
+/// scale_bearings four readings at a time, the last few one by one (the same products).
+LAYERSCAN_AVX2 void scale_bearings_avx2(const float* r, const std::vector<Eigen::Vector2d>& dirs,
+                                        int first, int last, std::vector<Eigen::Vector2d>& out) {
+  const double* d = dirs[0].data();
+  double* o = out[0].data();
+  int j = first;
+  for (; j + 3 <= last; j += 4) {
+    const __m256d rj = _mm256_cvtps_pd(_mm_loadu_ps(r + j));
+    const std::size_t at = 2 * static_cast<std::size_t>(j);
+    // r0 r0 r1 r1 and r2 r2 r3 r3 against x0 y0 x1 y1 and x2 y2 x3 y3.
+    _mm256_storeu_pd(o + at,
+                     _mm256_mul_pd(_mm256_permute4x64_pd(rj, 0x50), _mm256_loadu_pd(d + at)));
+    _mm256_storeu_pd(o + at + 4,
+                     _mm256_mul_pd(_mm256_permute4x64_pd(rj, 0xFA), _mm256_loadu_pd(d + at + 4)));
+  }
+  scale_bearings(r, dirs, j, last, out);
+}
+
+/// medians_of_three_avx512 eight at a time, the last few by the scalar rule.
+LAYERSCAN_AVX2 void medians_of_three_avx2(const float* r, int first, int last, float* out) {
+  int j = first;
+  for (; j + 7 <= last; j += 8) {
+    const __m256 a = _mm256_loadu_ps(r + j - 1), b = _mm256_loadu_ps(r + j),
+                 c = _mm256_loadu_ps(r + j + 1);
+    _mm256_storeu_ps(out + j,
+                     _mm256_max_ps(_mm256_min_ps(_mm256_max_ps(b, a), c), _mm256_min_ps(b, a)));
+  }
+  for (; j <= last; ++j) out[j] = median_of3(r + j - 1);
+}
 #endif
 
 /// r[j] dirs[j] for the readings first..last, by the vector kernel where there is one.
@@ -78,6 +113,7 @@ void ranges_to_points(const float* r, const std::vector<Eigen::Vector2d>& dirs, 
                       std::vector<Eigen::Vector2d>& out) {
 #if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return scale_bearings_avx512(r, dirs, first, last, out);
+  if (has_avx2()) return scale_bearings_avx2(r, dirs, first, last, out);
 #endif
   scale_bearings(r, dirs, first, last, out);
 }
@@ -98,9 +134,12 @@ void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
       medians[j] = median_of(r + lo, hi - lo + 1, window);
     };
 #if LAYERSCAN_HAS_AVX512_CLONES
-    const bool vector = half_width == 1 && cl.size() >= 3 && has_avx512();
+    const bool vector = half_width == 1 && cl.size() >= 3 && has_avx2();
     // The readings with both neighbours by the vector kernel, the cluster's two ends below.
-    if (vector) medians_of_three_avx512(r, cl.first + 1, cl.last - 1, medians.data());
+    if (vector && has_avx512())
+      medians_of_three_avx512(r, cl.first + 1, cl.last - 1, medians.data());
+    else if (vector)
+      medians_of_three_avx2(r, cl.first + 1, cl.last - 1, medians.data());
 #else
     const bool vector = false;
 #endif
