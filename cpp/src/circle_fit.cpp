@@ -183,6 +183,13 @@ LAYERSCAN_AVX512 std::optional<CurveSegment> fit_circle_avx512(const Eigen::Vect
                                                                int last, const Spread& spread) {
   return fit_circle_impl(p, first, last, spread, gauss_newton_sums_avx512);
 }
+
+/// The baseline's fit with its sums over the points four lanes wide (the same sums, added in
+/// another order).
+LAYERSCAN_AVX2 __attribute__((flatten)) std::optional<CurveSegment> fit_circle_avx2(
+    const Eigen::Vector2d* p, int first, int last, const Spread& spread) {
+  return fit_circle_impl(p, first, last, spread, gauss_newton_sums_impl);
+}
 #endif
 
 }  // namespace
@@ -191,6 +198,7 @@ std::optional<CurveSegment> fit_circle(const std::vector<Eigen::Vector2d>& p, in
                                        const Spread& spread) {
 #if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return fit_circle_avx512(p.data(), first, last, spread);
+  if (has_avx2()) return fit_circle_avx2(p.data(), first, last, spread);
 #endif
   return fit_circle_impl(p.data(), first, last, spread, gauss_newton_sums_impl);
 }
