@@ -239,10 +239,40 @@ LAYERSCAN_AVX512 void readings_from_steps_avx512(const std::int32_t* step, int j
 }
 #endif
 
+#if LAYERSCAN_HAS_AVX512_CLONES
+/// The same sums eight pixels at a time (each 128-bit half's prefix sum in two shifted adds, the
+/// low half's total added to the high half, then the running total), the last few one by one.
+LAYERSCAN_AVX2 void readings_from_steps_avx2(const std::int32_t* step, int j, int width,
+                                             int readings, std::int16_t* reading) {
+  const __m256i limit = _mm256_set1_epi32(readings), none = _mm256_set1_epi32(-1);
+  __m256i total = _mm256_set1_epi32(j);
+  int u = 0;
+  for (; u + 8 <= width; u += 8) {
+    __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(step + u));
+    v = _mm256_add_epi32(v, _mm256_slli_si256(v, 4));  // + the lane 1 below, within each half
+    v = _mm256_add_epi32(v, _mm256_slli_si256(v, 8));  // ... 2 below
+    // The low half's last sum, into every lane of the high half (0 into the low half).
+    const __m256i low_total = _mm256_shuffle_epi32(_mm256_permute2x128_si256(v, v, 0x08), 0xFF);
+    v = _mm256_add_epi32(_mm256_add_epi32(v, low_total), total);
+    total = _mm256_permutevar8x32_epi32(v, _mm256_set1_epi32(7));
+    // In [0, readings), else -1.
+    const __m256i inside = _mm256_andnot_si256(_mm256_cmpgt_epi32(_mm256_setzero_si256(), v),
+                                               _mm256_cmpgt_epi32(limit, v));
+    const __m256i out = _mm256_blendv_epi8(none, v, inside);
+    // Sixteen bits each: packs works within halves, so the quarters are put back in order.
+    const __m256i packed = _mm256_permute4x64_epi64(_mm256_packs_epi32(out, out), 0x08);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(reading + u), _mm256_castsi256_si128(packed));
+  }
+  j = _mm256_extract_epi32(total, 0);
+  readings_from_steps_scalar(step + u, j, width - u, readings, reading + u);
+}
+#endif
+
 void readings_from_steps(const std::int32_t* step, int j, int width, int readings,
                          std::int16_t* reading) {
 #if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512()) return readings_from_steps_avx512(step, j, width, readings, reading);
+  if (has_avx2()) return readings_from_steps_avx2(step, j, width, readings, reading);
 #endif
   readings_from_steps_scalar(step, j, width, readings, reading);
 }
