@@ -158,50 +158,53 @@ void bin_row(const Pixel* row, const std::int16_t* reading, RowRay ray, int widt
 
 /// Where a forward row (ray a + u b per metre of depth, see fill_row) crosses each reading edge:
 /// pixels u >= t[e] lie at or above edge e where up[e], pixels u < t[e] where not; t in
-/// [0, width]. Branch-free, so that it vectorises.
-inline __attribute__((always_inline)) void edge_crossings_impl(const double* cos_e,
-                                                               const double* sin_e, int edges,
-                                                               const double* ray, int width,
-                                                               std::int32_t* t, std::int32_t* up) {
-  const double ax = ray[0], ay = ray[1], bx = ray[2], by = ray[3];
+/// [0, width]. inv_beta, upward: the pose's per edge (DepthProjector::edge_inv_beta_). Branch-free,
+/// so that it vectorises.
+inline __attribute__((always_inline)) void edge_crossings_impl(
+    const double* cos_e, const double* sin_e, const double* inv_beta, const std::int32_t* upward,
+    int edges, const double* ray, int width, std::int32_t* t, std::int32_t* up) {
+  const double ax = ray[0], ay = ray[1];
   const double hi = width;
   for (int e = 0; e < edges; ++e) {
     const double alpha = ay * cos_e[e] - ax * sin_e[e];
-    const double beta = by * cos_e[e] - bx * sin_e[e];
     // At or above where alpha + u beta >= 0: from u = q = -alpha / beta on (beta > 0), up to
     // it (beta < 0), everywhere or nowhere (beta = 0).
-    const bool upward = beta >= 0;
-    double q = -alpha / (beta == 0 ? 1.0 : beta);
-    q = beta == 0 ? (alpha >= 0 ? -1.0 : hi) : q;
+    double q = -alpha * inv_beta[e];
+    q = inv_beta[e] == 0 ? (alpha >= 0 ? -1.0 : hi) : q;
     q = std::min(std::max(q, -1.0), hi);
     const int f = static_cast<int>(q + 1.0) - 1;  // floor(q), as q + 1 >= 0
-    const int first = upward ? f + (static_cast<double>(f) < q) : f + 1;
+    const int first = upward[e] ? f + (static_cast<double>(f) < q) : f + 1;
     t[e] = std::min(std::max(first, 0), width);
-    up[e] = upward;
+    up[e] = upward[e];
   }
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
-LAYERSCAN_AVX512 void edge_crossings_avx512(const double* cos_e, const double* sin_e, int edges,
-                                            const double* ray, int width, std::int32_t* t,
-                                            std::int32_t* up) {
-  edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
+LAYERSCAN_AVX512 void edge_crossings_avx512(const double* cos_e, const double* sin_e,
+                                            const double* inv_beta, const std::int32_t* upward,
+                                            int edges, const double* ray, int width,
+                                            std::int32_t* t, std::int32_t* up) {
+  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
 }
 
-LAYERSCAN_AVX2 void edge_crossings_avx2(const double* cos_e, const double* sin_e, int edges,
-                                        const double* ray, int width, std::int32_t* t,
+LAYERSCAN_AVX2 void edge_crossings_avx2(const double* cos_e, const double* sin_e,
+                                        const double* inv_beta, const std::int32_t* upward,
+                                        int edges, const double* ray, int width, std::int32_t* t,
                                         std::int32_t* up) {
-  edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
+  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
 }
 #endif
 
-void edge_crossings(const double* cos_e, const double* sin_e, int edges, const double* ray,
-                    int width, std::int32_t* t, std::int32_t* up) {
+void edge_crossings(const double* cos_e, const double* sin_e, const double* inv_beta,
+                    const std::int32_t* upward, int edges, const double* ray, int width,
+                    std::int32_t* t, std::int32_t* up) {
 #if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512()) return edge_crossings_avx512(cos_e, sin_e, edges, ray, width, t, up);
-  if (has_avx2()) return edge_crossings_avx2(cos_e, sin_e, edges, ray, width, t, up);
+  if (has_avx512())
+    return edge_crossings_avx512(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
+  if (has_avx2())
+    return edge_crossings_avx2(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
 #endif
-  edge_crossings_impl(cos_e, sin_e, edges, ray, width, t, up);
+  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
 }
 
 /// A row's readings from its steps: reading[u] = j + step[0] + ... + step[u] where that lies in
@@ -332,6 +335,14 @@ void DepthProjector::set_camera(const Intrinsics& k, const Eigen::Matrix4d& T, i
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   // z per metre of depth = R.row(2) . ((u - cx) / fx, (v - cy) / fy, 1).
   z_du_ = static_cast<float>(R(2, 0) / k.fx);
+  const Eigen::Vector3d b = R.col(0) / k.fx;  // fill_row's b, the same for every row
+  edge_inv_beta_.resize(edge_cos_.size());
+  edge_up_.resize(edge_cos_.size());
+  for (std::size_t e = 0; e < edge_cos_.size(); ++e) {
+    const double beta = b.y() * edge_cos_[e] - b.x() * edge_sin_[e];
+    edge_inv_beta_[e] = beta == 0 ? 0.0 : 1.0 / beta;
+    edge_up_[e] = beta >= 0;
+  }
   const int chunks = pool ? std::min(pool->size(), height) : 1;
   scratch_.resize(static_cast<std::size_t>(chunks));
   const auto rows = [&](int chunk) {
@@ -371,19 +382,22 @@ void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::
   // pixel 0, then a step at every crossing. Locals, not members: the stores could otherwise
   // alias them.
   const int width = width_, readings = readings_, edges = readings_ + 1;
-  scratch.resize(static_cast<std::size_t>(2 * edges + width + 1));
+  constexpr int kSpare = 8;  // cells past the row for the steps of edges not crossed in it
+  scratch.resize(static_cast<std::size_t>(2 * edges + width + kSpare));
   std::int32_t* t = scratch.data();
   std::int32_t* up = t + edges;
   std::int32_t* step = up + edges;
-  const double ray[4] = {a.x(), a.y(), b.x(), b.y()};
-  edge_crossings(edge_cos_.data(), edge_sin_.data(), edges, ray, width, t, up);
-  std::fill(step, step + width + 1, 0);
+  const double ray[2] = {a.x(), a.y()};
+  edge_crossings(edge_cos_.data(), edge_sin_.data(), edge_inv_beta_.data(), edge_up_.data(), edges,
+                 ray, width, t, up);
+  std::fill(step, step + width + kSpare, 0);
   int j = -1;
   for (int e = 0; e < edges; ++e) {
     j += up[e] ? t[e] == 0 : t[e] > 0;
-    // Crossed within the row: a step there. (The edges outside the row are skipped rather
-    // than adding 0 to one shared cell, a chain of dependent stores.)
-    if (t[e] > 0 && t[e] < width) step[t[e]] += up[e] ? 1 : -1;
+    // Crossed within the row: a step there. The edges outside the row add theirs to the spare
+    // cells past it, in turn (no branch, and no chain of dependent stores into one cell).
+    const bool inside = t[e] > 0 && t[e] < width;
+    step[inside ? t[e] : width + (e & (kSpare - 1))] += up[e] ? 1 : -1;
   }
   readings_from_steps(step, j, width, readings, reading);
 }

@@ -131,6 +131,11 @@ class DepthProjector {
   // crosses an edge follows from one division per edge instead of one atan2 per pixel.
   bool edges_ahead_ = false;
   std::vector<double> edge_cos_, edge_sin_;
+  // Per pose: a row's ray per metre of depth moves along every row by the same b (the rotation's
+  // first column over fx), so each edge's beta = b_y cos e - b_x sin e is the pose's: its
+  // reciprocal (0 where beta is 0) and whether rows cross the edge upward (beta >= 0).
+  std::vector<double> edge_inv_beta_;
+  std::vector<std::int32_t> edge_up_;
   std::vector<std::vector<std::int32_t>> scratch_;  ///< per chunk of rows, for fill_row
 };
 
