@@ -29,6 +29,16 @@ if(LAYERSCAN_WITH_OPENNI2)
                              LAYERSCAN_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data")
 endif()
 
+# The suites whose code has vector kernels, again at each narrower instruction set the processor
+# allows (cpu_features.hpp): the same known geometry must come out of every kernel.
+foreach(level baseline avx2)
+  foreach(suite test_segmentation test_virtual_laser test_depth_projection)
+    add_test(NAME ${suite}_simd_${level} COMMAND ${suite})
+    set_tests_properties(${suite}_simd_${level} PROPERTIES ENVIRONMENT LAYERSCAN_SIMD=${level}
+                                                          TIMEOUT 300)
+  endforeach()
+endforeach()
+
 # The installed CMake package: install into a prefix, then configure, build and run the example
 # consumer against it.
 add_test(NAME install_consumer_example
