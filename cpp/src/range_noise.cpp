@@ -85,21 +85,13 @@ LAYERSCAN_AVX512 std::size_t deviations_avx512(const Eigen::Vector2d* p, int fir
   return count;
 }
 
-/// The k-th smallest of values[0..n) (values finite), by quickselect with three-way partitions
-/// eight values at a time: each pass compresses the values below and above the pivot into the
-/// two buffers the pass does not read (a, b, c hold n values each; a holds the input, and all
-/// three are overwritten). The same value as std::nth_element's, without its mispredicted
-/// branches.
-LAYERSCAN_AVX512 double kth_smallest_avx512(double* a, double* b, double* c, int n, int k) {
-  double* in = a;
-  double* below = b;
-  double* above = c;
-  while (n > 16) {
-    // The median of three as the pivot.
-    const double x = in[0], y = in[n / 2], z = in[n - 1];
-    const double pivot = std::max(std::min(x, y), std::min(std::max(x, y), z));
+/// kth_smallest_with's two steps, eight values at a time: each pass compresses the values below
+/// and above the pivot into the two buffers the pass does not read; the last sixteen values
+/// counted against all sixteen lanes at once, no branch.
+struct Avx512Select {
+  LAYERSCAN_AVX512 static void partition(const double* in, int n, double pivot, double* below,
+                                         double* above, int& lo, int& hi) {
     const __m512d p = _mm512_set1_pd(pivot);
-    int lo = 0, hi = 0;
     for (int i = 0; i < n; i += 8) {
       const __mmask8 lanes = first_lanes(n - i);
       const __m512d v = _mm512_maskz_loadu_pd(lanes, in + i);
@@ -110,31 +102,21 @@ LAYERSCAN_AVX512 double kth_smallest_avx512(double* a, double* b, double* c, int
       lo += __builtin_popcount(less);
       hi += __builtin_popcount(more);
     }
-    if (k < lo) {  // below the pivot: the next pass reads below, writes into the other two
-      n = lo;
-      std::swap(in, below);
-    } else if (k < n - hi) {
-      return pivot;  // one of the values equal to it
-    } else {
-      k -= n - hi;
-      n = hi;
-      std::swap(in, above);
+  }
+  LAYERSCAN_AVX512 static double rank(const double* in, int n, int k) {
+    const __mmask8 low = first_lanes(n), high = first_lanes(n - 8);
+    const __m512d v0 = _mm512_maskz_loadu_pd(low, in), v1 = _mm512_maskz_loadu_pd(high, in + 8);
+    for (int i = 0; i < n; ++i) {
+      const __m512d x = _mm512_set1_pd(in[i]);
+      const int below = __builtin_popcount(low & _mm512_cmp_pd_mask(v0, x, _CMP_LT_OQ)) +
+                        __builtin_popcount(high & _mm512_cmp_pd_mask(v1, x, _CMP_LT_OQ));
+      const int at_or_below = __builtin_popcount(low & _mm512_cmp_pd_mask(v0, x, _CMP_LE_OQ)) +
+                              __builtin_popcount(high & _mm512_cmp_pd_mask(v1, x, _CMP_LE_OQ));
+      if (below <= k && k < at_or_below) return in[i];
     }
+    return in[k];  // not reached for finite values
   }
-  // At most sixteen values left: the k-th smallest is the value with at most k values below it
-  // and more than k at or below it (counted against all sixteen lanes at once, no branch).
-  const __mmask8 low = first_lanes(n), high = first_lanes(n - 8);
-  const __m512d v0 = _mm512_maskz_loadu_pd(low, in), v1 = _mm512_maskz_loadu_pd(high, in + 8);
-  for (int i = 0; i < n; ++i) {
-    const __m512d x = _mm512_set1_pd(in[i]);
-    const int below = __builtin_popcount(low & _mm512_cmp_pd_mask(v0, x, _CMP_LT_OQ)) +
-                      __builtin_popcount(high & _mm512_cmp_pd_mask(v1, x, _CMP_LT_OQ));
-    const int at_or_below = __builtin_popcount(low & _mm512_cmp_pd_mask(v0, x, _CMP_LE_OQ)) +
-                            __builtin_popcount(high & _mm512_cmp_pd_mask(v1, x, _CMP_LE_OQ));
-    if (below <= k && k < at_or_below) return in[i];
-  }
-  return in[k];  // not reached for finite values
-}
+};
 
 LAYERSCAN_AVX512_KERNELS_END
 
@@ -298,18 +280,12 @@ std::array<std::size_t, kBins + 1> group_by_metre(SegmentationScratch& scratch) 
   return start;
 }
 
-/// kth_smallest_avx512 one value at a time: each value is written to both buffers and the
-/// cursor of the one it belongs to moves (no branch to mispredict, unlike std::nth_element's
-/// partitions); the last sixteen values by rank counting.
-inline __attribute__((always_inline)) double kth_smallest_impl(double* a, double* b, double* c,
-                                                               int n, int k) {
-  double* in = a;
-  double* below = b;
-  double* above = c;
-  while (n > 16) {
-    const double x = in[0], y = in[n / 2], z = in[n - 1];
-    const double pivot = std::max(std::min(x, y), std::min(std::max(x, y), z));
-    int lo = 0, hi = 0;
+/// kth_smallest_with's two steps one value at a time: each value is written to both buffers
+/// and the cursor of the one it belongs to moves (no branch to mispredict, unlike
+/// std::nth_element's partitions); the last sixteen values by rank counting.
+struct ScalarSelect {
+  static void partition(const double* in, int n, double pivot, double* below, double* above,
+                        int& lo, int& hi) {
     for (int i = 0; i < n; ++i) {
       const double v = in[i];
       below[lo] = v;
@@ -317,35 +293,59 @@ inline __attribute__((always_inline)) double kth_smallest_impl(double* a, double
       lo += v < pivot;
       hi += v > pivot;
     }
-    if (k < lo) {
+  }
+  static double rank(const double* in, int n, int k) {
+    for (int i = 0; i < n; ++i) {
+      int below = 0, at_or_below = 0;
+      for (int j = 0; j < n; ++j) {
+        below += in[j] < in[i];
+        at_or_below += in[j] <= in[i];
+      }
+      if (below <= k && k < at_or_below) return in[i];
+    }
+    return in[k];  // not reached for finite values
+  }
+};
+
+/// The k-th smallest of values[0..n) (values finite), by quickselect with three-way partitions
+/// (Select::partition puts the values below and above the pivot into the two buffers the pass
+/// does not read: a, b, c hold n values each, a the input, all three overwritten), the last
+/// sixteen values by Select::rank: the value with at most k values below it and more than k at
+/// or below it. The same value as std::nth_element's.
+template <typename Select>
+inline double kth_smallest_with(double* a, double* b, double* c, int n, int k) {
+  double* in = a;
+  double* below = b;
+  double* above = c;
+  while (n > 16) {
+    // The median of three as the pivot.
+    const double x = in[0], y = in[n / 2], z = in[n - 1];
+    const double pivot = std::max(std::min(x, y), std::min(std::max(x, y), z));
+    int lo = 0, hi = 0;
+    Select::partition(in, n, pivot, below, above, lo, hi);
+    if (k < lo) {  // below the pivot: the next pass reads below, writes into the other two
       n = lo;
       std::swap(in, below);
     } else if (k < n - hi) {
-      return pivot;
+      return pivot;  // one of the values equal to it
     } else {
       k -= n - hi;
       n = hi;
       std::swap(in, above);
     }
   }
-  for (int i = 0; i < n; ++i) {
-    int less = 0, at_or_below = 0;
-    for (int j = 0; j < n; ++j) {
-      less += in[j] < in[i];
-      at_or_below += in[j] <= in[i];
-    }
-    if (less <= k && k < at_or_below) return in[i];
-  }
-  return in[k];  // not reached for finite values
-}
-
-double kth_smallest(double* a, double* b, double* c, int n, int k) {
-  return kth_smallest_impl(a, b, c, n, k);
+  return Select::rank(in, n, k);
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
-LAYERSCAN_AVX2 double kth_smallest_avx2(double* a, double* b, double* c, int n, int k) {
-  return kth_smallest_impl(a, b, c, n, k);
+LAYERSCAN_AVX512 __attribute__((flatten)) double kth_smallest_avx512(double* a, double* b,
+                                                                     double* c, int n, int k) {
+  return kth_smallest_with<Avx512Select>(a, b, c, n, k);
+}
+
+LAYERSCAN_AVX2 __attribute__((flatten)) double kth_smallest_avx2(double* a, double* b, double* c,
+                                                                 int n, int k) {
+  return kth_smallest_with<ScalarSelect>(a, b, c, n, k);
 }
 #endif
 
@@ -360,7 +360,7 @@ double median_of(double* values, int n, SegmentationScratch& scratch) {
   if (has_avx512()) return kth_smallest_avx512(values, b, c, n, n / 2);
   if (has_avx2()) return kth_smallest_avx2(values, b, c, n, n / 2);
 #endif
-  return kth_smallest(values, b, c, n, n / 2);
+  return kth_smallest_with<ScalarSelect>(values, b, c, n, n / 2);
 }
 
 }  // namespace
