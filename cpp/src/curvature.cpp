@@ -285,41 +285,48 @@ LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, 
 }
 LAYERSCAN_AVX512_KERNELS_END
 
-/// allowances_avx512 four readings at a time.
+/// allowances_avx512 four readings at a time (x, y, arc padded: plain loads; masked stores,
+/// slow on some processors, only in the last vector).
 LAYERSCAN_AVX2 void allowances_avx2(const double* x, const double* y, const double* arc, int first,
                                     int last, const ExtractorConfig& c, double* excess_f,
                                     double* excess_b) {
   const __m256d two = _mm256_set1_pd(2.0), tolerance = _mm256_set1_pd(c.noise_tolerance);
   for (int i = first; i <= last; i += 4) {
-    const __m256i lanes = first_lanes_avx2(last - i + 1);
-    const __m256d xi = _mm256_maskload_pd(x + i, lanes), yi = _mm256_maskload_pd(y + i, lanes);
+    const __m256d xi = _mm256_loadu_pd(x + i), yi = _mm256_loadu_pd(y + i);
     const __m256d r = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(xi, xi), _mm256_mul_pd(yi, yi)));
     const __m256d sigma = sigma_at_avx2(r, c);
     const __m256d two_var = _mm256_mul_pd(_mm256_mul_pd(two, sigma), sigma);
-    const __m256d a = _mm256_maskload_pd(arc + i, lanes);
+    const __m256d a = _mm256_loadu_pd(arc + i);
     for (const int side : {+1, -1}) {
-      const __m256d neighbour = _mm256_maskload_pd(arc + i + side, lanes);
-      const __m256d s = abs_avx2(_mm256_sub_pd(neighbour, a));
+      const __m256d s = abs_avx2(_mm256_sub_pd(_mm256_loadu_pd(arc + i + side), a));
       const __m256d grown = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(s, s), two_var));
-      _mm256_maskstore_pd((side > 0 ? excess_f : excess_b) + i, lanes,
-                          _mm256_mul_pd(_mm256_sub_pd(grown, s), tolerance));
+      const __m256d excess = _mm256_mul_pd(_mm256_sub_pd(grown, s), tolerance);
+      double* to = (side > 0 ? excess_f : excess_b) + i;
+      if (i + 3 <= last)
+        _mm256_storeu_pd(to, excess);
+      else
+        _mm256_maskstore_pd(to, first_lanes_avx2(last - i + 1), excess);
     }
   }
 }
 
-/// kappa_avx512 four readings at a time.
+/// kappa_avx512 four readings at a time (masked loads and stores only in the last vector).
 LAYERSCAN_AVX2 void kappa_avx2(const double* x, const double* y, int first, int last, const int* kf,
                                const int* kb, double* kappa) {
   const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
   const __m128i ramp = _mm_set_epi32(3, 2, 1, 0);
   for (int i = first; i <= last; i += 4) {
+    const bool whole = i + 3 <= last;
     const __m256i lanes = first_lanes_avx2(last - i + 1);
-    const __m128i lanes32 = first_lanes32_avx2(last - i + 1);
     const __m128i at = _mm_add_epi32(_mm_set1_epi32(i), ramp);
     // Lanes past last read reading i itself (their kf, kb taken as 0).
-    const __m128i ahead = _mm_add_epi32(at, _mm_maskload_epi32(kf + i, lanes32));
-    const __m128i behind = _mm_sub_epi32(at, _mm_maskload_epi32(kb + i, lanes32));
-    const __m256d xi = _mm256_maskload_pd(x + i, lanes), yi = _mm256_maskload_pd(y + i, lanes);
+    const __m128i lanes32 = first_lanes32_avx2(last - i + 1);
+    const __m128i f = whole ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(kf + i))
+                            : _mm_maskload_epi32(kf + i, lanes32);
+    const __m128i b = whole ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(kb + i))
+                            : _mm_maskload_epi32(kb + i, lanes32);
+    const __m128i ahead = _mm_add_epi32(at, f), behind = _mm_sub_epi32(at, b);
+    const __m256d xi = _mm256_loadu_pd(x + i), yi = _mm256_loadu_pd(y + i);
     const __m256d lane_mask = _mm256_castsi256_pd(lanes);
     const __m256d fx = _mm256_sub_pd(_mm256_mask_i32gather_pd(xi, x, ahead, lane_mask, 8), xi);
     const __m256d fy = _mm256_sub_pd(_mm256_mask_i32gather_pd(yi, y, ahead, lane_mask, 8), yi);
@@ -336,7 +343,12 @@ LAYERSCAN_AVX2 void kappa_avx2(const double* x, const double* y, int first, int 
     const __m256d bearing = polynomial_bearing_avx2(minus_dot, abs_avx2(cross));
     const __m256d sign =
         _mm256_blendv_pd(_mm256_set1_pd(-1.0), one, _mm256_cmp_pd(cross, zero, _CMP_GE_OQ));
-    _mm256_maskstore_pd(kappa + i, _mm256_castpd_si256(defined), _mm256_mul_pd(sign, bearing));
+    const __m256d value = _mm256_mul_pd(sign, bearing);
+    // Undefined lanes keep their NaN.
+    if (whole)
+      _mm256_storeu_pd(kappa + i, _mm256_blendv_pd(_mm256_loadu_pd(kappa + i), value, defined));
+    else
+      _mm256_maskstore_pd(kappa + i, _mm256_castpd_si256(defined), value);
   }
 }
 #endif

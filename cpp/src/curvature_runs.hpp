@@ -102,8 +102,11 @@ LAYERSCAN_AVX2 inline void turn_bits_avx2(const double* kappa, int n, double the
   for (int j = 0; j < n; j += 8) {
     unsigned l = 0, r = 0, s = 0;
     for (int half = 0; half < 2; ++half) {
-      const __m256i lanes = first_lanes_avx2(n - j - 4 * half);
-      const __m256d k = _mm256_maskload_pd(kappa + j + 4 * half, lanes);
+      const int at = j + 4 * half;
+      const __m256i lanes = first_lanes_avx2(n - at);
+      // Masked loads (slow on some processors) only for the last vector.
+      const __m256d k =
+          at + 4 <= n ? _mm256_loadu_pd(kappa + at) : _mm256_maskload_pd(kappa + at, lanes);
       const __m256d in = _mm256_castsi256_pd(lanes);
       const int shift = 4 * half;
       l |= static_cast<unsigned>(

@@ -122,13 +122,15 @@ LAYERSCAN_AVX512_KERNELS_END
 
 /// deviations() four readings at a time (the same operations, the same values in the same
 /// order), the last one to three readings by deviations() itself.
-LAYERSCAN_AVX2 std::size_t deviations_avx2(const Eigen::Vector2d* p, int first, int last,
+LAYERSCAN_AVX2 std::size_t deviations_avx2(const Eigen::Vector2d* p, int n, int first, int last,
                                            double* values, std::int32_t* bins, double* r2,
                                            std::size_t count) {
   const double* xy = p[0].data();
   const __m256d zero = _mm256_setzero_pd(), incidence = _mm256_set1_pd(kMinIncidence);
   int i = first;
-  for (; i + 3 <= last; i += 4) {
+  // Four readings a vector while their next neighbours lie within the n points; lanes past last
+  // (into the next cluster) are computed and not kept.
+  for (; i <= last && i + 4 < n; i += 4) {
     __m256d bx, by, px, py, ax, ay;
     load_points_avx2(xy, i - 1, bx, by);
     load_points_avx2(xy, i, px, py);
@@ -137,8 +139,9 @@ LAYERSCAN_AVX2 std::size_t deviations_avx2(const Eigen::Vector2d* p, int first, 
     const __m256d len = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(cx, cx), _mm256_mul_pd(cy, cy)));
     const __m256d wx = _mm256_sub_pd(px, bx), wy = _mm256_sub_pd(py, by);
     const __m256d r = _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)));
-    const int keep = _mm256_movemask_pd(
-        _mm256_and_pd(_mm256_cmp_pd(len, zero, _CMP_GT_OQ), _mm256_cmp_pd(r, zero, _CMP_GT_OQ)));
+    const int keep = _mm256_movemask_pd(_mm256_and_pd(
+        _mm256_castsi256_pd(first_lanes_avx2(last - i + 1)),
+        _mm256_and_pd(_mm256_cmp_pd(len, zero, _CMP_GT_OQ), _mm256_cmp_pd(r, zero, _CMP_GT_OQ))));
     const __m256d deviation = abs_avx2(_mm256_sub_pd(_mm256_mul_pd(cx, wy), _mm256_mul_pd(cy, wx)));
     const __m256d across = abs_avx2(_mm256_sub_pd(_mm256_mul_pd(cx, py), _mm256_mul_pd(cy, px)));
     const __m256d floor = _mm256_mul_pd(_mm256_mul_pd(incidence, len), r);
@@ -179,8 +182,8 @@ void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Clu
       continue;
     }
     if (has_avx2()) {
-      count = deviations_avx2(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(),
-                              r2.data(), count);
+      count = deviations_avx2(p.data(), static_cast<int>(p.size()), cl.first + 1, cl.last - 1,
+                              values.data(), bins.data(), r2.data(), count);
       continue;
     }
 #endif
