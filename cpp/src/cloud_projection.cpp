@@ -29,8 +29,10 @@ struct BlockGrid {
   int bands, readings;
 };
 
-/// A float bearing this near a reading's edge (rad) is settled by atan2 (14 x its error).
-constexpr double kFloatBearingMargin = 4e-6;
+/// A float bearing this near a reading's edge (rad) is settled by atan2: 3.7 x the float path's
+/// worst error (cells_of_block_impl); 0.4 % of the points take atan2 at the Kinect config's
+/// 5 mrad readings.
+constexpr double kFloatBearingMargin = 1e-5;
 
 /// x, y and z of the points of m read with the given stride (kStride when not 0) whose height
 /// lies within the bands (NaN does not), in their order; how many.
@@ -65,8 +67,9 @@ inline __attribute__((always_inline)) int cells_of_block_impl(const float* xyz, 
                 : stride == 3 ? gather_block<3>(xyz, stride, m, g.lo, g.hi, x, y, z)
                               : gather_block<0>(xyz, stride, m, g.lo, g.hi, x, y, z);
   // The bearing and the reading in float, twice as many lanes wide as double: phi within
-  // 2.8e-7 rad of atan2, t's rounding within 1e-7 rad (6e-8 relative, at most 2 pi from
-  // angle_min), both well inside the margin.
+  // 2.8e-7 rad of atan2; angle_min and the increment rounded to float, and t's three roundings
+  // (6e-8 relative each, of up to 3 pi from angle_min), within 2.7e-6 rad more in the worst case
+  // (a field of view of a full turn; 10 x less for a Kinect's): all inside the margin.
   const float angle_min = static_cast<float>(g.angle_min);
   const float inv_increment = static_cast<float>(g.inv_increment);
   const float margin = static_cast<float>(g.margin), last = static_cast<float>(g.readings);

@@ -27,8 +27,8 @@
 namespace layerscan {
 
 /// The vector instructions the kernels use: the widest the processor has, at most
-/// LAYERSCAN_SIMD=baseline|avx2|avx512 from the environment (tests compare the levels);
-/// LAYERSCAN_DISABLE_AVX512=1 is LAYERSCAN_SIMD=avx2.
+/// LAYERSCAN_SIMD=baseline|avx2 from the environment (tests compare the levels; any other value
+/// caps nothing); LAYERSCAN_DISABLE_AVX512=1 is LAYERSCAN_SIMD=avx2.
 enum class SimdLevel { Baseline = 0, Avx2 = 1, Avx512 = 2 };
 
 inline SimdLevel simd_level() {
