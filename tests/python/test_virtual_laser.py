@@ -303,6 +303,27 @@ def test_fused_cloud_path_equals_passthrough_bit_for_bit(robust):
         np.testing.assert_array_equal(d.layers[1].nearest, a.layers[1].nearest)
 
 
+@pytest.mark.parametrize("angle_min, angle_max", [(-np.pi, np.pi - 0.004), (-3.6, 2.6)])
+def test_fused_cloud_path_equals_passthrough_over_a_full_turn(angle_min, angle_max):
+    """The fused path's float bearing and reading err most far from angle_min: over a full turn
+    (and one reached a turn around, beyond +-pi), bearings within 1e-8 to 1e-4 rad of a
+    reading's edge take the same readings as PassThrough's atan2."""
+    rng = np.random.default_rng(11)
+    fields = dict(angle_min=angle_min, angle_max=angle_max, angle_increment=0.004, robust_scan=0)
+    fused = layerscan.Extractor(layerscan.ExtractorConfig(**fields))
+    reference = layerscan.Extractor(layerscan.ExtractorConfig(passthrough=1, **fields))
+    cfg = fused.config
+    j = rng.integers(0, cfg.num_readings, 40000)
+    edge = cfg.angle_min + (j - 0.5) * cfg.angle_increment
+    phi = edge + rng.choice([-1.0, 1.0], 40000) * 10 ** rng.uniform(-8, -4, 40000)
+    r = rng.uniform(0.4, 4.9, 40000)
+    pts = np.c_[r * np.cos(phi), r * np.sin(phi), rng.uniform(0.1, 1.1, 40000)].astype(np.float32)
+    a, b = fused.process_points(pts), reference.process_points(pts)
+    for la, lb in zip(a.layers, b.layers):
+        np.testing.assert_array_equal(la.nearest, lb.nearest)
+    assert sum(int(np.isfinite(l.nearest).sum()) for l in a.layers) > 0.5 * cfg.num_readings
+
+
 def test_strided_points_are_read_in_place():
     """x y z pad rows (PointCloud2's usual layout): cloud[:, :3] gives the same scans as a copy."""
     name, pts = next(_clouds())
