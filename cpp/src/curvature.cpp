@@ -77,6 +77,11 @@ void supports_scalar(const Eigen::Vector2d* p, const double* arc, int first, int
 // after the last. One kernel per instruction set; the loops around it are shared templates,
 // flattened into each kernel's function.
 
+/// The lanes of the first `valid` windows (lanes past them lie beyond k_max and do not count).
+inline unsigned windows_in_range(int valid, int step) {
+  return step > 0 ? (1u << valid) - 1 : (0xFFu << (8 - valid)) & 0xFFu;
+}
+
 /// The eight windows in one AVX-512 vector.
 struct Avx512Windows {
   LAYERSCAN_AVX512 static unsigned failing(const double* x, const double* y, const double* arc,
@@ -98,11 +103,7 @@ struct Avx512Windows {
     const __mmask8 pass =
         (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
         (~negative & _mm512_cmp_pd_mask(chord2, _mm512_mul_pd(bound, bound), _CMP_GT_OQ));
-    return ~static_cast<unsigned>(pass) & in_range(valid, step);
-  }
-  /// Windows beyond k_max (lanes past `valid`) do not count.
-  static unsigned in_range(int valid, int step) {
-    return step > 0 ? (1u << valid) - 1 : (0xFFu << (8 - valid)) & 0xFFu;
+    return ~static_cast<unsigned>(pass) & windows_in_range(valid, step);
   }
 };
 
@@ -131,7 +132,7 @@ struct Avx2Windows {
           _mm256_cmp_pd(chord2, zero, _CMP_GE_OQ), _mm256_cmp_pd(bound, zero, _CMP_LT_OQ));
       pass |= static_cast<unsigned>(_mm256_movemask_pd(passes)) << l;
     }
-    return ~pass & Avx512Windows::in_range(valid, step);
+    return ~pass & windows_in_range(valid, step);
   }
 };
 

@@ -157,12 +157,12 @@ void bin_row(const Pixel* row, const std::int16_t* reading, RowRay ray, int widt
 }
 
 /// Where a forward row (ray a + u b per metre of depth, see fill_row) crosses each reading edge:
-/// pixels u >= t[e] lie at or above edge e where up[e], pixels u < t[e] where not; t in
-/// [0, width]. inv_beta, upward: the pose's per edge (DepthProjector::edge_inv_beta_). Branch-free,
-/// so that it vectorises.
+/// pixels u >= t[e] lie at or above edge e where upward[e], pixels u < t[e] where not; t in
+/// [0, width]. inv_beta, upward: the pose's per edge (DepthProjector::edge_inv_beta_,
+/// edge_up_). Branch-free, so that it vectorises.
 inline __attribute__((always_inline)) void edge_crossings_impl(
     const double* cos_e, const double* sin_e, const double* inv_beta, const std::int32_t* upward,
-    int edges, const double* ray, int width, std::int32_t* t, std::int32_t* up) {
+    int edges, const double* ray, int width, std::int32_t* t) {
   const double ax = ray[0], ay = ray[1];
   const double hi = width;
   for (int e = 0; e < edges; ++e) {
@@ -175,7 +175,6 @@ inline __attribute__((always_inline)) void edge_crossings_impl(
     const int f = static_cast<int>(q + 1.0) - 1;  // floor(q), as q + 1 >= 0
     const int first = upward[e] ? f + (static_cast<double>(f) < q) : f + 1;
     t[e] = std::min(std::max(first, 0), width);
-    up[e] = upward[e];
   }
 }
 
@@ -183,28 +182,26 @@ inline __attribute__((always_inline)) void edge_crossings_impl(
 LAYERSCAN_AVX512 void edge_crossings_avx512(const double* cos_e, const double* sin_e,
                                             const double* inv_beta, const std::int32_t* upward,
                                             int edges, const double* ray, int width,
-                                            std::int32_t* t, std::int32_t* up) {
-  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
+                                            std::int32_t* t) {
+  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t);
 }
 
 LAYERSCAN_AVX2 void edge_crossings_avx2(const double* cos_e, const double* sin_e,
                                         const double* inv_beta, const std::int32_t* upward,
-                                        int edges, const double* ray, int width, std::int32_t* t,
-                                        std::int32_t* up) {
-  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
+                                        int edges, const double* ray, int width, std::int32_t* t) {
+  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t);
 }
 #endif
 
 void edge_crossings(const double* cos_e, const double* sin_e, const double* inv_beta,
                     const std::int32_t* upward, int edges, const double* ray, int width,
-                    std::int32_t* t, std::int32_t* up) {
+                    std::int32_t* t) {
 #if LAYERSCAN_HAS_AVX512_CLONES
   if (has_avx512())
-    return edge_crossings_avx512(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
-  if (has_avx2())
-    return edge_crossings_avx2(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
+    return edge_crossings_avx512(cos_e, sin_e, inv_beta, upward, edges, ray, width, t);
+  if (has_avx2()) return edge_crossings_avx2(cos_e, sin_e, inv_beta, upward, edges, ray, width, t);
 #endif
-  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t, up);
+  edge_crossings_impl(cos_e, sin_e, inv_beta, upward, edges, ray, width, t);
 }
 
 /// A row's readings from its steps: reading[u] = j + step[0] + ... + step[u] where that lies in
@@ -383,13 +380,13 @@ void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::
   // alias them.
   const int width = width_, readings = readings_, edges = readings_ + 1;
   constexpr int kSpare = 8;  // cells past the row for the steps of edges not crossed in it
-  scratch.resize(static_cast<std::size_t>(2 * edges + width + kSpare));
+  scratch.resize(static_cast<std::size_t>(edges + width + kSpare));
   std::int32_t* t = scratch.data();
-  std::int32_t* up = t + edges;
-  std::int32_t* step = up + edges;
+  std::int32_t* step = t + edges;
+  const std::int32_t* up = edge_up_.data();
   const double ray[2] = {a.x(), a.y()};
-  edge_crossings(edge_cos_.data(), edge_sin_.data(), edge_inv_beta_.data(), edge_up_.data(), edges,
-                 ray, width, t, up);
+  edge_crossings(edge_cos_.data(), edge_sin_.data(), edge_inv_beta_.data(), up, edges, ray, width,
+                 t);
   std::fill(step, step + width + kSpare, 0);
   int j = -1;
   for (int e = 0; e < edges; ++e) {

@@ -121,7 +121,7 @@ struct Avx512Select {
 LAYERSCAN_AVX512_KERNELS_END
 
 /// deviations() four readings at a time (the same operations, the same values in the same
-/// order), the last one to three readings by deviations() itself.
+/// order) for the n points p; the last one to three readings of the scan by deviations() itself.
 LAYERSCAN_AVX2 std::size_t deviations_avx2(const Eigen::Vector2d* p, int n, int first, int last,
                                            double* values, std::int32_t* bins, double* r2,
                                            std::size_t count) {
@@ -233,7 +233,7 @@ void run_starts(const std::int32_t* v, std::size_t n, std::vector<std::size_t>& 
   starts.clear();
   if (n > 0) starts.push_back(0);
 #if LAYERSCAN_HAS_AVX512_CLONES
-  if (has_avx512() || has_avx2()) {
+  if (has_avx2()) {  // AVX-512 too
     if (has_avx512())
       run_starts_avx512(v, n, starts);
     else
