@@ -9,6 +9,8 @@ option(LAYERSCAN_WERROR "Treat warnings as errors" OFF)
 option(LAYERSCAN_WITH_OPENNI2 "Build the OpenNI2 grabber (layerscan::openni2)" ON)
 option(LAYERSCAN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(LAYERSCAN_FUZZ "Build the libFuzzer harnesses (clang; everything instrumented)" OFF)
+option(LAYERSCAN_SIMD_EMULATION
+       "Test build: the AVX2 and AVX-512 kernels in portable code (SIMDe), run on any x86-64" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -42,6 +42,13 @@ target_link_libraries(layerscan_core PUBLIC Eigen3::Eigen PRIVATE pcl_common pcl
 target_include_directories(layerscan_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 layerscan_set_warnings(layerscan_core)
 layerscan_set_sanitizers(layerscan_core)
+if(LAYERSCAN_SIMD_EMULATION)
+  find_path(SIMDE_INCLUDE_DIR simde/x86/avx512.h REQUIRED)  # Debian: libsimde-dev
+  target_include_directories(layerscan_core SYSTEM PRIVATE ${SIMDE_INCLUDE_DIR})
+  target_compile_definitions(layerscan_core PRIVATE LAYERSCAN_SIMD_EMULATION)
+  # SIMDe passes 64-byte vectors by value, of which GCC notes an ABI change of GCC 4.6.
+  target_compile_options(layerscan_core PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
+endif()
 # The depth and cloud kernels take a square root per pixel (point) and a division per reading
 # edge (point): without errno
 # and floating-point traps (neither is looked at), their loops vectorise.

@@ -6,7 +6,7 @@
 #include "cpu_features.hpp"
 
 #if LAYERSCAN_HAS_AVX512_CLONES
-#include <immintrin.h>
+#include "simd_intrinsics.hpp"
 
 #include <cstdint>
 

@@ -9,9 +9,16 @@
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #define LAYERSCAN_HAS_AVX512_CLONES 1
+#if defined(LAYERSCAN_SIMD_EMULATION)
+// Test builds: the vector kernels in portable code (simd_emulation.hpp), on any x86-64 with the
+// bit instructions they use; simd_level() reports AVX-512 unless LAYERSCAN_SIMD caps it.
+#define LAYERSCAN_AVX512 __attribute__((target("bmi,bmi2,popcnt")))
+#define LAYERSCAN_AVX2 __attribute__((target("bmi,bmi2,popcnt")))
+#else
 #define LAYERSCAN_AVX512 __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
 // AVX2 without FMA, as the AVX-512 target has none: the kernels round as the baseline does.
 #define LAYERSCAN_AVX2 __attribute__((target("avx2,bmi,bmi2,popcnt")))
+#endif
 // GCC 12's AVX-512 headers pass _mm512_undefined_pd() (a self-initialised value) as the unused
 // source of unmasked sqrt, min and conversions, which -Wmaybe-uninitialized reports at -O3:
 // intrinsic kernels sit between these two, which silence that warning alone.
@@ -34,6 +41,11 @@ enum class SimdLevel { Baseline = 0, Avx2 = 1, Avx512 = 2 };
 inline SimdLevel simd_level() {
   static const SimdLevel level = [] {
     SimdLevel best = SimdLevel::Baseline;
+#if defined(LAYERSCAN_SIMD_EMULATION)
+    if (__builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2") &&
+        __builtin_cpu_supports("popcnt"))
+      best = SimdLevel::Avx512;
+#else
     if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") &&
         __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("popcnt"))
       best = SimdLevel::Avx2;
@@ -41,6 +53,7 @@ inline SimdLevel simd_level() {
         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
         __builtin_cpu_supports("avx512dq"))
       best = SimdLevel::Avx512;
+#endif
     SimdLevel cap = SimdLevel::Avx512;
     if (std::getenv("LAYERSCAN_DISABLE_AVX512")) cap = SimdLevel::Avx2;
     if (const char* asked = std::getenv("LAYERSCAN_SIMD")) {

@@ -13,7 +13,7 @@
 #include <utility>
 
 #if LAYERSCAN_HAS_AVX512_CLONES
-#include <immintrin.h>
+#include "simd_intrinsics.hpp"
 #endif
 
 namespace layerscan {
