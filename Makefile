@@ -128,23 +128,26 @@ clean:
 
 # The C++ suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 # The AVX2 and AVX-512 kernels in portable code (SIMDe, cpu_features.hpp), so that every vector
-# level runs here whatever the processor has: the C++ suites at each level, then the Python
-# suites that compare the levels in child processes (the landmarks of real scans, the virtual
-# scans of every path) against that extension.
+# level runs here whatever the processor has: the C++ suites at each level under AddressSanitizer
+# and UndefinedBehaviorSanitizer (a full-width load past a buffer is caught, as SIMDe's masked
+# loads read only their lanes), then the Python suite against that extension (its tests compare
+# the levels in child processes).
 EMU_BUILD := build/emulated
 test-emulated: $(VENV)/.deps
 	@dpkg -s libsimde-dev >/dev/null 2>&1 || (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libsimde-dev)
 	mkdir -p build
-	$(CMAKE) -S . -B $(EMU_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DLAYERSCAN_BUILD_TESTS=ON -DLAYERSCAN_WERROR=ON \
-	  -DLAYERSCAN_SIMD_EMULATION=ON -DLAYERSCAN_INSTALL_CPP=OFF -DLAYERSCAN_WITH_OPENNI2=OFF \
+	$(CMAKE) -S . -B $(EMU_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAYERSCAN_BUILD_TESTS=ON -DLAYERSCAN_WERROR=ON \
+	  -DLAYERSCAN_SIMD_EMULATION=ON -DLAYERSCAN_SANITIZE=ON -DLAYERSCAN_INSTALL_CPP=OFF -DLAYERSCAN_WITH_OPENNI2=OFF \
 	  -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV))/bin/ninja -Wno-dev > $(EMU_BUILD).configure.log 2>&1 \
 	  || (cat $(EMU_BUILD).configure.log; exit 1)
 	$(CMAKE) --build $(EMU_BUILD)
-	cd $(EMU_BUILD) && ../../$(VENV)/bin/ctest --output-on-failure --no-tests=error -E install_consumer
+	cd $(EMU_BUILD) && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  LSAN_OPTIONS=suppressions=$(abspath tests/cpp/lsan.supp) \
+	  ../../$(VENV)/bin/ctest --output-on-failure --no-tests=error -E install_consumer
 	rm -rf build/emulated-pkg
 	$(VENV)/bin/pip install -q --no-build-isolation --no-deps --target build/emulated-pkg \
 	  -Ccmake.define.LAYERSCAN_SIMD_EMULATION=ON -Cbuild-dir=build/emulated-ext .
-	PYTHONPATH=$(abspath build/emulated-pkg) $(PY) -m pytest -q -p no:cacheprovider $(EMU_PYTESTS)
+	PYTHONPATH=$(abspath build/emulated-pkg) $(PY) -m pytest -q -p no:cacheprovider
 
 test-sanitize: $(VENV)/.deps
 	mkdir -p build

@@ -3,8 +3,9 @@
 // kernels compiled against SIMDe (SIMD Everywhere, Debian's libsimde-dev), which implements the
 // intrinsics in portable C, so that every vector level runs, and is compared with the baseline
 // loops, on a processor without it. Each intrinsic the kernels use is renamed to SIMDe's; the few
-// that SIMDe 0.7 lacks are written here, element by element, from Intel's definitions (a masked
-// load reads no lane outside its mask; a truncating conversion out of range gives INT32_MIN).
+// that SIMDe 0.7 lacks, and the masked loads it reads whole, are written here, element by element,
+// from Intel's definitions (a masked load reads no lane outside its mask; a truncating conversion
+// out of range gives INT32_MIN).
 #pragma once
 
 #include <immintrin.h>  // the comparison predicates (_CMP_*) and the 128-bit types stay native
@@ -189,6 +190,31 @@ inline double emulated_mm512_reduce_add_pd(simde__m512d a) {
   const double q0 = (x[0] + x[4]) + (x[2] + x[6]), q1 = (x[1] + x[5]) + (x[3] + x[7]);
   return q0 + q1;
 }
+// VMASKMOVPD / VPMASKMOVD: a lane is loaded (stored) where its mask lane's sign bit is set, and
+// no memory outside those lanes is touched (SIMDe's portable maskload reads the whole vector).
+inline simde__m256d emulated_mm256_maskload_pd(const double* p, simde__m256i mask) {
+  std::int64_t m[4];
+  double v[4];
+  simde_mm256_storeu_si256(m, mask);
+  for (int i = 0; i < 4; ++i) v[i] = m[i] < 0 ? p[i] : 0.0;
+  return simde_mm256_loadu_pd(v);
+}
+inline void emulated_mm256_maskstore_pd(double* p, simde__m256i mask, simde__m256d a) {
+  std::int64_t m[4];
+  double v[4];
+  simde_mm256_storeu_si256(m, mask);
+  simde_mm256_storeu_pd(v, a);
+  for (int i = 0; i < 4; ++i)
+    if (m[i] < 0) p[i] = v[i];
+}
+inline __m128i emulated_mm_maskload_epi32(const int* p, __m128i mask) {
+  std::int32_t m[4], v[4];
+  std::memcpy(m, &mask, sizeof m);
+  for (int i = 0; i < 4; ++i) v[i] = m[i] < 0 ? p[i] : 0;
+  __m128i r;
+  std::memcpy(&r, v, sizeof r);
+  return r;
+}
 inline simde__m512d emulated_mm512_undefined_pd() {
   return simde_mm512_setzero_pd();
 }
@@ -220,8 +246,8 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm256_loadu_si256 simde_mm256_loadu_si256
 #define _mm256_mask_compressstoreu_epi32 simde_mm256_mask_compressstoreu_epi32
 #define _mm256_mask_i32gather_pd simde_mm256_mask_i32gather_pd
-#define _mm256_maskload_pd simde_mm256_maskload_pd
-#define _mm256_maskstore_pd simde_mm256_maskstore_pd
+#define _mm256_maskload_pd emulated_mm256_maskload_pd
+#define _mm256_maskstore_pd emulated_mm256_maskstore_pd
 #define _mm256_maskz_loadu_epi32 emulated_mm256_maskz_loadu_epi32
 #define _mm256_maskz_loadu_ps emulated_mm256_maskz_loadu_ps
 #define _mm256_max_pd simde_mm256_max_pd
@@ -320,7 +346,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm_loadu_ps simde_mm_loadu_ps
 #define _mm_loadu_si128 simde_mm_loadu_si128
 #define _mm_mask_storeu_epi8 emulated_mm_mask_storeu_epi8
-#define _mm_maskload_epi32 simde_mm_maskload_epi32
+#define _mm_maskload_epi32 emulated_mm_maskload_epi32
 #define _mm_maskz_set1_epi8 emulated_mm_maskz_set1_epi8
 #define _mm_set1_epi32 simde_mm_set1_epi32
 #define _mm_set_epi32 simde_mm_set_epi32
