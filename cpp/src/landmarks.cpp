@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 
 #include "curvature_runs.hpp"
@@ -609,8 +610,14 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
       layer.lines.end());
 }
 
-void add_virtual_corners(const std::vector<LineSegment>& lines, double angle_min, double angle_max,
-                         const ExtractorConfig& c, std::vector<Corner>& corners) {
+namespace {
+
+/// add_virtual_corners, with turns(a, b): whether the surface of a or b is seen to turn between
+/// them (then they meet in a corner of their own, not where they cross when extended).
+template <typename Turns>
+void add_virtual_corners_unless(const std::vector<LineSegment>& lines, double angle_min,
+                                double angle_max, const ExtractorConfig& c,
+                                std::vector<Corner>& corners, Turns turns) {
   const std::size_t real = corners.size();  // by index: appending may move the list
   auto meet_in_real_corner = [&](const LineSegment& a, const LineSegment& b) {
     for (std::size_t r = 0; r < real; ++r)
@@ -620,7 +627,7 @@ void add_virtual_corners(const std::vector<LineSegment>& lines, double angle_min
   auto try_pair = [&](std::size_t ia, std::size_t ib) {
     const LineSegment& a = lines[ia];
     const LineSegment& b = lines[ib];
-    if (meet_in_real_corner(a, b)) return;
+    if (meet_in_real_corner(a, b) || turns(a, b)) return;
     const double crossing = interior_angle(a, b);
     if (crossing < c.virtual_corner_min_angle || crossing > c.virtual_corner_max_angle) return;
     const auto x = intersect(a, b);
@@ -651,6 +658,44 @@ void add_virtual_corners(const std::vector<LineSegment>& lines, double angle_min
         try_pair(i, i + 2);
     }
   }
+}
+
+}  // namespace
+
+void add_virtual_corners(const std::vector<LineSegment>& lines, double angle_min, double angle_max,
+                         const ExtractorConfig& c, std::vector<Corner>& corners) {
+  add_virtual_corners_unless(lines, angle_min, angle_max, c, corners,
+                             [](const LineSegment&, const LineSegment&) { return false; });
+}
+
+void add_virtual_corners(const std::vector<LineSegment>& lines,
+                         const std::vector<Cluster>& clusters, const std::vector<double>& kappa,
+                         double angle_min, double angle_max, const ExtractorConfig& c,
+                         std::vector<Corner>& corners) {
+  // The cluster holding reading j (clusters are in scan order and do not overlap).
+  auto cluster_of = [&](int j) -> const Cluster* {
+    auto it = std::upper_bound(clusters.begin(), clusters.end(), j,
+                               [](int v, const Cluster& cl) { return v < cl.first; });
+    if (it == clusters.begin() || j > std::prev(it)->last) return nullptr;
+    return &*std::prev(it);
+  };
+  const int n = static_cast<int>(kappa.size());
+  auto turn_in = [&](int from, int to) {  // |kappa| >= corner_threshold on readings from..to
+    for (int j = std::max(from, 0); j <= std::min(to, n - 1); ++j)
+      if (std::abs(kappa[static_cast<std::size_t>(j)]) >= c.corner_threshold) return true;
+    return false;
+  };
+  // A line's own cluster turning sharply past its end, toward the other line, is a corner the
+  // scan saw (a peak too near the cluster's end, or between sides too short, to be reported as
+  // a real corner): its surface goes on another way, as a real corner between two true lines
+  // keeps them from a virtual one.
+  add_virtual_corners_unless(
+      lines, angle_min, angle_max, c, corners, [&](const LineSegment& a, const LineSegment& b) {
+        const Cluster* after_a = cluster_of(a.last);
+        const Cluster* before_b = cluster_of(b.first);
+        return (after_a && turn_in(a.last + 1, std::min(after_a->last, b.first - 1))) ||
+               (before_b && turn_in(std::max(before_b->first, a.last + 1), b.first - 1));
+      });
 }
 
 std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,

@@ -235,8 +235,8 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   layer.curvature = ws.curvature.kappa;
   find_segments_and_corners(points, clusters, ws.curvature, config, layer);
   const double span_end = scan.angle_min + (scan.size() - 1) * scan.angle_increment;
-  add_virtual_corners(layer.lines, scan.angle_min, std::max(span_end, scan.angle_min), config,
-                      layer.corners);
+  add_virtual_corners(layer.lines, clusters, ws.curvature.kappa, scan.angle_min,
+                      std::max(span_end, scan.angle_min), config, layer.corners);
 }
 
 }  // namespace layerscan

@@ -93,6 +93,33 @@ TEST(Segmentation, OccludedCornerGivesAVirtualCorner) {
   EXPECT_TRUE(found);
 }
 
+TEST(Segmentation, ALineWhoseSurfaceTurnsGivesNoVirtualCorner) {
+  // A near face C, then past a jump a box corner Q seen from both sides: a face S of a few
+  // readings, too near its cluster's start for Q to be a real corner, then the long face D. The
+  // extensions of C and D cross at X = (2.9, 1.585), 0.46 m from C's end and 0.22 m from D's, at
+  // 68 deg: the rule on the lines alone (as the ground truth reads it when Q is a true corner
+  // between them) makes a virtual corner there; the scan saw D's surface turn at Q, so none.
+  const Vector2d q(3.91, 1.585);
+  const auto scan = scans::cast(0.15, 0.52, 0.004,
+                                {{Vector2d(3.255, 0.69), Vector2d(3.07, 1.155)},  // C
+                                 {Vector2d(3.94, 1.49), q},                       // S
+                                 {q, Vector2d(3.12, 1.585)}});                    // D
+  const Extractor ex;
+  const auto layer = ex.process_scan(scan);
+  ASSERT_EQ(layer.lines.size(), 2u);
+  std::vector<layerscan::Corner> real;
+  for (const auto& c : layer.corners) {
+    EXPECT_FALSE(c.kind == CornerKind::Virtual && std::hypot(c.x - 2.9, c.y - 1.585) < 0.1);
+    if (c.kind == CornerKind::Real) real.push_back(c);
+  }
+  EXPECT_TRUE(real.empty());
+  const double span_end = scan.angle_min + (scan.size() - 1) * scan.angle_increment;
+  const auto plain =
+      layerscan::find_virtual_corners(layer.lines, real, scan.angle_min, span_end, ex.config());
+  ASSERT_EQ(plain.size(), 1u);
+  EXPECT_LT(std::hypot(plain[0].x - 2.9, plain[0].y - 1.585), 0.02);
+}
+
 TEST(Segmentation, EmptyAndSingleReadingScansGiveNothing) {
   const Extractor ex;
   for (const std::vector<float>& r : {std::vector<float>{}, std::vector<float>{1.0f},

@@ -35,4 +35,13 @@ std::vector<Corner> find_virtual_corners(const std::vector<LineSegment>& lines,
 void add_virtual_corners(const std::vector<LineSegment>& lines, double angle_min, double angle_max,
                          const ExtractorConfig& config, std::vector<Corner>& corners);
 
+/// The same for lines extracted from a scan, with what the scan saw between them: no virtual
+/// corner where the cluster of either line turns by corner_threshold or more (|kappa|) between
+/// that line's end and the other line (a corner of the surface not reported as a real one, next
+/// to a cluster's end or between sides too short for lines).
+void add_virtual_corners(const std::vector<LineSegment>& lines,
+                         const std::vector<Cluster>& clusters, const std::vector<double>& kappa,
+                         double angle_min, double angle_max, const ExtractorConfig& config,
+                         std::vector<Corner>& corners);
+
 }  // namespace layerscan
