@@ -126,7 +126,6 @@ bench: install cpp-build
 clean:
 	rm -rf build $(VENV) demo.png
 
-# The C++ suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 # The AVX2 and AVX-512 kernels in portable code (SIMDe, cpu_features.hpp), so that every vector
 # level runs here whatever the processor has: the C++ suites at each level under AddressSanitizer
 # and UndefinedBehaviorSanitizer (a full-width load past a buffer is caught, as SIMDe's masked
@@ -149,6 +148,7 @@ test-emulated: $(VENV)/.deps
 	  -Ccmake.define.LAYERSCAN_SIMD_EMULATION=ON -Cbuild-dir=build/emulated-ext .
 	PYTHONPATH=$(abspath build/emulated-pkg) $(PY) -m pytest -q -p no:cacheprovider
 
+# The C++ suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 test-sanitize: $(VENV)/.deps
 	mkdir -p build
 	$(CMAKE) -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLAYERSCAN_BUILD_TESTS=ON \
