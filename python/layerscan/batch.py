@@ -297,6 +297,7 @@ def run(
         else:
             todo.append(job)
     n_workers = workers or os.cpu_count() or 1
+    before = {job.output: _stamp(job.output) for job in todo}
     t0 = time.perf_counter()
     bar = None
     if progress:
@@ -318,6 +319,7 @@ def run(
     finally:
         if bar is not None:
             bar.close()
+        _finished_unreported(todo, before, entries)
         summary = {
             "inputs": [entries[j.input] for j in jobs if j.input in entries],
             "failed": sum(e["error"] is not None for e in entries.values()),
@@ -327,6 +329,41 @@ def run(
         }
         _write_summary(out / SUMMARY, summary)
     return summary
+
+
+def _stamp(path: str):
+    """What tells a file renamed into place from the one that was there: inode, time, size."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_ino, st.st_mtime_ns, st.st_size
+
+
+def _finished_unreported(todo, before, entries) -> None:
+    """Inputs whose output was renamed into place during this run, though their result never
+    came back (Ctrl-C reaching a worker between the rename and its reply): finished, as the
+    rename follows a whole successful run only."""
+    for job in todo:
+        entry = entries.get(job.input)
+        if entry is not None and entry["error"] is None:
+            continue
+        stamp = _stamp(job.output)
+        if stamp is None or stamp == before[job.output]:
+            continue
+        try:
+            frames, layers = _landmarks(Path(job.output))
+        except (OSError, ValueError, KeyError):
+            continue
+        entries[job.input] = {
+            "input": job.input,
+            "output": job.output,
+            "frames": frames,
+            "layers": layers,
+            "seconds": None,
+            "error": None,
+            "skipped": False,
+        }
 
 
 def _write_summary(path: Path, summary: dict) -> None:

@@ -186,6 +186,40 @@ def test_rerun_skips_finished_inputs_and_force_redoes_them(recordings, tmp_path)
     )
 
 
+def test_an_output_renamed_before_ctrl_c_is_reported_finished(recordings, tmp_path, monkeypatch):
+    """Ctrl-C reaching a worker after it renamed its output into place but before its result
+    came back: the summary still lists that input as finished (the rename follows a whole
+    successful run only), and the one interrupted before its rename as not."""
+    ins, serial, options = recordings
+    many = tmp_path / "many"
+    many.mkdir()
+    for i in range(3):
+        shutil.copy(ins / "room_a.oni", many / f"r{i}.oni")
+    real = batch.describe_one
+    calls = []
+
+    def interrupted_after_the_rename(job, argv):
+        calls.append(job.input)
+        if len(calls) == 2:
+            real(job, argv)  # r1's output renamed into place, its result lost
+            raise KeyboardInterrupt
+        return real(job, argv)
+
+    monkeypatch.setattr(batch, "describe_one", interrupted_after_the_rename)
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        batch.run([many], out, [str(o) for o in options], workers=1, progress=False)
+    summary = json.loads((out / "summary.json").read_text())
+    finished = {Path(e["output"]).name for e in summary["inputs"] if e["error"] is None}
+    assert finished == {"r0.jsonl", "r1.jsonl"}
+    assert not (out / "r2.jsonl").exists()
+    want = (serial / "room_a.jsonl").read_bytes()
+    for name in finished:
+        assert (out / name).read_bytes() == want
+    r1 = next(e for e in summary["inputs"] if Path(e["output"]).name == "r1.jsonl")
+    assert r1["frames"] == 3
+
+
 def test_ctrl_c_leaves_every_finished_output_whole(recordings, tmp_path):
     ins, serial, options = recordings
     many = tmp_path / "many"
