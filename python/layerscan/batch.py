@@ -181,8 +181,10 @@ def describe_one(job: Job, argv: list[str]) -> dict:
         ],
     }
     if code == 0 and tmp.exists():
-        entry["frames"], entry["layers"] = _landmarks(tmp)
+        # Renamed first: a Ctrl-C from here on leaves the whole output in place (run() counts
+        # it from the file when this entry never comes back).
         os.replace(tmp, out)
+        entry["frames"], entry["layers"] = _landmarks(out)
         entry["error"] = None
     else:
         with contextlib.suppress(OSError):
