@@ -332,7 +332,7 @@ void DepthProjector::set_camera(const Intrinsics& k, const Eigen::Matrix4d& T, i
   const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
   // z per metre of depth = R.row(2) . ((u - cx) / fx, (v - cy) / fy, 1).
   z_du_ = static_cast<float>(R(2, 0) / k.fx);
-  const Eigen::Vector3d b = R.col(0) / k.fx;  // fill_row's b, the same for every row
+  const Eigen::Vector3d b = R.col(0) / k.fx;  // a row's ray per pixel, the same for every row
   edge_inv_beta_.resize(edge_cos_.size());
   edge_up_.resize(edge_cos_.size());
   for (std::size_t e = 0; e < edge_cos_.size(); ++e) {
@@ -344,7 +344,7 @@ void DepthProjector::set_camera(const Intrinsics& k, const Eigen::Matrix4d& T, i
   scratch_.resize(static_cast<std::size_t>(chunks));
   const auto rows = [&](int chunk) {
     for (int v = height * chunk / chunks; v < height * (chunk + 1) / chunks; ++v)
-      fill_row(v, R, scratch_[static_cast<std::size_t>(chunk)]);
+      fill_row(v, R, b, scratch_[static_cast<std::size_t>(chunk)]);
   };
   if (chunks > 1)
     pool->parallel_for(chunks, rows);
@@ -359,10 +359,10 @@ void DepthProjector::set_camera(const Intrinsics& k, const Eigen::Matrix4d& T, i
 /// alpha_e + u beta_e >= 0: each edge is crossed at one pixel, found by one division, and a
 /// pixel's reading is the number of edges at or below it, minus one. Other rows take one atan2
 /// per pixel.
-void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::int32_t>& scratch) {
+void DepthProjector::fill_row(int v, const Eigen::Matrix3d& R, const Eigen::Vector3d& b,
+                              std::vector<std::int32_t>& scratch) {
   const Intrinsics& k = intrinsics_;
   const Eigen::Vector3d a = R * Eigen::Vector3d(-k.cx / k.fx, (v - k.cy) / k.fy, 1.0);
-  const Eigen::Vector3d b = R.col(0) / k.fx;
   rays_[static_cast<std::size_t>(v)] = {static_cast<float>(a.x()), static_cast<float>(a.y()),
                                         static_cast<float>(a.z()), static_cast<float>(b.x()),
                                         static_cast<float>(b.y())};

@@ -100,8 +100,10 @@ class DepthProjector {
  private:
   template <typename Pixel, typename Sink>
   void project_rows(const DepthImage& depth, int row_begin, int row_end, const Sink& sink) const;
-  /// Row v's constants (see the .cpp), with scratch space.
-  void fill_row(int v, const Eigen::Matrix3d& R, std::vector<std::int32_t>& scratch);
+  /// Row v's constants (see the .cpp), with scratch space; b: the pose's step of a row's ray
+  /// per pixel (the same for every row).
+  void fill_row(int v, const Eigen::Matrix3d& R, const Eigen::Vector3d& b,
+                std::vector<std::int32_t>& scratch);
   /// Row v's readings of the under-camera case, one atan2 per pixel (rows the edge crossings cannot
   /// take).
   void fill_row_per_pixel(int v, double ax, double ay, double bx, double by);

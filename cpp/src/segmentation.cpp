@@ -18,11 +18,12 @@ namespace layerscan {
 
 namespace {
 
-/// The median of r[0..n) (the upper one of an even count), in closed form for up to 3 values.
+/// The median of r[0..3).
 float median_of3(const float* r) {
   return std::max(std::min(r[0], r[1]), std::min(std::max(r[0], r[1]), r[2]));
 }
 
+/// The median of r[0..n) (the upper one of an even count), in closed form for up to 3 values.
 float median_of(const float* r, int n, std::vector<float>& window) {
   if (n == 1) return r[0];
   if (n == 2) return std::max(r[0], r[1]);

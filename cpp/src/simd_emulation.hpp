@@ -29,69 +29,83 @@
 
 namespace layerscan::emulated {
 
-template <class T, int N>
-struct Lanes {
-  T v[N];
-};
-template <class T, int N>
-inline void masked_copy(T* out, const void* in, std::uint64_t k) {
-  for (int i = 0; i < N; ++i) {
-    out[i] = T{};
-    if (k >> i & 1) std::memcpy(&out[i], static_cast<const char*>(in) + i * sizeof(T), sizeof(T));
+/// A vector of lanes of T: those set in mask k read from p, the others 0; no other byte read.
+template <class Vector, class T>
+inline Vector maskz_loadu(std::uint64_t k, const void* p) {
+  constexpr int n = sizeof(Vector) / sizeof(T);
+  T v[n];
+  for (int i = 0; i < n; ++i) {
+    v[i] = T{};
+    if (k >> i & 1) std::memcpy(&v[i], static_cast<const char*>(p) + i * sizeof(T), sizeof(T));
   }
+  Vector out;
+  std::memcpy(&out, v, sizeof out);
+  return out;
 }
-template <class T, int N>
-inline void masked_store(void* out, const T* in, std::uint64_t k) {
-  for (int i = 0; i < N; ++i)
-    if (k >> i & 1) std::memcpy(static_cast<char*>(out) + i * sizeof(T), &in[i], sizeof(T));
+
+/// The lanes of T of a set in mask k written to p; no other byte written.
+template <class T, class Vector>
+inline void mask_storeu(void* p, std::uint64_t k, const Vector& a) {
+  constexpr int n = sizeof(Vector) / sizeof(T);
+  T v[n];
+  std::memcpy(v, &a, sizeof v);
+  for (int i = 0; i < n; ++i)
+    if (k >> i & 1) std::memcpy(static_cast<char*>(p) + i * sizeof(T), &v[i], sizeof(T));
+}
+
+/// The lanes of a mask vector whose sign bit is set, as bits (VMASKMOVPD's and VPMASKMOVD's).
+template <class T, class Vector>
+inline std::uint64_t sign_bits(const Vector& mask) {
+  constexpr int n = sizeof(Vector) / sizeof(T);
+  T m[n];
+  std::memcpy(m, &mask, sizeof m);
+  std::uint64_t k = 0;
+  for (int i = 0; i < n; ++i) k |= std::uint64_t{m[i] < 0} << i;
+  return k;
 }
 
 }  // namespace layerscan::emulated
 
 inline simde__m256i emulated_mm256_maskz_loadu_epi32(simde__mmask8 k, const void* p) {
-  std::int32_t v[8];
-  layerscan::emulated::masked_copy<std::int32_t, 8>(v, p, k);
-  return simde_mm256_loadu_si256(v);
+  return layerscan::emulated::maskz_loadu<simde__m256i, std::int32_t>(k, p);
 }
 inline simde__m256 emulated_mm256_maskz_loadu_ps(simde__mmask8 k, const void* p) {
-  float v[8];
-  layerscan::emulated::masked_copy<float, 8>(v, p, k);
-  return simde_mm256_loadu_ps(v);
+  return layerscan::emulated::maskz_loadu<simde__m256, float>(k, p);
 }
 inline simde__m512i emulated_mm512_maskz_loadu_epi32(simde__mmask16 k, const void* p) {
-  std::int32_t v[16];
-  layerscan::emulated::masked_copy<std::int32_t, 16>(v, p, k);
-  return simde_mm512_loadu_si512(v);
+  return layerscan::emulated::maskz_loadu<simde__m512i, std::int32_t>(k, p);
 }
 inline simde__m512i emulated_mm512_maskz_loadu_epi8(simde__mmask64 k, const void* p) {
-  std::int8_t v[64];
-  layerscan::emulated::masked_copy<std::int8_t, 64>(v, p, k);
-  return simde_mm512_loadu_si512(v);
+  return layerscan::emulated::maskz_loadu<simde__m512i, std::int8_t>(k, p);
 }
 inline simde__m512d emulated_mm512_maskz_loadu_pd(simde__mmask8 k, const void* p) {
-  double v[8];
-  layerscan::emulated::masked_copy<double, 8>(v, p, k);
-  return simde_mm512_loadu_pd(v);
+  return layerscan::emulated::maskz_loadu<simde__m512d, double>(k, p);
 }
 inline simde__m512 emulated_mm512_maskz_loadu_ps(simde__mmask16 k, const void* p) {
-  float v[16];
-  layerscan::emulated::masked_copy<float, 16>(v, p, k);
-  return simde_mm512_loadu_ps(v);
+  return layerscan::emulated::maskz_loadu<simde__m512, float>(k, p);
 }
 inline void emulated_mm512_mask_storeu_pd(void* p, simde__mmask8 k, simde__m512d a) {
-  double v[8];
-  simde_mm512_storeu_pd(v, a);
-  layerscan::emulated::masked_store<double, 8>(p, v, k);
+  layerscan::emulated::mask_storeu<double>(p, k, a);
 }
 inline void emulated_mm512_mask_storeu_ps(void* p, simde__mmask16 k, simde__m512 a) {
-  float v[16];
-  simde_mm512_storeu_ps(v, a);
-  layerscan::emulated::masked_store<float, 16>(p, v, k);
+  layerscan::emulated::mask_storeu<float>(p, k, a);
 }
 inline void emulated_mm_mask_storeu_epi8(void* p, simde__mmask16 k, __m128i a) {
-  std::int8_t v[16];
-  std::memcpy(v, &a, sizeof v);
-  layerscan::emulated::masked_store<std::int8_t, 16>(p, v, k);
+  layerscan::emulated::mask_storeu<std::int8_t>(p, k, a);
+}
+// VMASKMOVPD / VPMASKMOVD: the lanes whose mask lane has its sign bit set (SIMDe's portable
+// maskload reads the whole vector).
+inline simde__m256d emulated_mm256_maskload_pd(const double* p, simde__m256i mask) {
+  using layerscan::emulated::sign_bits;
+  return layerscan::emulated::maskz_loadu<simde__m256d, double>(sign_bits<std::int64_t>(mask), p);
+}
+inline void emulated_mm256_maskstore_pd(double* p, simde__m256i mask, simde__m256d a) {
+  layerscan::emulated::mask_storeu<double>(p, layerscan::emulated::sign_bits<std::int64_t>(mask),
+                                           a);
+}
+inline __m128i emulated_mm_maskload_epi32(const int* p, __m128i mask) {
+  using layerscan::emulated::sign_bits;
+  return layerscan::emulated::maskz_loadu<__m128i, std::int32_t>(sign_bits<std::int32_t>(mask), p);
 }
 inline __m128i emulated_mm_maskz_set1_epi8(simde__mmask16 k, char c) {
   std::int8_t v[16];
@@ -107,7 +121,7 @@ inline void emulated_mm512_mask_cvtepi32_storeu_epi16(void* p, simde__mmask16 k,
   simde_mm512_storeu_si512(v, a);
   for (int i = 0; i < 16; ++i)
     w[i] = static_cast<std::int16_t>(static_cast<std::uint32_t>(v[i]) & 0xffffu);
-  layerscan::emulated::masked_store<std::int16_t, 16>(p, w, k);
+  layerscan::emulated::mask_storeu<std::int16_t>(p, k, w);
 }
 inline simde__mmask16 emulated_mm512_cmplt_epu32_mask(simde__m512i a, simde__m512i b) {
   std::uint32_t x[16], y[16];
@@ -189,31 +203,6 @@ inline double emulated_mm512_reduce_add_pd(simde__m512d a) {
   simde_mm512_storeu_pd(x, a);
   const double q0 = (x[0] + x[4]) + (x[2] + x[6]), q1 = (x[1] + x[5]) + (x[3] + x[7]);
   return q0 + q1;
-}
-// VMASKMOVPD / VPMASKMOVD: a lane is loaded (stored) where its mask lane's sign bit is set, and
-// no memory outside those lanes is touched (SIMDe's portable maskload reads the whole vector).
-inline simde__m256d emulated_mm256_maskload_pd(const double* p, simde__m256i mask) {
-  std::int64_t m[4];
-  double v[4];
-  simde_mm256_storeu_si256(m, mask);
-  for (int i = 0; i < 4; ++i) v[i] = m[i] < 0 ? p[i] : 0.0;
-  return simde_mm256_loadu_pd(v);
-}
-inline void emulated_mm256_maskstore_pd(double* p, simde__m256i mask, simde__m256d a) {
-  std::int64_t m[4];
-  double v[4];
-  simde_mm256_storeu_si256(m, mask);
-  simde_mm256_storeu_pd(v, a);
-  for (int i = 0; i < 4; ++i)
-    if (m[i] < 0) p[i] = v[i];
-}
-inline __m128i emulated_mm_maskload_epi32(const int* p, __m128i mask) {
-  std::int32_t m[4], v[4];
-  std::memcpy(m, &mask, sizeof m);
-  for (int i = 0; i < 4; ++i) v[i] = m[i] < 0 ? p[i] : 0;
-  __m128i r;
-  std::memcpy(&r, v, sizeof r);
-  return r;
 }
 inline simde__m512d emulated_mm512_undefined_pd() {
   return simde_mm512_setzero_pd();

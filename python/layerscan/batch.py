@@ -286,16 +286,7 @@ def run(
             if old and old.get("error") is None:
                 entries[job.input] = {**old, "skipped": True}
             else:
-                frames, layers = _landmarks(Path(job.output))
-                entries[job.input] = {
-                    "input": job.input,
-                    "output": job.output,
-                    "frames": frames,
-                    "layers": layers,
-                    "seconds": None,
-                    "error": None,
-                    "skipped": True,
-                }
+                entries[job.input] = _entry_of_output(job, skipped=True)
         else:
             todo.append(job)
     n_workers = workers or os.cpu_count() or 1
@@ -333,6 +324,20 @@ def run(
     return summary
 
 
+def _entry_of_output(job: Job, skipped: bool) -> dict:
+    """The summary entry of a finished input read back from its output (no time known)."""
+    frames, layers = _landmarks(Path(job.output))
+    return {
+        "input": job.input,
+        "output": job.output,
+        "frames": frames,
+        "layers": layers,
+        "seconds": None,
+        "error": None,
+        "skipped": skipped,
+    }
+
+
 def _stamp(path: str):
     """What tells a file renamed into place from the one that was there: inode, time, size."""
     try:
@@ -353,19 +358,8 @@ def _finished_unreported(todo, before, entries) -> None:
         stamp = _stamp(job.output)
         if stamp is None or stamp == before[job.output]:
             continue
-        try:
-            frames, layers = _landmarks(Path(job.output))
-        except (OSError, ValueError, KeyError):
-            continue
-        entries[job.input] = {
-            "input": job.input,
-            "output": job.output,
-            "frames": frames,
-            "layers": layers,
-            "seconds": None,
-            "error": None,
-            "skipped": False,
-        }
+        with contextlib.suppress(OSError, ValueError, KeyError):
+            entries[job.input] = _entry_of_output(job, skipped=False)
 
 
 def _write_summary(path: Path, summary: dict) -> None:
