@@ -1,10 +1,21 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Analytic scenes shared by the Python tests."""
 
+import signal
+
 import numpy as np
 import pytest
 
 import layerscan
+
+
+def pytest_configure(config):
+    """The Ctrl-C tests send SIGINT to child processes. A test run started where SIGINT is
+    ignored (a shell script's background job, nohup) would hand its children an ignored SIGINT,
+    and they would never see Ctrl-C: give this process a handler, which exec resets to the
+    default in every child."""
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 HEIGHTS = [0.1, 0.3, 0.5, 0.7, 0.9, 1.1]
 KINECT = dict(fx=525.0, fy=525.0, cx=319.5, cy=239.5)
