@@ -27,6 +27,7 @@ add_library(layerscan_core STATIC
   src/range_noise.cpp
   src/scratch.cpp
   src/segmentation.cpp
+  src/simd.cpp
   src/thread_pool.cpp
   src/virtual_laser.cpp)
 add_library(layerscan::core ALIAS layerscan_core)

@@ -4,6 +4,7 @@
 // below it where its loops vectorise, measured by the benchmarks in tests/bench).
 #pragma once
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -34,8 +35,9 @@
 namespace layerscan {
 
 /// The vector instructions the kernels use: the widest the processor has, at most
-/// LAYERSCAN_SIMD=baseline|avx2 from the environment (tests compare the levels; any other value
-/// caps nothing); LAYERSCAN_DISABLE_AVX512=1 is LAYERSCAN_SIMD=avx2.
+/// LAYERSCAN_SIMD=baseline|avx2|avx512 from the environment (tests compare the levels; any other
+/// value caps nothing, with a warning on stderr, as a mistyped level must not pass unnoticed);
+/// LAYERSCAN_DISABLE_AVX512=1 is LAYERSCAN_SIMD=avx2.
 enum class SimdLevel { Baseline = 0, Avx2 = 1, Avx512 = 2 };
 
 inline SimdLevel simd_level() {
@@ -57,8 +59,16 @@ inline SimdLevel simd_level() {
     SimdLevel cap = SimdLevel::Avx512;
     if (std::getenv("LAYERSCAN_DISABLE_AVX512")) cap = SimdLevel::Avx2;
     if (const char* asked = std::getenv("LAYERSCAN_SIMD")) {
-      if (std::strcmp(asked, "baseline") == 0) cap = SimdLevel::Baseline;
-      if (std::strcmp(asked, "avx2") == 0) cap = SimdLevel::Avx2;
+      if (std::strcmp(asked, "baseline") == 0) {
+        cap = SimdLevel::Baseline;
+      } else if (std::strcmp(asked, "avx2") == 0) {
+        cap = SimdLevel::Avx2;
+      } else if (std::strcmp(asked, "avx512") != 0) {
+        std::fprintf(stderr,
+                     "layerscan: warning: LAYERSCAN_SIMD=%s is none of baseline, avx2, avx512: "
+                     "ignored\n",
+                     asked);
+      }
     }
     return best < cap ? best : cap;
   }();

@@ -29,6 +29,7 @@ from ._core import (
     camera_pose,
     estimate_floor,
     list_devices,
+    simd_level,
 )
 from ._serialize import description_to_dict, layer_to_dict
 from . import io
@@ -58,4 +59,5 @@ __all__ = [
     "io",
     "layer_to_dict",
     "list_devices",
+    "simd_level",
 ]

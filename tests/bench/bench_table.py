@@ -142,8 +142,8 @@ def main() -> None:
                 numpy_t[label].append((time.perf_counter() - t0) * 1e3)
 
     print(
-        f"{platform.processor() or platform.machine()}, {args.rounds} rounds, one thread, "
-        "medians (ms)"
+        f"{platform.processor() or platform.machine()} ({layerscan.simd_level()} kernels), "
+        f"{args.rounds} rounds, one thread, medians (ms)"
     )
     head = f"{'case':<36}{'virtual lasers':>15}{'segmentation':>13}{'total':>8}{'numpy':>9}{'x numpy':>9}"
     print(head)

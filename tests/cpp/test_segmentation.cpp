@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <random>
+#include <string>
 
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/circle_fit.hpp"
@@ -14,6 +16,7 @@
 #include "layerscan/landmarks.hpp"
 #include "layerscan/line_fit.hpp"
 #include "layerscan/range_noise.hpp"
+#include "layerscan/simd.hpp"
 #include "layerscan/virtual_laser.hpp"
 #include "scans.hpp"
 
@@ -404,4 +407,19 @@ TEST(Segmentation, AdaptiveSupportsEqualEquationOneReadLiterally) {
     }
   }
   EXPECT_GT(compared, 10000);
+}
+
+// ctest runs this suite again with LAYERSCAN_SIMD=baseline and =avx2: the level in use must be
+// the one asked for, or narrower where the processor lacks it.
+TEST(Simd, TheLevelInUseIsAtMostTheOneAsked) {
+  const std::string level = layerscan::simd_level_name();
+  const char* asked = std::getenv("LAYERSCAN_SIMD");
+  const std::string cap = asked ? asked : "avx512";
+  if (cap == "baseline") {
+    EXPECT_EQ(level, "baseline");
+  }
+  if (cap == "avx2") {
+    EXPECT_TRUE(level == "baseline" || level == "avx2") << level;
+  }
+  EXPECT_TRUE(level == "baseline" || level == "avx2" || level == "avx512") << level;
 }

@@ -1,7 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Analytic scenes shared by the Python tests."""
 
+import os
 import signal
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -16,6 +19,37 @@ def pytest_configure(config):
     default in every child."""
     if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+SIMD_LEVELS = ("baseline", "avx2", "avx512")
+
+
+def child_env(**env) -> dict:
+    """This process's environment with env set and no LAYERSCAN_DISABLE_AVX512 (for children
+    whose LAYERSCAN_SIMD is set)."""
+    out = {k: v for k, v in os.environ.items() if k != "LAYERSCAN_DISABLE_AVX512"}
+    out.update(env)
+    return out
+
+
+@pytest.fixture(scope="session")
+def machine_simd_level() -> str:
+    """The widest vector level this processor runs (a child process with nothing capping it)."""
+    out = subprocess.run(
+        [sys.executable, "-c", "import layerscan; print(layerscan.simd_level())"],
+        env=child_env(LAYERSCAN_SIMD="avx512"),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert out.returncode == 0 and out.stderr == "", out.stderr
+    return out.stdout.strip()
+
+
+def capped(machine: str, asked: str) -> str:
+    """The level of a child process whose LAYERSCAN_SIMD is asked."""
+    return SIMD_LEVELS[min(SIMD_LEVELS.index(machine), SIMD_LEVELS.index(asked))]
+
 
 HEIGHTS = [0.1, 0.3, 0.5, 0.7, 0.9, 1.1]
 KINECT = dict(fx=525.0, fy=525.0, cx=319.5, cy=239.5)

@@ -184,6 +184,26 @@ def test_virtual_layers_carry_landmarks(ex):
     assert any(layer.curves for layer in desc.layers)
 
 
+def test_an_unknown_simd_level_is_ignored_with_a_warning(machine_simd_level):
+    """A mistyped LAYERSCAN_SIMD caps nothing and says so on stderr (once)."""
+    import subprocess
+    import sys
+
+    from conftest import child_env
+
+    script = "import layerscan; print(layerscan.simd_level(), layerscan.simd_level())"
+    out = subprocess.run(
+        [sys.executable, "-c", script],
+        env=child_env(LAYERSCAN_SIMD="avx-2"),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == [machine_simd_level] * 2
+    assert out.stderr.count("LAYERSCAN_SIMD=avx-2 is none of baseline, avx2, avx512") == 1
+
+
 def _noisy_room_landmarks():
     """Landmarks (to_dict, times left out) of seeded noisy scans of rooms with boxes, a column
     and readings of no return, for three presets: sick_lms (eq. 1's windows in one vector),
@@ -237,27 +257,33 @@ def _close(a, b, path="") -> list:
 
 
 @pytest.mark.parametrize("level", ["baseline", "avx2"])
-def test_the_baseline_kernels_give_the_same_landmarks(level):
+def test_the_baseline_kernels_give_the_same_landmarks(level, machine_simd_level):
     """The segmentation's vector kernels are picked at run time; the narrower ones must give
     the same landmarks (the same lines, corners, curves and cluster ends; numbers within 1e-9,
     the circle fit's sums being added in another order), run in a child process whose
-    LAYERSCAN_SIMD caps the level."""
+    LAYERSCAN_SIMD caps the level (and which reports the level it ran at)."""
     import json
     import os
     import subprocess
     import sys
 
+    from conftest import capped, child_env
+
     here = os.path.dirname(__file__)
     script = (
         f"import sys, json; sys.path.insert(0, {here!r}); import test_segmentation as t; "
-        "print(json.dumps(t._noisy_room_landmarks()))"
+        "print(json.dumps([t.layerscan.simd_level(), t._noisy_room_landmarks()]))"
     )
-    env = dict(os.environ, LAYERSCAN_SIMD=level)
     out = subprocess.run(
-        [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", script],
+        env=child_env(LAYERSCAN_SIMD=level),
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert out.returncode == 0, out.stderr
-    baseline = json.loads(out.stdout)
+    ran_at, baseline = json.loads(out.stdout)
+    assert ran_at == capped(machine_simd_level, level)
     ours = json.loads(json.dumps(_noisy_room_landmarks()))
     assert sum(len(d["lines"]) for d in ours) > 100
     assert sum(len(d["corners"]) for d in ours) > 20

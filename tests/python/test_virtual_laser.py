@@ -226,24 +226,27 @@ def test_threads_do_not_change_the_result():
 
 
 @pytest.mark.parametrize("level", ["baseline", "avx2"])
-def test_the_baseline_kernel_agrees_too(level):
+def test_the_baseline_kernel_agrees_too(level, machine_simd_level):
     """The fused paths have AVX2 and AVX-512 kernels picked at run time; the narrower ones must
-    give the same scans (run in a child process whose LAYERSCAN_SIMD caps the level; on a
-    processor without AVX2 both runs take the baseline)."""
+    give the same scans (run in a child process whose LAYERSCAN_SIMD caps the level, checked
+    there; on a processor without AVX2 both runs take the baseline)."""
     import os
     import subprocess
     import sys
 
+    from conftest import capped, child_env
+
     script = (
-        "import sys, numpy as np, pytest\n"
+        "import sys, numpy as np, pytest, layerscan\n"
+        f"assert layerscan.simd_level() == {capped(machine_simd_level, level)!r}, "
+        "layerscan.simd_level()\n"
         "sys.exit(pytest.main(['-q', '-p', 'no:cacheprovider', "
         f"{__file__!r} + '::test_fused_depth_path_agrees_with_passthrough', "
         f"{__file__!r} + '::test_fused_cloud_path_equals_passthrough_bit_for_bit']))\n"
     )
-    env = dict(os.environ, LAYERSCAN_SIMD=level)
     out = subprocess.run(
         [sys.executable, "-c", script],
-        env=env,
+        env=child_env(LAYERSCAN_SIMD=level),
         capture_output=True,
         text=True,
         cwd=os.path.dirname(__file__),

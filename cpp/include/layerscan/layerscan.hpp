@@ -11,5 +11,6 @@
 #include "layerscan/pose_sanity.hpp"
 #include "layerscan/presets.hpp"
 #include "layerscan/segmentation.hpp"
+#include "layerscan/simd.hpp"
 #include "layerscan/version.hpp"
 #include "layerscan/virtual_laser.hpp"

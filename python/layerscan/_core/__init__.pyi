@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import sim
-__all__: list[str] = ['Corner', 'CornerKind', 'CurveSegment', 'Description', 'DeviceInfo', 'Extractor', 'ExtractorConfig', 'FloorEstimate', 'GrabbedFrame', 'GrabberError', 'Intrinsics', 'Layer', 'LineSegment', 'OniWriter', 'OpenNI2Grabber', 'PoseWarning', 'Scan', 'ScanPoint', 'breakpoint_threshold', 'camera_pose', 'estimate_floor', 'find_virtual_corners', 'list_devices', 'read_pcd', 'scan_bins', 'sim', 'with_openni2']
+__all__: list[str] = ['Corner', 'CornerKind', 'CurveSegment', 'Description', 'DeviceInfo', 'Extractor', 'ExtractorConfig', 'FloorEstimate', 'GrabbedFrame', 'GrabberError', 'Intrinsics', 'Layer', 'LineSegment', 'OniWriter', 'OpenNI2Grabber', 'PoseWarning', 'Scan', 'ScanPoint', 'breakpoint_threshold', 'camera_pose', 'estimate_floor', 'find_virtual_corners', 'list_devices', 'read_pcd', 'scan_bins', 'sim', 'simd_level', 'with_openni2']
 class ExtractorConfig:
     """
     Every parameter of the extractor (metres, radians, readings). Keyword construction; unset fields keep their defaults.
@@ -859,6 +859,10 @@ def read_pcd(path: str) -> tuple[numpy.typing.NDArray[numpy.float32], dict]:
 def scan_bins(config: ExtractorConfig, xy: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> tuple[numpy.typing.NDArray[numpy.int64], numpy.typing.NDArray[numpy.float64]]:
     """
     The virtual laser's binning of projected points (N, 2) [m]: (reading index, -1 outside the field of view or the range limits; range r [m]), as the extractor bins them.
+    """
+def simd_level() -> str:
+    """
+    The vector instructions the extractor's kernels use in this process: 'baseline', 'avx2' or 'avx512' (the widest the processor has, at most LAYERSCAN_SIMD from the environment, read once).
     """
 __version__: str = '0.1.0'
 with_openni2: bool = True
