@@ -537,6 +537,64 @@ void place_corners(const Readings& m, const Curvature& k, const scratch_vector<P
   }
 }
 
+/// Where a cluster ends at a reading with no return, the readings of its last share of range
+/// (range_max's last 3 %: 15 cm at 5 m, 3 sigma of a Kinect's depth noise there) lie where the
+/// virtual laser's bins lose the points beyond range_max: a surface leaving the range bends
+/// toward the sensor there, and its end is no face to make a corner of.
+constexpr double kRangeCutShare = 0.97;
+
+/// IV.C.3 at a cluster's ends: a face too short for eq. 1 to bound a corner peak by straight
+/// scan (a box face seen at grazing incidence: its peak lies within k_min readings of the first
+/// reading with a curvature, or has none) still meets the line beside it in a real corner. The
+/// readings between the line and the cluster's end that lie on the line (within 3 sigma(r)) go
+/// with it; the rest, the face, k_min + 1 readings at least, must lie on a line of their own
+/// within 3 sigma(r) and turn from the line as significant_turn asks, with no curve or corner
+/// found over them. The corner sits where the two lines cross, near the line's last reading.
+/// corners_before: the layer's corners before this cluster's.
+void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
+                       const scratch_vector<Gap>& gaps, const ExtractorConfig& c,
+                       std::size_t corners_before, Layer& layer) {
+  const auto& p = m.p;
+  const Cluster& cl = m.cl;
+  // The line, its reading next to the cluster's end `end` (`inner`), the step toward the end.
+  auto at_end = [&](const LineSegment& line, int inner, int end, int step, ClusterEnd kind) {
+    const DistanceTo off_line(line);
+    int join = inner;  // the line's reading nearest the end
+    while (join != end && off_line(p[join + step]) < 3.0 * c.sigma_at(p[join + step].norm()))
+      join += step;
+    const int a = std::min(join + step, end), b = std::max(join + step, end);
+    if (join == end || b - a + 1 < c.k_min + 1) return;
+    for (const Gap& g : gaps)
+      if (g.run.last >= a && g.run.first <= b && !g.empty()) return;
+    for (std::size_t n = corners_before; n < layer.corners.size(); ++n)
+      if (std::abs(layer.corners[n].index - join) < c.l_min) return;
+    if (kind == ClusterEnd::Rupture)
+      for (int j = a; j <= b; ++j)
+        if (p[j].norm() > kRangeCutShare * c.range_max) return;
+    const auto face = m.line(a, b, sigma_of(p, a, b, c));
+    if (!face) return;
+    const DistanceTo off_face(*face);
+    for (int j = a; j <= b; ++j)
+      if (off_face(p[j]) > 3.0 * c.sigma_at(p[j].norm())) return;
+    const double noise = std::sqrt(std::max(0.0, face->covariance(0, 0) + line.covariance(0, 0)));
+    if (!(angle_between(*face, line) > std::max(0.5 * c.corner_threshold, 3.0 * noise))) return;
+    const auto x = intersect(*face, line);
+    if (!x || (*x - p[join]).norm() > 0.25) return;
+    Corner corner;
+    corner.kind = CornerKind::Real;
+    corner.index = join;
+    corner.x = x->x();
+    corner.y = x->y();
+    corner.angle = interior_angle(*face, line);
+    layer.corners.push_back(corner);
+  };
+  if (lines.empty()) return;
+  const Piece& first = lines.front();
+  if (first.run.first > cl.first) at_end(first.line, first.run.first, cl.first, -1, cl.first_end);
+  const Piece& last = lines.back();
+  if (last.run.last < cl.last) at_end(last.line, last.run.last, cl.last, +1, cl.last_end);
+}
+
 /// Lines of neighbouring clusters that continue each other across a gap of at most
 /// line_merge_gap metres (a wall seen past a pillar or through a door frame) and that one line
 /// fits within the noise: their readings refitted as one.
@@ -600,7 +658,9 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     auto gaps = gaps_between(lines, defined);
     for (Gap& gap : gaps) classify_gap(readings, defined, k, turns, c, gap);
     merge_collinear(readings, c, lines, gaps);
+    const std::size_t corners_before = layer.corners.size();
     place_corners(readings, k, lines, gaps, c, layer);
+    place_end_corners(readings, lines, gaps, c, corners_before, layer);
     for (const auto& piece : lines) layer.lines.push_back(piece.line);
   }
   if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines);

@@ -97,11 +97,11 @@ TEST(Segmentation, OccludedCornerGivesAVirtualCorner) {
 }
 
 TEST(Segmentation, ALineWhoseSurfaceTurnsGivesNoVirtualCorner) {
-  // A near face C, then past a jump a box corner Q seen from both sides: a face S of a few
-  // readings, too near its cluster's start for Q to be a real corner, then the long face D. The
-  // extensions of C and D cross at X = (2.9, 1.585), 0.46 m from C's end and 0.22 m from D's, at
-  // 68 deg: the rule on the lines alone (as the ground truth reads it when Q is a true corner
-  // between them) makes a virtual corner there; the scan saw D's surface turn at Q, so none.
+  // A near face C, then past a jump a box corner Q seen from both sides: a face S of six
+  // readings, too near its cluster's start for eq. 1 to bound a peak at Q, then the long face D.
+  // The extensions of C and D cross at X = (2.9, 1.585), 0.46 m from C's end and 0.22 m from
+  // D's, at 68 deg: the rule on the lines alone makes a virtual corner there; the scan saw D's
+  // surface turn at Q, so none. Q itself is a real corner (S meets D: place_end_corners).
   const Vector2d q(3.91, 1.585);
   const auto scan = scans::cast(0.15, 0.52, 0.004,
                                 {{Vector2d(3.255, 0.69), Vector2d(3.07, 1.155)},  // C
@@ -115,12 +115,46 @@ TEST(Segmentation, ALineWhoseSurfaceTurnsGivesNoVirtualCorner) {
     EXPECT_FALSE(c.kind == CornerKind::Virtual && std::hypot(c.x - 2.9, c.y - 1.585) < 0.1);
     if (c.kind == CornerKind::Real) real.push_back(c);
   }
-  EXPECT_TRUE(real.empty());
+  ASSERT_EQ(real.size(), 1u);
+  EXPECT_LT(std::hypot(real[0].x - q.x(), real[0].y - q.y()), 0.02);
   const double span_end = scan.angle_min + (scan.size() - 1) * scan.angle_increment;
   const auto plain =
-      layerscan::find_virtual_corners(layer.lines, real, scan.angle_min, span_end, ex.config());
+      layerscan::find_virtual_corners(layer.lines, {}, scan.angle_min, span_end, ex.config());
   ASSERT_EQ(plain.size(), 1u);
   EXPECT_LT(std::hypot(plain[0].x - 2.9, plain[0].y - 1.585), 0.02);
+}
+
+TEST(Segmentation, AShortFaceAtAClusterEndMeetsItsLineInARealCorner) {
+  // A box corner Q at 2.8 m seen with one face F of five readings at grazing incidence, the
+  // scan's first ones, then the long face G: a real corner at Q, though F is too short for
+  // eq. 1 to bound a curvature peak at Q by straight scan.
+  const Vector2d q(2.4, -1.35);
+  const auto scan =
+      scans::cast(-0.536, -0.32, 0.005, {{Vector2d(2.9, -1.77), q}, {q, Vector2d(2.7, -0.9)}});
+  const auto layer = Extractor().process_scan(scan);
+  ASSERT_EQ(layer.lines.size(), 1u);
+  std::vector<layerscan::Corner> real;
+  for (const auto& c : layer.corners)
+    if (c.kind == CornerKind::Real) real.push_back(c);
+  ASSERT_EQ(real.size(), 1u);
+  EXPECT_LT(std::hypot(real[0].x - q.x(), real[0].y - q.y()), 0.03);
+}
+
+TEST(Segmentation, NoCornerAtTheEndOfAStraightFaceOrWhereItLeavesTheRange) {
+  const Extractor ex;  // range_max 5 m
+  // A wall at 4.9 m whose last six readings, at 4.90-4.95 m, turn toward the sensor by 20 deg
+  // (as the virtual laser's range cut bends a surface leaving the range: its bins lose the
+  // points beyond range_max), then no return.
+  const Vector2d a(4.8, -1.0), b(4.749, -1.141);
+  const auto bent =
+      ex.process_scan(scans::cast(-0.25, 0.2, 0.005, {{a, Vector2d(4.8, 1.0)}, {a, b}}, {}, 5.0));
+  ASSERT_EQ(bent.lines.size(), 1u);
+  EXPECT_EQ(count(bent, CornerKind::Real), 0);
+  // A straight face ending at a jump: nothing turns there.
+  const auto wall = ex.process_scan(
+      scans::cast(-0.3, 0.3, 0.005,
+                  {{Vector2d(2.0, -0.4), Vector2d(2.0, 0.5)}, {Vector2d(4, -2), Vector2d(4, 2)}}));
+  EXPECT_EQ(count(wall, CornerKind::Real), 0);
 }
 
 TEST(Segmentation, EmptyAndSingleReadingScansGiveNothing) {
