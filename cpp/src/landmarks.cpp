@@ -340,6 +340,13 @@ std::optional<std::pair<LineSegment, LineSegment>> side_lines(const Readings& m,
   return std::make_pair(*a, *b);
 }
 
+/// True when lines a and b turn by half the corner threshold at least and by three times the
+/// angle their noise alone would give.
+bool lines_turn(const LineSegment& a, const LineSegment& b, const ExtractorConfig& c) {
+  const double noise = std::sqrt(std::max(0.0, a.covariance(0, 0) + b.covariance(0, 0)));
+  return angle_between(a, b) > std::max(0.5 * c.corner_threshold, 3.0 * noise);
+}
+
 /// True when the scan really turns at reading i: its side lines turn by half the corner
 /// threshold at least (a peak of kappa above it whose faces barely turn is a window bent by
 /// noise: such peaks came and went with a half-pixel shift of the camera) and by three times
@@ -347,10 +354,7 @@ std::optional<std::pair<LineSegment, LineSegment>> side_lines(const Readings& m,
 bool significant_turn(const Readings& m, const Curvature& k, int i, Run within,
                       const ExtractorConfig& c) {
   const auto sides = side_lines(m, k, i, within, c);
-  if (!sides) return false;
-  const auto& [a, b] = *sides;
-  const double noise = std::sqrt(std::max(0.0, a.covariance(0, 0) + b.covariance(0, 0)));
-  return angle_between(a, b) > std::max(0.5 * c.corner_threshold, 3.0 * noise);
+  return sides && lines_turn(sides->first, sides->second, c);
 }
 
 /// Real corners of one gap between line runs: peaks of |kappa| above corner_threshold that are
@@ -548,7 +552,7 @@ constexpr double kRangeCutShare = 0.97;
 /// reading with a curvature, or has none) still meets the line beside it in a real corner. The
 /// readings between the line and the cluster's end that lie on the line (within 3 sigma(r)) go
 /// with it; the rest, the face, k_min + 1 readings at least, must lie on a line of their own
-/// within 3 sigma(r) and turn from the line as significant_turn asks, with no curve or corner
+/// within 3 sigma(r) and turn from the line as lines_turn asks, with no curve or corner
 /// found over them. The corner sits where the two lines cross, near the line's last reading.
 /// corners_before: the layer's corners before this cluster's.
 void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
@@ -576,8 +580,7 @@ void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
     const DistanceTo off_face(*face);
     for (int j = a; j <= b; ++j)
       if (off_face(p[j]) > 3.0 * c.sigma_at(p[j].norm())) return;
-    const double noise = std::sqrt(std::max(0.0, face->covariance(0, 0) + line.covariance(0, 0)));
-    if (!(angle_between(*face, line) > std::max(0.5 * c.corner_threshold, 3.0 * noise))) return;
+    if (!lines_turn(*face, line, c)) return;
     const auto x = intersect(*face, line);
     if (!x || (*x - p[join]).norm() > 0.25) return;
     Corner corner;
