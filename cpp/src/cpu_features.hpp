@@ -4,6 +4,7 @@
 // below it where its loops vectorise, measured by the benchmarks in tests/bench).
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -40,6 +41,9 @@ namespace layerscan {
 /// LAYERSCAN_DISABLE_AVX512=1 is LAYERSCAN_SIMD=avx2.
 enum class SimdLevel { Baseline = 0, Avx2 = 1, Avx512 = 2 };
 
+/// The levels' names, by SimdLevel: LAYERSCAN_SIMD's values and simd_level_name()'s answers.
+inline constexpr const char* kSimdLevelNames[] = {"baseline", "avx2", "avx512"};
+
 inline SimdLevel simd_level() {
   static const SimdLevel level = [] {
     SimdLevel best = SimdLevel::Baseline;
@@ -59,16 +63,15 @@ inline SimdLevel simd_level() {
     SimdLevel cap = SimdLevel::Avx512;
     if (std::getenv("LAYERSCAN_DISABLE_AVX512")) cap = SimdLevel::Avx2;
     if (const char* asked = std::getenv("LAYERSCAN_SIMD")) {
-      if (std::strcmp(asked, "baseline") == 0) {
-        cap = SimdLevel::Baseline;
-      } else if (std::strcmp(asked, "avx2") == 0) {
-        cap = SimdLevel::Avx2;
-      } else if (std::strcmp(asked, "avx512") != 0) {
+      int named = -1;
+      for (int l = 0; l < 3; ++l)
+        if (std::strcmp(asked, kSimdLevelNames[l]) == 0) named = l;
+      if (named >= 0)
+        cap = std::min(cap, static_cast<SimdLevel>(named));
+      else
         std::fprintf(stderr,
-                     "layerscan: warning: LAYERSCAN_SIMD=%s is none of baseline, avx2, avx512: "
-                     "ignored\n",
-                     asked);
-      }
+                     "layerscan: warning: LAYERSCAN_SIMD=%s is none of %s, %s, %s: ignored\n",
+                     asked, kSimdLevelNames[0], kSimdLevelNames[1], kSimdLevelNames[2]);
     }
     return best < cap ? best : cap;
   }();

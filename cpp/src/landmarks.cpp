@@ -495,6 +495,10 @@ void merge_collinear(const Readings& m, const ExtractorConfig& c, scratch_vector
   }
 }
 
+/// The farthest (m) a real corner is moved from its reading to where its side lines cross:
+/// nearly collinear lines cross far away.
+constexpr double kCornerMaxShift = 0.25;
+
 /// IV.C.3: real corners; a lone corner between two lines sits where the lines cross.
 void place_corners(const Readings& m, const Curvature& k, const scratch_vector<Piece>& lines,
                    const scratch_vector<Gap>& gaps, const ExtractorConfig& c, Layer& layer) {
@@ -529,7 +533,7 @@ void place_corners(const Readings& m, const Curvature& k, const scratch_vector<P
       if (sides) {
         const auto x = intersect(sides->first, sides->second);
         const double reach = 0.5 * (sides->first.end - sides->second.start).norm() + 0.1;
-        if (x && (*x - p[i]).norm() < std::min(reach, 0.25)) {
+        if (x && (*x - p[i]).norm() < std::min(reach, kCornerMaxShift)) {
           corner.x = x->x();
           corner.y = x->y();
           corner.angle = interior_angle(sides->first, sides->second);
@@ -554,10 +558,8 @@ constexpr double kRangeCutShare = 0.97;
 /// with it; the rest, the face, k_min + 1 readings at least, must lie on a line of their own
 /// within 3 sigma(r) and turn from the line as lines_turn asks, with no curve or corner
 /// found over them. The corner sits where the two lines cross, near the line's last reading.
-/// corners_before: the layer's corners before this cluster's.
 void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
-                       const scratch_vector<Gap>& gaps, const ExtractorConfig& c,
-                       std::size_t corners_before, Layer& layer) {
+                       const scratch_vector<Gap>& gaps, const ExtractorConfig& c, Layer& layer) {
   const auto& p = m.p;
   const Cluster& cl = m.cl;
   // The line, its reading next to the cluster's end `end` (`inner`), the step toward the end.
@@ -568,10 +570,12 @@ void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
       join += step;
     const int a = std::min(join + step, end), b = std::max(join + step, end);
     if (join == end || b - a + 1 < c.k_min + 1) return;
-    for (const Gap& g : gaps)
+    // Nothing else was found over the face, nor a corner (a gap's peak) within l_min of join.
+    for (const Gap& g : gaps) {
       if (g.run.last >= a && g.run.first <= b && !g.empty()) return;
-    for (std::size_t n = corners_before; n < layer.corners.size(); ++n)
-      if (std::abs(layer.corners[n].index - join) < c.l_min) return;
+      for (int q : g.peaks)
+        if (std::abs(q - join) < c.l_min) return;
+    }
     if (kind == ClusterEnd::Rupture)
       for (int j = a; j <= b; ++j)
         if (p[j].norm() > kRangeCutShare * c.range_max) return;
@@ -582,7 +586,7 @@ void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
       if (off_face(p[j]) > 3.0 * c.sigma_at(p[j].norm())) return;
     if (!lines_turn(*face, line, c)) return;
     const auto x = intersect(*face, line);
-    if (!x || (*x - p[join]).norm() > 0.25) return;
+    if (!x || (*x - p[join]).norm() > kCornerMaxShift) return;
     Corner corner;
     corner.kind = CornerKind::Real;
     corner.index = join;
@@ -661,9 +665,8 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     auto gaps = gaps_between(lines, defined);
     for (Gap& gap : gaps) classify_gap(readings, defined, k, turns, c, gap);
     merge_collinear(readings, c, lines, gaps);
-    const std::size_t corners_before = layer.corners.size();
     place_corners(readings, k, lines, gaps, c, layer);
-    place_end_corners(readings, lines, gaps, c, corners_before, layer);
+    place_end_corners(readings, lines, gaps, c, layer);
     for (const auto& piece : lines) layer.lines.push_back(piece.line);
   }
   if (c.line_merge_gap > 0) merge_across_clusters(p, c, layer.lines);

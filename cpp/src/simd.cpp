@@ -7,16 +7,10 @@ namespace layerscan {
 
 std::string simd_level_name() {
 #ifdef LAYERSCAN_HAS_AVX512_CLONES
-  switch (simd_level()) {
-    case SimdLevel::Avx512:
-      return "avx512";
-    case SimdLevel::Avx2:
-      return "avx2";
-    case SimdLevel::Baseline:
-      break;
-  }
-#endif
+  return kSimdLevelNames[static_cast<int>(simd_level())];
+#else
   return "baseline";
+#endif
 }
 
 }  // namespace layerscan

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import capped, child_env
 from scans import angles, cast
 
 import layerscan
@@ -189,8 +190,6 @@ def test_an_unknown_simd_level_is_ignored_with_a_warning(machine_simd_level):
     import subprocess
     import sys
 
-    from conftest import child_env
-
     script = "import layerscan; print(layerscan.simd_level(), layerscan.simd_level())"
     out = subprocess.run(
         [sys.executable, "-c", script],
@@ -266,8 +265,6 @@ def test_the_baseline_kernels_give_the_same_landmarks(level, machine_simd_level)
     import os
     import subprocess
     import sys
-
-    from conftest import capped, child_env
 
     here = os.path.dirname(__file__)
     script = (

@@ -6,7 +6,16 @@ import json
 
 import numpy as np
 import pytest
-from conftest import HEIGHTS, KINECT, back_project, level_camera, pitched_camera, wall_points
+from conftest import (
+    HEIGHTS,
+    KINECT,
+    back_project,
+    capped,
+    child_env,
+    level_camera,
+    pitched_camera,
+    wall_points,
+)
 
 import layerscan
 from pathlib import Path
@@ -233,8 +242,6 @@ def test_the_baseline_kernel_agrees_too(level, machine_simd_level):
     import os
     import subprocess
     import sys
-
-    from conftest import capped, child_env
 
     script = (
         "import sys, numpy as np, pytest, layerscan\n"
