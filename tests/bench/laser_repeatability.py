@@ -5,7 +5,10 @@ repeatability is the share of scan k's lines matched again in scan k+1 (the simu
 matching rule: directions within 5 deg, midpoint within 6 cm of the other line, overlapping by
 half of the shorter), corner repeatability the share of real corners found again within 10 cm.
 layerscan (a preset) against split-and-merge (laser_line_extraction's algorithm and defaults),
-in one run, on the CARMEN logs of the real-data kit:
+in one run, on the CARMEN logs of the real-data kit. laser_line_extraction gives no corners;
+split-and-merge's corners here are where two lines next to each other in the scan meet (their
+facing ends within 10 cm, turning by the preset's corner_threshold at least, crossing within
+25 cm of both ends), the usual corners of a line extractor's output:
 
     .venv/bin/python tests/bench/laser_repeatability.py [--preset sick_lms] [--scans N] \\
         [--data ../shared/data/real] ['{"field": value}']
@@ -50,7 +53,35 @@ def _world(pose):
     return lambda p: R @ np.asarray(p, float) + [x, y]
 
 
-def _lines_and_corners(method, extractor, rec):
+def _crossing(a, b):
+    """Where the lines through segments a and b cross (None if parallel)."""
+    p, u = np.asarray(a[0], float), np.subtract(a[1], a[0])
+    q, v = np.asarray(b[0], float), np.subtract(b[1], b[0])
+    det = u[0] * -v[1] + v[0] * u[1]
+    if abs(det) < 1e-12:
+        return None
+    t = ((q - p)[0] * -v[1] + v[0] * (q - p)[1]) / det
+    return p + t * u
+
+
+def line_corners(lines, min_turn):
+    """Corners where consecutive lines (scan order) meet: facing ends within 10 cm, a turn of
+    min_turn (rad) at least, the crossing within 25 cm of both ends."""
+    out = []
+    for a, b in zip(lines, lines[1:]):
+        if np.hypot(*np.subtract(a[1], b[0])) > 0.10:
+            continue
+        u, v = np.subtract(a[1], a[0]), np.subtract(b[1], b[0])
+        cos = abs(u @ v) / max(np.linalg.norm(u) * np.linalg.norm(v), 1e-12)
+        if np.arccos(min(cos, 1.0)) < min_turn:
+            continue
+        c = _crossing(a, b)
+        if c is not None and max(np.hypot(*(c - a[1])), np.hypot(*(c - b[0]))) <= 0.25:
+            out.append(c)
+    return out
+
+
+def _lines_and_corners(method, extractor, rec, min_turn=0.6):
     if method == "layerscan":
         layer = extractor.process_scan(
             rec.ranges, rec.angle_min, rec.angle_increment, range_max=rec.max_range
@@ -59,15 +90,16 @@ def _lines_and_corners(method, extractor, rec):
         corners = [(c.x, c.y) for c in layer.corners if c.kind.name == "real"]
         return lines, corners
     lines = extractor.extract(rec.ranges, rec.angle_min, rec.angle_increment, rec.max_range)
-    return [(s.start, s.end) for s in lines], []
+    lines = [(s.start, s.end) for s in lines]
+    return lines, line_corners(lines, min_turn)
 
 
-def repeatability(records, method, extractor) -> dict:
+def repeatability(records, method, extractor, min_turn=0.6) -> dict:
     found = total = c_found = c_total = n_lines = 0
     prev = None
     for rec in records:
         to_world = _world(rec.pose)
-        lines, corners = _lines_and_corners(method, extractor, rec)
+        lines, corners = _lines_and_corners(method, extractor, rec, min_turn)
         cur = (
             [_Segment(to_world(s), to_world(e)) for s, e in lines],
             [to_world(c) for c in corners],
@@ -104,10 +136,11 @@ def main() -> None:
     config = layerscan.ExtractorConfig.preset(args.preset, **json.loads(args.overrides))
     ours, baseline = layerscan.Extractor(config), SplitAndMerge()
     print(
-        f"{'log':28} {'scans':>5} | {'split-and-merge':^17} | {'layerscan ' + args.preset:^33} | diff"
+        f"{'log':28} {'scans':>5} | {'split-and-merge':^32} | {'layerscan ' + args.preset:^33} | diff"
     )
     print(
-        f"{'':28} {'':>5} | {'lines/scan':>10} {'rep':>6} | {'lines/scan':>10} {'rep':>6} {'corners':>7} {'rep':>6} |"
+        f"{'':28} {'':>5} | {'lines/scan':>10} {'rep':>6} {'corners':>7} {'rep':>6} | "
+        f"{'lines/scan':>10} {'rep':>6} {'corners':>7} {'rep':>6} |"
     )
     for log in LOGS:
         path = Path(args.data) / log
@@ -117,11 +150,12 @@ def main() -> None:
         records = read_carmen(path)
         if args.scans:
             records = records[: args.scans]
-        b = repeatability(records, "split_and_merge", baseline)
+        b = repeatability(records, "split_and_merge", baseline, config.corner_threshold)
         o = repeatability(records, "layerscan", ours)
         print(
             f"{Path(log).name.replace('-corrected.log.gz', ''):28} {len(records):5d} | "
-            f"{b['lines_per_scan']:10.2f} {b['line_repeatability']:6.3f} | {o['lines_per_scan']:10.2f} "
+            f"{b['lines_per_scan']:10.2f} {b['line_repeatability']:6.3f} "
+            f"{b['corners_per_scan']:7.2f} {b['corner_repeatability']:6.3f} | {o['lines_per_scan']:10.2f} "
             f"{o['line_repeatability']:6.3f} {o['corners_per_scan']:7.2f} {o['corner_repeatability']:6.3f} | "
             f"{o['line_repeatability'] - b['line_repeatability']:+.3f}",
             flush=True,

@@ -334,6 +334,21 @@ def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_
         assert mine["corner_repeatability"] >= 0.40, where
 
 
+def test_the_baselines_corners_are_where_neighbouring_lines_meet():
+    # laser_repeatability's corners of split-and-merge lines, on known geometry: an L of two
+    # walls meeting at (2, 1) (their fitted ends 3 cm short of it) gives one corner there; a
+    # straight wall in two pieces, an L whose ends lie 30 cm apart and one turning by less than
+    # the threshold give none.
+    corners = _bench("laser_repeatability").line_corners
+    (c,) = corners([((2.0, -1.0), (2.0, 0.97)), ((1.97, 1.0), (0.0, 1.0))], 0.6)
+    assert np.allclose(c, (2.0, 1.0))
+    assert corners([((0.0, 1.0), (1.0, 1.0)), ((1.02, 1.0), (3.0, 1.0))], 0.6) == []
+    assert corners([((2.0, -1.0), (2.0, 0.7)), ((1.8, 1.0), (0.0, 1.0))], 0.6) == []
+    turn = 0.5  # rad, below the 0.6 asked
+    end = (2.0 + np.cos(turn), 1.0 + np.sin(turn))
+    assert corners([((0.0, 1.0), (1.98, 1.0)), ((2.0, 1.0), end)], 0.6) == []
+
+
 DATA = Path(__file__).resolve().parents[1] / "data" / "real"
 
 
