@@ -27,9 +27,16 @@ Description without_gil(const Call& call) {
   return with_warnings(std::move(d));
 }
 
-Description process_points(const Extractor& ex, const py::array& points) {
-  if (points.ndim() != 2 || points.shape(1) != 3)
-    throw py::value_error("points: expected shape (N, 3), got " + shape_of(points));
+Description process_points(const Extractor& ex, const py::array& cloud) {
+  // An organized (H, W, 3) cloud (a depth camera's, NaN where nothing was seen) is its H * W
+  // points in row order: a view where its layout allows one, else a copy.
+  const bool organized = cloud.ndim() == 3 && cloud.shape(2) == 3;
+  if (!organized && (cloud.ndim() != 2 || cloud.shape(1) != 3))
+    throw py::value_error("points: expected shape (N, 3) or organized (H, W, 3), got " +
+                          shape_of(cloud));
+  const py::array points =
+      organized ? py::array(cloud).reshape({cloud.shape(0) * cloud.shape(1), py::ssize_t{3}})
+                : cloud;
   if (points.dtype().is(py::dtype::of<float>())) {
     // Rows of x, y, z with any row stride (e.g. the xyz columns of an x y z pad array) are read
     // in place; other layouts are copied into rows first.
@@ -84,9 +91,10 @@ void bind_extractor(py::module_& m) {
       .def(py::init<ExtractorConfig>(), py::arg("config") = ExtractorConfig{})
       .def_property_readonly("config", &Extractor::config)
       .def("process_points", &process_points, py::arg("points"),
-           "Describe an (N, 3) float32/float64 cloud in the base frame [m]: one fused pass (or "
-           "pcl::PassThrough with config.passthrough = 1; the same scans). float32 rows with any "
-           "row stride (e.g. cloud[:, :3] of x y z pad points) are read in place.")
+           "Describe an (N, 3) or organized (H, W, 3) float32/float64 cloud in the base frame [m] "
+           "(NaN points are none): one fused pass (or pcl::PassThrough with config.passthrough = "
+           "1; the same scans). float32 rows with any row stride (e.g. cloud[:, :3] of x y z pad "
+           "points) are read in place.")
       .def("process_depth", &process_depth, py::arg("depth"), py::arg("intrinsics"),
            py::arg("T_base_camera"), py::arg("depth_scale") = py::none(),
            "Describe an (H, W) depth image: uint16 (depth_scale 0.001 m per unit unless given) or "

@@ -162,8 +162,13 @@ def test_non_contiguous_depth_is_accepted(extractor):
 @pytest.mark.parametrize(
     "points, message",
     [
-        (np.zeros((10, 2)), r"points: expected shape \(N, 3\), got \(10, 2\)"),
-        (np.zeros(30), r"points: expected shape \(N, 3\), got \(30,\)"),
+        (
+            np.zeros((10, 2)),
+            r"points: expected shape \(N, 3\) or organized \(H, W, 3\), got \(10, 2\)",
+        ),
+        (np.zeros(30), r"points: expected shape \(N, 3\) or organized \(H, W, 3\), got \(30,\)"),
+        (np.zeros((4, 5, 4)), r"organized \(H, W, 3\), got \(4, 5, 4\)"),
+        (np.zeros((2, 4, 5, 3)), r"organized \(H, W, 3\), got \(2, 4, 5, 3\)"),
         (np.zeros((10, 3), np.int32), "points: expected dtype float32 or float64, got int32"),
     ],
 )
@@ -332,6 +337,31 @@ def test_fused_cloud_path_equals_passthrough_over_a_full_turn(angle_min, angle_m
     for la, lb in zip(a.layers, b.layers):
         np.testing.assert_array_equal(la.nearest, lb.nearest)
     assert sum(int(np.isfinite(l.nearest).sum()) for l in a.layers) > 0.5 * cfg.num_readings
+
+
+def test_an_organized_cloud_is_its_points_in_row_order(extractor):
+    """A depth camera's organized (H, W, 3) cloud, NaN where nothing was seen (the layout
+    read_pcd gives and estimate_floor takes), gives the scans of its (H * W, 3) points, whether
+    its memory allows a view (C order, float32 or float64) or not (a transposed image)."""
+    depth = np.full((48, 64), 2.0, np.float32)
+    depth[:, :10] = 0  # no return: NaN points
+    K = layerscan.Intrinsics(52.5, 52.5, 31.5, 23.5)
+    T = level_camera(0.5)
+    v, u = np.mgrid[0:48, 0:64]
+    with np.errstate(invalid="ignore"):
+        z = np.where(depth > 0, depth, np.nan)
+    cam = np.stack([(u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z], -1)
+    organized = (cam @ T[:3, :3].T + T[:3, 3]).astype(np.float32)
+    flat = extractor.process_points(organized.reshape(-1, 3))
+    assert sum(int((~layer.scan.no_return).sum()) for layer in flat.layers) > 0
+    for cloud in (organized, organized.astype(np.float64), organized.transpose(1, 0, 2)):
+        rows = cloud.reshape(-1, 3)
+        got = extractor.process_points(cloud)
+        want = extractor.process_points(np.ascontiguousarray(rows))
+        for a, b in zip(got.layers, want.layers):
+            np.testing.assert_array_equal(a.nearest, b.nearest)
+    for a, b in zip(extractor.process_points(organized).layers, flat.layers):
+        np.testing.assert_array_equal(a.nearest, b.nearest)
 
 
 def test_strided_points_are_read_in_place():

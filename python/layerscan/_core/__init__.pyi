@@ -629,7 +629,7 @@ class Extractor:
         """
     def process_points(self, points: numpy.ndarray) -> Description:
         """
-        Describe an (N, 3) float32/float64 cloud in the base frame [m]: one fused pass (or pcl::PassThrough with config.passthrough = 1; the same scans). float32 rows with any row stride (e.g. cloud[:, :3] of x y z pad points) are read in place.
+        Describe an (N, 3) or organized (H, W, 3) float32/float64 cloud in the base frame [m] (NaN points are none): one fused pass (or pcl::PassThrough with config.passthrough = 1; the same scans). float32 rows with any row stride (e.g. cloud[:, :3] of x y z pad points) are read in place.
         """
     def process_scan(self, ranges: numpy.ndarray, angle_min: typing.SupportsFloat | typing.SupportsIndex, angle_increment: typing.SupportsFloat | typing.SupportsIndex, range_max: typing.Any = None) -> Layer:
         """
