@@ -13,6 +13,7 @@ import argparse
 import statistics
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -63,7 +64,9 @@ def main() -> None:
     first = (time.perf_counter() - t0) * 1e3
     print(f"first frame of a new pose (per-pixel constants computed): {first:.2f} ms")
     # A new pose every frame (a tilting head, an IMU-levelled camera) and two cameras taking
-    # turns, interleaved with the fixed pose.
+    # turns, interleaved with the fixed pose. The poses tilt by up to 23 deg while the room stays
+    # put, so the floor leaves the ground plane: the PoseWarning saying so is expected here.
+    warnings.simplefilter("ignore", layerscan.PoseWarning)
     poses = [
         layerscan.camera_pose(spec.camera_height, 0.001 * i, 0.0005 * i) for i in range(1, 400)
     ]

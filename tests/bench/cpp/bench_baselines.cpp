@@ -26,6 +26,7 @@
 #include "layerscan/extractor.hpp"
 #include "layerscan/presets.hpp"
 #include "layerscan/sim/camera.hpp"
+#include "layerscan/simd.hpp"
 #include "scans.hpp"
 #include "sim_rooms.hpp"
 #include "split_and_merge.hpp"
@@ -199,7 +200,8 @@ int main(int argc, char** argv) {
       same += ours == theirs || std::abs(ours - theirs) < 1e-5f;
     }
   const double ours = median(ours_ms), binning = median(ours_binning_ms), base = median(p2l_ms);
-  std::printf("%d rounds, one thread, medians\n", rounds);
+  std::printf("%d rounds, one thread, medians, vector level %s\n", rounds,
+              simd_level_name().c_str());
   std::printf(
       "cloud of %zu points, %d bands: process_points %.2f ms (binning %.2f ms), "
       "pointcloud_to_laserscan loop %.2f ms: x%.1f (binning x%.1f); readings equal %d of %d\n",
