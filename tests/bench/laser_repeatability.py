@@ -11,7 +11,12 @@ facing ends within 10 cm, turning by the preset's corner_threshold at least, cro
 25 cm of both ends), the usual corners of a line extractor's output:
 
     .venv/bin/python tests/bench/laser_repeatability.py [--preset sick_lms] [--scans N] \\
-        [--data ../shared/data/real] ['{"field": value}']
+        [--data ../shared/data/real] [--misses] ['{"field": value}']
+
+--misses adds, per log, where layerscan's lines of scan k that are not found again in scan k+1
+went: also missed by split-and-merge in scan k+1 (no line of it matches), or found by it there
+while layerscan has a line over those readings that does not match, a curve, breakpoints
+cutting them, or nothing.
 """
 
 from __future__ import annotations
@@ -122,6 +127,53 @@ def repeatability(records, method, extractor, min_turn=0.6) -> dict:
     }
 
 
+def misses(records, extractor, baseline) -> dict:
+    """Shares of layerscan's lines of scan k by what becomes of them in scan k+1 (--misses)."""
+    from collections import Counter
+
+    tally = Counter()
+    prev = None
+    for rec in records:
+        to_world = _world(rec.pose)
+        layer = extractor.process_scan(
+            rec.ranges, rec.angle_min, rec.angle_increment, range_max=rec.max_range
+        )
+        theirs = baseline.extract(rec.ranges, rec.angle_min, rec.angle_increment, rec.max_range)
+        ours = [_Segment(to_world(s.start), to_world(s.end)) for s in layer.lines]
+        cover = np.zeros(len(rec.ranges), int)  # 1 a line, 2 a curve
+        for c in layer.curves:
+            cover[c.first : c.last + 1] = 2
+        for s in layer.lines:
+            cover[s.first : s.last + 1] = 1
+        cuts = {b.index for b in layer.breakpoints} | {b.index for b in layer.rupture_points}
+        if prev is not None:
+            for a in prev:
+                if any(line_match_cost(b, a) is not None for b in ours):
+                    tally["found"] += 1
+                    continue
+                again = [
+                    t
+                    for t in theirs
+                    if line_match_cost(_Segment(to_world(t.start), to_world(t.end)), a) is not None
+                ]
+                if not again:
+                    tally["missed by both"] += 1
+                    continue
+                f, l = int(again[0].indices.min()), int(again[0].indices.max())
+                over = cover[f : l + 1]
+                if (over == 1).mean() > 0.5:
+                    tally["a line off"] += 1
+                elif (over == 2).mean() > 0.3:
+                    tally["a curve"] += 1
+                elif any(i in cuts for i in range(f + 1, l)):
+                    tally["cut"] += 1
+                else:
+                    tally["nothing"] += 1
+        prev = ours
+    total = max(sum(tally.values()), 1)
+    return {k: v / total for k, v in tally.items()}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -129,6 +181,7 @@ def main() -> None:
     p.add_argument("overrides", nargs="?", default="{}")
     p.add_argument("--preset", default="sick_lms")
     p.add_argument("--scans", type=int, default=0, help="scans per log (0 = all)")
+    p.add_argument("--misses", action="store_true", help="where the lines not found again went")
     p.add_argument(
         "--data", default=str(Path(__file__).resolve().parents[3] / "shared" / "data" / "real")
     )
@@ -160,6 +213,10 @@ def main() -> None:
             f"{o['line_repeatability'] - b['line_repeatability']:+.3f}",
             flush=True,
         )
+        if args.misses:
+            m = misses(records, ours, baseline)
+            keys = ("found", "missed by both", "a line off", "a curve", "cut", "nothing")
+            print(f"{'':28} {'':5}   " + ", ".join(f"{k} {m.get(k, 0.0):.3f}" for k in keys))
 
 
 if __name__ == "__main__":
