@@ -2,6 +2,7 @@
 #include "layerscan/virtual_laser.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace layerscan {
 
@@ -51,6 +52,17 @@ Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_
   if (!std::isfinite(angle_min)) throw std::invalid_argument("angle_min: must be finite");
   if (!(angle_increment > 0) || !std::isfinite(angle_increment))
     throw std::invalid_argument("angle_increment: must be positive and finite");
+  // Radians, as the config's limits: angles in degrees would wrap the readings round the
+  // sensor several times and give landmarks without a word.
+  if (std::abs(angle_min) > 2 * M_PI + 1e-9)
+    throw std::invalid_argument("angle_min: " + std::to_string(angle_min) +
+                                " rad lies beyond a full turn (angles are in radians)");
+  const double span =
+      static_cast<double>(std::max<std::size_t>(ranges.size(), 1) - 1) * angle_increment;
+  if (span > 2 * M_PI + 1e-9)
+    throw std::invalid_argument("angle_increment: " + std::to_string(ranges.size()) +
+                                " readings span " + std::to_string(span) +
+                                " rad, more than a full turn (angles are in radians)");
   if (!(range_min >= 0) || !std::isfinite(range_min))
     throw std::invalid_argument("range_min: must be finite and >= 0");
   if (!(range_max > range_min) || !std::isfinite(range_max))

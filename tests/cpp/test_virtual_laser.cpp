@@ -272,6 +272,15 @@ TEST(VirtualLaser, RealScanInvalidReadingsAreNoReturn) {
   EXPECT_THROW(layerscan::make_scan(r, 0.0, 0.0, 0.2, 20.0), std::invalid_argument);
 }
 
+TEST(VirtualLaser, RealScanAnglesInDegreesAreRejected) {
+  // 361 readings of a SICK LMS given in degrees: angle_min -90, or an increment of 0.5 (180 rad
+  // in all), would wrap the readings round the sensor.
+  const std::vector<float> r(361, 2.0f);
+  EXPECT_THROW(layerscan::make_scan(r, -90.0, M_PI / 360, 0.2, 20.0), std::invalid_argument);
+  EXPECT_THROW(layerscan::make_scan(r, -M_PI / 2, 0.5, 0.2, 20.0), std::invalid_argument);
+  EXPECT_NO_THROW(layerscan::make_scan(r, -M_PI, 2 * M_PI / 360, 0.2, 20.0));  // a full turn
+}
+
 TEST(ScanBinner, PolynomialBearingsGiveAtan2sReadings) {
   // bin_of() must equal bin(atan2()) everywhere: random points, points within a hair of every
   // reading edge, both signs of zero, fields of view beyond +-pi (reached a turn around).

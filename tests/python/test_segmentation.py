@@ -146,6 +146,19 @@ def test_bad_scan_inputs_raise_value_error(ex):
         ex.process_scan(np.ones(3, np.float32), math.nan, INC)
 
 
+def test_scan_angles_in_degrees_raise_value_error(ex):
+    # A SICK LMS's 361 readings given in degrees (-90 and 0.5) would wrap round the sensor:
+    # a clear error, not landmarks. A full turn of readings (a 360-degree scanner, its last
+    # reading at 2 pi) is still a scan.
+    ranges = np.full(361, 2.0, np.float32)
+    with pytest.raises(ValueError, match=r"angle_min: -90.* rad lies beyond a full turn"):
+        ex.process_scan(ranges, -90.0, math.radians(0.5))
+    with pytest.raises(ValueError, match=r"361 readings span 180.* more than a full turn"):
+        ex.process_scan(ranges, -math.pi / 2, 0.5)
+    ex.process_scan(ranges, -math.pi, 2 * math.pi / 360)
+    ex.process_scan(np.full(1, 2.0, np.float32), 0.0, 100.0)  # one reading spans nothing
+
+
 def _rotate(p, t):
     c, s = math.cos(t), math.sin(t)
     return np.array([c * p[0] - s * p[1], s * p[0] + c * p[1]])

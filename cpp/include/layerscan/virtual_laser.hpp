@@ -139,7 +139,9 @@ inline int band_of(double z, const std::vector<double>& heights) {
 }
 
 /// A scan from the ranges of a real 2-D laser: NaN, inf, values <= 0, below range_min or at or
-/// beyond range_max are no return (and read range_max).
+/// beyond range_max are no return (and read range_max). Angles in radians: std::invalid_argument
+/// when angle_min lies beyond a full turn or the readings span more than one (2 pi), as angles
+/// in degrees would.
 Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_increment,
                double range_min, double range_max);
 
