@@ -218,14 +218,16 @@ void Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
       robust.assign(size, ScanBinner::empty());
       const std::size_t far = projector->cells_per_lane();  // the pixels beyond range_max
       for (std::size_t i = 0; i < size; ++i) {
-        std::int64_t sum = 0, count = 0, beyond = 0;
+        std::int64_t inside = 0, outside = 0, count = 0, beyond = 0;
         for (const auto& s : sums) {
-          sum += s.micrometres[i];
+          inside += s.micrometres[i];
+          outside += s.micrometres[i + far];
           count += s.count[i];
           beyond += s.count[i + far];
         }
         if (count > 0 && !config_.beyond_range(count, beyond))
-          robust[i] = static_cast<float>(1e-6 * static_cast<double>(sum) / count);
+          robust[i] = config_.robust_mean(1e-6 * static_cast<double>(inside), count,
+                                          1e-6 * static_cast<double>(outside), beyond);
       }
     }
   }

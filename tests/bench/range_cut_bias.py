@@ -5,14 +5,14 @@
 
 A wall straight ahead of the paper room's camera at x = 4.0 .. 5.03 m (the Kinect config's
 range_max is 5 m), structured-light noise, N noise seeds, layers 2-4: the median x of the
-readings with a return and the median d of the lines found, against the wall's x. The robust
-window averages only the points inside range_max (those beyond are counted, for
-robust_beyond_share), so a surface within a few sigma(r) of range_max reads nearer than it is.
+readings with a return and the median d of the lines found, against the wall's x: how near a
+surface within a few sigma(r) of range_max reads (docs/algorithm.md, "Robust virtual scans").
 """
 
 from __future__ import annotations
 
 import argparse
+import warnings
 
 import numpy as np
 
@@ -29,6 +29,7 @@ def main() -> None:
     cam = sim.load_scene("paper_room").camera()
     cfg = layerscan.ExtractorConfig()
     ex = layerscan.Extractor(cfg)
+    warnings.simplefilter("ignore", layerscan.PoseWarning)  # the walls beyond range_max
     print(f"range_max {cfg.range_max} m, {args.seeds} seeds, structured-light noise")
     print(f"{'wall x':>7} {'readings x':>11} {'lines d':>8} {'bias':>7} {'line length':>12}")
     for x in (4.0, 4.5, 4.8, 4.9, 4.95, 5.0, 5.03):

@@ -102,3 +102,16 @@ TEST(Config, FieldBoundsAreEnforcedByValidate) {
     }
   }
 }
+
+TEST(Config, RobustMeanTakesTheWindowBeyondRangeMaxUnlessItReachesIt) {
+  layerscan::ExtractorConfig c;  // range_max 5 m
+  // A wall at 4.96 m: three points inside (4.93, 4.95, 4.99) and one beyond (5.01): the mean of
+  // all four, not of the inside ones (4.957), which read it nearer.
+  EXPECT_FLOAT_EQ(c.robust_mean(4.93 + 4.95 + 4.99, 3, 5.01, 1), 4.97f);
+  // Points inside only: their mean.
+  EXPECT_FLOAT_EQ(c.robust_mean(2.0 + 2.1, 2, 0.0, 0), 2.05f);
+  // A mean at or beyond range_max (a surface leaving the range in the reading's bin): the
+  // inside points' mean, below range_max as a reading must be.
+  EXPECT_FLOAT_EQ(c.robust_mean(4.98 + 4.99, 2, 5.04 + 5.06, 2), 4.985f);
+  EXPECT_LT(c.robust_mean(4.999, 1, 5.2, 1), static_cast<float>(c.range_max));
+}

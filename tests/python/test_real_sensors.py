@@ -158,6 +158,31 @@ def test_robust_beyond_share_of_one_keeps_the_leak():
     assert np.array_equal(seen, np.asarray(layer.nearest)[ahead] < 5.0)  # where the minimum is
 
 
+@pytest.mark.parametrize("path", ["depth", "cloud"])
+def test_a_surface_near_range_max_is_read_where_it_is(path):
+    """The robust window's mean takes its points beyond range_max too: a wall 5-10 cm inside
+    range_max (5 m) under structured-light noise (sigma_z about 4 cm there, steps of 7 cm),
+    which carries part of each window beyond range_max, reads at its own range (the points
+    inside alone read it 1.3 and 2.1 cm near: tests/bench/range_cut_bias.py)."""
+    ex = layerscan.Extractor()
+    cam = sim.Camera.kinect(0.6)
+    for x in (4.9, 4.95):
+        scene = sim.Scene()
+        scene.walls = [sim.Wall([x, -3], [x, 3], 2.5)]
+        errors = []
+        for seed in range(6):
+            depth, _ = sim.render(scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, seed))
+            if path == "depth":
+                layers = ex.process_depth(depth, cam.intrinsics, cam.T_base_camera).layers
+            else:
+                cloud = sim.organized_cloud(depth, cam).reshape(-1, 3)
+                layers = ex.process_points(cloud[np.isfinite(cloud).all(1)]).layers
+            for layer in layers[1:4]:
+                errors += [s.d - x for s in layer.lines]
+        assert len(errors) >= 12
+        assert abs(np.median(errors)) < 0.005, (x, np.median(errors))
+
+
 def test_the_robust_scan_is_the_same_on_the_cloud_path():
     spec = sim.load_scene("paper_room")
     cam = spec.camera()

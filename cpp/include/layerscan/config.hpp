@@ -67,6 +67,20 @@ struct ExtractorConfig {
     return static_cast<double>(beyond) > robust_beyond_share * static_cast<double>(inside + beyond);
   }
 
+  /// A robust reading from its window's points: `inside` of them (range sum `inside_sum`, m)
+  /// within range_max and `beyond` (`beyond_sum`) at or beyond it. The mean of all of them, as
+  /// the points inside alone read a surface within a few sigma of range_max too near; where that
+  /// mean reaches range_max (a surface leaving the range in the reading's bin, or one just
+  /// beyond it), the mean of those inside, as a reading lies inside range_max (m, float as the
+  /// scan holds it).
+  float robust_mean(double inside_sum, long long inside, double beyond_sum,
+                    long long beyond) const {
+    const auto all =
+        static_cast<float>((inside_sum + beyond_sum) / static_cast<double>(inside + beyond));
+    if (all < static_cast<float>(range_max)) return all;
+    return static_cast<float>(inside_sum / static_cast<double>(inside));
+  }
+
   /// Number of layers N.
   int num_layers() const {
     return static_cast<int>(layer_heights.size()) - 1;
