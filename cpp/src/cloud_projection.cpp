@@ -125,8 +125,8 @@ int cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid&
 
 /// The robust nearest surface from the recorded (cell, range) of every binned point (cells past
 /// the last: beyond range_max): per reading the mean of the ranges within the window of its
-/// minimum (ExtractorConfig::robust_mean), summed in point order as the reference path sums
-/// them; no return where the window lies mostly beyond range_max (ExtractorConfig::beyond_range).
+/// minimum, summed in point order as the reference path sums them (ExtractorConfig::robust_mean:
+/// no return where the window lies mostly beyond range_max).
 void robust_means(const std::vector<std::int32_t>& cell_of, const std::vector<float>& range_of,
                   const ExtractorConfig& config, SlicedRanges& out) {
   thread_local std::vector<double> sum, far_sum;  // per-thread scratch, its capacity kept
@@ -141,12 +141,16 @@ void robust_means(const std::vector<std::int32_t>& cell_of, const std::vector<fl
     const bool far = at >= size;
     const std::size_t c = far ? at - size : at;
     if (!(range_of[k] <= config.robust_limit(out.nearest[c]))) continue;
-    (far ? far_sum : sum)[c] += range_of[k];
-    ++(far ? beyond : count)[c];
+    if (far) {
+      far_sum[c] += range_of[k];
+      ++beyond[c];
+    } else {
+      sum[c] += range_of[k];
+      ++count[c];
+    }
   }
   for (std::size_t c = 0; c < size; ++c)
-    if (count[c] > 0 && !config.beyond_range(count[c], beyond[c]))
-      out.robust[c] = config.robust_mean(sum[c], count[c], far_sum[c], beyond[c]);
+    out.robust[c] = config.robust_mean(sum[c], count[c], far_sum[c], beyond[c]);
 }
 
 }  // namespace

@@ -46,7 +46,7 @@ void validate(const ExtractorConfig& c) {
 #undef LAYERSCAN_CHECK_FINITE
   require(c.angle_max > c.angle_min, "angle_max", "must be greater than angle_min");
   require(c.angle_increment > 0, "angle_increment", "must be positive");
-  require(c.angle_max - c.angle_min <= 2 * M_PI + 1e-9, "angle_max",
+  require(c.angle_max - c.angle_min <= ExtractorConfig::kFullTurn, "angle_max",
           "angle_max - angle_min must not exceed 2 pi");
   require(c.angle_min >= -2 * M_PI && c.angle_max <= 2 * M_PI, "angle_min",
           "the field of view must lie within [-2 pi, 2 pi]");

@@ -215,7 +215,7 @@ void Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
         s.reset(projector->window_cells());
         accumulate_window(packed[static_cast<std::size_t>(c)], limits.data(), s);
       });
-      robust.assign(size, ScanBinner::empty());
+      robust.resize(size);
       const std::size_t far = projector->cells_per_lane();  // the pixels beyond range_max
       for (std::size_t i = 0; i < size; ++i) {
         std::int64_t inside = 0, outside = 0, count = 0, beyond = 0;
@@ -225,9 +225,8 @@ void Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
           count += s.count[i];
           beyond += s.count[i + far];
         }
-        if (count > 0 && !config_.beyond_range(count, beyond))
-          robust[i] = config_.robust_mean(1e-6 * static_cast<double>(inside), count,
-                                          1e-6 * static_cast<double>(outside), beyond);
+        robust[i] = config_.robust_mean(1e-6 * static_cast<double>(inside), count,
+                                        1e-6 * static_cast<double>(outside), beyond);
       }
     }
   }

@@ -58,7 +58,7 @@ SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
     }
     if (config.robust_scan) {  // a second pass over the band: the robust nearest surface
       // The window of each reading: its points up to robust_limit(minimum), those at or beyond
-      // range_max also counted apart (ExtractorConfig::beyond_range).
+      // range_max summed apart (ExtractorConfig::robust_mean).
       const double reach = config.robust_reach();
       std::vector<double> sum(static_cast<std::size_t>(readings), 0.0), far_sum = sum;
       std::vector<int> count(static_cast<std::size_t>(readings), 0);
@@ -69,15 +69,19 @@ SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
         const int j = binner.reading_within(p.x, p.y, reach, exact);
         const float r = static_cast<float>(exact);  // a range as the scan holds it
         if (j < 0 || !(r <= config.robust_limit(scan[j]))) continue;
-        const bool in = binner.in_range(exact);
-        (in ? sum : far_sum)[static_cast<std::size_t>(j)] += r;
-        ++(in ? count : beyond)[static_cast<std::size_t>(j)];
+        const auto at = static_cast<std::size_t>(j);
+        if (binner.in_range(exact)) {
+          sum[at] += r;
+          ++count[at];
+        } else {
+          far_sum[at] += r;
+          ++beyond[at];
+        }
       }
       float* robust = out.robust.data() + static_cast<std::ptrdiff_t>(i) * readings;
       for (int j = 0; j < readings; ++j) {
         const auto at = static_cast<std::size_t>(j);
-        if (count[at] > 0 && !config.beyond_range(count[at], beyond[at]))
-          robust[j] = config.robust_mean(sum[at], count[at], far_sum[at], beyond[at]);
+        robust[j] = config.robust_mean(sum[at], count[at], far_sum[at], beyond[at]);
       }
     }
   }

@@ -54,12 +54,12 @@ Scan make_scan(const std::vector<float>& ranges, double angle_min, double angle_
     throw std::invalid_argument("angle_increment: must be positive and finite");
   // Radians, as the config's limits: angles in degrees would wrap the readings round the
   // sensor several times and give landmarks without a word.
-  if (std::abs(angle_min) > 2 * M_PI + 1e-9)
+  if (std::abs(angle_min) > ExtractorConfig::kFullTurn)
     throw std::invalid_argument("angle_min: " + std::to_string(angle_min) +
                                 " rad lies beyond a full turn (angles are in radians)");
   const double span =
       static_cast<double>(std::max<std::size_t>(ranges.size(), 1) - 1) * angle_increment;
-  if (span > 2 * M_PI + 1e-9)
+  if (span > ExtractorConfig::kFullTurn)
     throw std::invalid_argument("angle_increment: " + std::to_string(ranges.size()) +
                                 " readings span " + std::to_string(span) +
                                 " rad, more than a full turn (angles are in radians)");

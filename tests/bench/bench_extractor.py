@@ -34,15 +34,29 @@ def median_ms(fn, repeat):
     return statistics.median(times)
 
 
+def paper_room_frame():
+    """The bench's VGA frame: the paper room under structured-light noise, its depth in metres
+    and in millimetres (uint16), the scene spec and its camera."""
+    spec = sim.load_scene("paper_room")
+    cam = spec.camera()
+    depth_m, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
+    return depth_m, np.round(depth_m * 1000).astype(np.uint16), spec, cam
+
+
+def tilted_poses(height: float) -> list:
+    """A new pose for each of 399 frames (a tilting head, an IMU-levelled camera), pitched and
+    rolled by up to 23 and 11 deg while the room stays put: the floor leaves the ground plane,
+    so the PoseWarning this causes is expected."""
+    warnings.simplefilter("ignore", layerscan.PoseWarning)
+    return [layerscan.camera_pose(height, 0.001 * i, 0.0005 * i) for i in range(1, 400)]
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--repeat", type=int, default=200)
     args = p.parse_args()
 
-    spec = sim.load_scene("paper_room")
-    cam = spec.camera()
-    depth_m, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
-    depth_mm = np.round(depth_m * 1000).astype(np.uint16)
+    depth_m, depth_mm, spec, cam = paper_room_frame()
     K, T = cam.intrinsics, cam.T_base_camera
     print(
         f"VGA frame of '{spec.name}', {int((depth_mm > 0).sum())} valid pixels, 5 layers, "
@@ -63,13 +77,8 @@ def main() -> None:
     layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1)).process_depth(depth_mm, K, T)
     first = (time.perf_counter() - t0) * 1e3
     print(f"first frame of a new pose (per-pixel constants computed): {first:.2f} ms")
-    # A new pose every frame (a tilting head, an IMU-levelled camera) and two cameras taking
-    # turns, interleaved with the fixed pose. The poses tilt by up to 23 deg while the room stays
-    # put, so the floor leaves the ground plane: the PoseWarning saying so is expected here.
-    warnings.simplefilter("ignore", layerscan.PoseWarning)
-    poses = [
-        layerscan.camera_pose(spec.camera_height, 0.001 * i, 0.0005 * i) for i in range(1, 400)
-    ]
+    # A new pose every frame and two cameras taking turns, interleaved with the fixed pose.
+    poses = tilted_poses(spec.camera_height)
     other = layerscan.camera_pose(spec.camera_height + 0.02, 0.0, 0.0)
     ex.process_depth(depth_mm, K, T)
     fixed_ms, new_ms, turns_ms = [], [], []

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -129,8 +130,6 @@ def repeatability(records, method, extractor, min_turn=0.6) -> dict:
 
 def misses(records, extractor, baseline) -> dict:
     """Shares of layerscan's lines of scan k by what becomes of them in scan k+1 (--misses)."""
-    from collections import Counter
-
     tally = Counter()
     prev = None
     for rec in records:

@@ -38,23 +38,14 @@ BASELINE_FIGURES = (
 def depth_child(repeat: int) -> None:
     """In the child: process_depth's medians, a fixed pose and a new pose every frame."""
     import time
-    import warnings
-
-    import numpy as np
 
     import layerscan
-    from layerscan import sim
+    from bench_extractor import paper_room_frame, tilted_poses
 
-    spec = sim.load_scene("paper_room")
-    cam = spec.camera()
-    depth_m, _ = sim.render(spec.scene, cam, sim.Noise(sim.NoiseModel.kinect, 0.0, 1))
-    depth = np.round(depth_m * 1000).astype(np.uint16)
+    _, depth, spec, cam = paper_room_frame()
     K, T = cam.intrinsics, cam.T_base_camera
     ex = layerscan.Extractor(layerscan.ExtractorConfig(num_threads=1))
-    warnings.simplefilter("ignore", layerscan.PoseWarning)  # the tilted poses leave the floor
-    poses = [
-        layerscan.camera_pose(spec.camera_height, 0.001 * i, 0.0005 * i) for i in range(1, 400)
-    ]
+    poses = tilted_poses(spec.camera_height)
     ex.process_depth(depth, K, T)
     fixed, new = [], []
     for i in range(repeat):

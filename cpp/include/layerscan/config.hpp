@@ -3,6 +3,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,8 @@ struct ExtractorConfig {
   /// The range noise measured on a scan, per metre of range (m; 0 where the scan had too few
   /// readings there). Not a parameter: the segmentation fills it in its own copy of the config
   /// when estimate_noise is set (see range_noise.hpp); empty, sigma_at() is the model's.
+  /// The widest span a scan's readings may have (rad): a full turn, with rounding slack.
+  static constexpr double kFullTurn = 2 * M_PI + 1e-9;
   static constexpr int kNoiseBins = 16;  ///< one per metre of range; the last takes the rest
   std::array<float, kNoiseBins> measured_sigma{};
   bool noise_measured = false;
@@ -67,14 +71,15 @@ struct ExtractorConfig {
     return static_cast<double>(beyond) > robust_beyond_share * static_cast<double>(inside + beyond);
   }
 
-  /// A robust reading from its window's points: `inside` of them (range sum `inside_sum`, m)
-  /// within range_max and `beyond` (`beyond_sum`) at or beyond it. The mean of all of them, as
-  /// the points inside alone read a surface within a few sigma of range_max too near; where that
-  /// mean reaches range_max (a surface leaving the range in the reading's bin, or one just
-  /// beyond it), the mean of those inside, as a reading lies inside range_max (m, float as the
-  /// scan holds it).
+  /// The robust reading of a window: `inside` of its points (range sum `inside_sum`, m) within
+  /// range_max, `beyond` (`beyond_sum`) at or beyond it. No return (+inf, ScanBinner::empty())
+  /// where none lies inside or beyond_range(inside, beyond); else the mean of all of them, as the
+  /// points inside alone read a surface within a few sigma of range_max too near, and where that
+  /// mean reaches range_max (a surface leaving the range in the reading's bin) the mean of those
+  /// inside, as a reading lies inside range_max (m, float as the scan holds it).
   float robust_mean(double inside_sum, long long inside, double beyond_sum,
                     long long beyond) const {
+    if (inside == 0 || beyond_range(inside, beyond)) return std::numeric_limits<float>::infinity();
     const auto all =
         static_cast<float>((inside_sum + beyond_sum) / static_cast<double>(inside + beyond));
     if (all < static_cast<float>(range_max)) return all;

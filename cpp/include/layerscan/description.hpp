@@ -75,8 +75,7 @@ struct Layer {
   double z_min = 0, z_max = 0;  ///< m, the band [z_min, z_max) it was cut from
   /// The scan the landmarks come from: per reading the robust nearest surface (the mean of the
   /// points within robust_window sigma(r) of the nearest one, those at or beyond range_max
-  /// included: no return where the mean reaches range_max) or, with robust_scan = 0, the
-  /// nearest point itself.
+  /// included: ExtractorConfig::robust_mean) or, with robust_scan = 0, the nearest point itself.
   Scan scan;
   /// The nearest point per reading (m), the obstacle scan a navigation stack wants; range_max
   /// where scan.no_return is set. Equal to scan.ranges with robust_scan = 0.
