@@ -375,21 +375,31 @@ Curvature adaptive_curvature(const std::vector<Eigen::Vector2d>& p,
 void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector<Cluster>& clusters,
                         const ExtractorConfig& c, Curvature& out) {
   const std::size_t n = p.size();
-  out.kappa.assign(n, std::numeric_limits<double>::quiet_NaN());
-  out.k_forward.assign(n, 0);
-  out.k_backward.assign(n, 0);
+  out.kappa.resize(n);
+  out.k_forward.resize(n);
+  out.k_backward.resize(n);
+  std::fill(out.kappa.begin(), out.kappa.end(), std::numeric_limits<double>::quiet_NaN());
+  std::fill(out.k_forward.begin(), out.k_forward.end(), 0);  // a memset, unlike assign's loop
+  std::fill(out.k_backward.begin(), out.k_backward.end(), 0);
   // This thread's buffers (their capacity kept): the length along the scan and, for the
   // vector kernel, the readings' coordinates, each with kCurvaturePad readable values around.
   SegmentationScratch& ws = segmentation_scratch();
   constexpr std::size_t pad = kCurvaturePad;
-  ws.arc.assign(n + 2 * pad, 0.0);
-  double* arc = ws.arc.data() + pad;
+  // Only the pads need zeros: every reading's value is written before it is read.
+  auto padded = [n](std::vector<double>& v) {
+    v.resize(n + 2 * pad);
+    std::fill_n(v.begin(), pad, 0.0);
+    std::fill_n(v.end() - static_cast<std::ptrdiff_t>(pad), pad, 0.0);
+    return v.data() + pad;
+  };
+  double* arc = padded(ws.arc);
 #if LAYERSCAN_HAS_AVX512_CLONES
   const bool vector_kernel = has_avx2();
   if (vector_kernel) {
-    ws.xs.assign(n + 2 * pad, 0.0);
-    ws.ys.assign(n + 2 * pad, 0.0);
-    for (std::size_t j = 0; j < n; ++j) ws.xs[pad + j] = p[j].x(), ws.ys[pad + j] = p[j].y();
+    double* const xs = padded(ws.xs);
+    double* const ys = padded(ws.ys);
+    const double* const xy = p.empty() ? nullptr : p[0].data();
+    for (std::size_t j = 0; j < n; ++j) xs[j] = xy[2 * j], ys[j] = xy[2 * j + 1];
   }
 #endif
   ws.excess_f.resize(n);

@@ -45,6 +45,8 @@ class ReadingBits {
   /// runs(first, last, pred) of the predicate the bits were set by.
   scratch_vector<Run> runs(int first, int last) const {
     scratch_vector<Run> out;
+    // Room for the usual few runs at once (a run and a gap take two readings at least).
+    out.reserve(static_cast<std::size_t>(std::clamp((last - first + 2) / 2, 0, 16)));
     int start = -1;  // the first reading of a run not closed yet
     for (int w = first >> 6; first <= last && w <= last >> 6; ++w) {
       const int base = w << 6;

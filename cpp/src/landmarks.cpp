@@ -90,11 +90,13 @@ class Readings {
  public:
   Readings(const std::vector<Eigen::Vector2d>& points, const Cluster& cluster)
       : p(points), cl(cluster), origin_(points[cluster.first]) {
-    // The five running sums stay in registers (no chain through memory).
+    // The five running sums stay in registers (no chain through memory). Their rows are taken
+    // from the scratch memory without being cleared first: every value is written below.
     const auto n = static_cast<std::size_t>(cl.size());
-    sums_.resize(5 * (n + 1));
+    bytes_ = 5 * (n + 1) * sizeof(double);
+    sums_ = static_cast<double*>(ScratchArena::local().allocate(bytes_, alignof(double)));
     for (std::size_t row = 0; row < 5; ++row) sums_[row * (n + 1)] = 0;
-    double* const x = sums_.data() + 1;
+    double* const x = sums_ + 1;
     double *const y = x + (n + 1), *const xx = y + (n + 1), *const xy = xx + (n + 1),
                   *const yy = xy + (n + 1);
     double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
@@ -108,6 +110,9 @@ class Readings {
     }
     stride_ = n + 1;
   }
+  ~Readings() { ScratchArena::local().deallocate(sums_, bytes_); }
+  Readings(const Readings&) = delete;
+  Readings& operator=(const Readings&) = delete;
 
   const std::vector<Eigen::Vector2d>& p;  ///< the scan's readings
   const Cluster& cl;                      ///< the cluster they are taken from
@@ -148,7 +153,7 @@ class Readings {
 
  private:
   std::array<double, 5> sum(int a, int b) const {
-    const double* row = sums_.data();
+    const double* row = sums_;
     const auto hi = static_cast<std::size_t>(b - cl.first) + 1,
                lo = static_cast<std::size_t>(a - cl.first);
     std::array<double, 5> out;
@@ -158,8 +163,9 @@ class Readings {
   Eigen::Vector2d origin_;
   std::size_t stride_ = 0;
   /// Five rows (x, y, xx, xy, yy) of stride_ prefix sums: a row's k-th value sums the cluster's
-  /// first k readings.
-  scratch_vector<double> sums_;
+  /// first k readings (bytes_ of this thread's scratch memory).
+  double* sums_ = nullptr;
+  std::size_t bytes_ = 0;
 };
 
 /// A circle fitted to readings of one cluster on first use (fits are the costliest step of the

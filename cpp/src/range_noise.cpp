@@ -77,9 +77,12 @@ LAYERSCAN_AVX512 std::size_t deviations_avx512(const Eigen::Vector2d* p, int fir
     const __m512d shown =
         _mm512_mask_blend_pd(_mm512_cmp_pd_mask(across, floor, _CMP_LT_OQ), across, floor);
     const __m512d value = _mm512_div_pd(_mm512_mul_pd(deviation, r), shown);
-    _mm512_mask_compressstoreu_pd(values + count, keep, value);
-    _mm256_mask_compressstoreu_epi32(bins + count, keep, noise_bin_avx512(r));
-    _mm512_mask_compressstoreu_pd(r2 + count, keep, _mm512_mul_pd(r, r));
+    // Compressed in registers and stored whole (the buffers have kDeviationSlack values of room
+    // past the readings): a masked compressing store is several times slower on some processors.
+    _mm512_storeu_pd(values + count, _mm512_maskz_compress_pd(keep, value));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(bins + count),
+                        _mm256_maskz_compress_epi32(keep, noise_bin_avx512(r)));
+    _mm512_storeu_pd(r2 + count, _mm512_maskz_compress_pd(keep, _mm512_mul_pd(r, r)));
     count += static_cast<std::size_t>(__builtin_popcount(keep));
   }
   return count;
@@ -170,9 +173,9 @@ void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Clu
   auto& values = scratch.deviation;
   auto& bins = scratch.deviation_bin;
   auto& r2 = scratch.deviation_r2;
-  values.resize(p.size());
-  bins.resize(p.size());
-  r2.resize(p.size());
+  values.resize(p.size() + kDeviationSlack);
+  bins.resize(p.size() + kDeviationSlack);
+  r2.resize(p.size() + kDeviationSlack);
   std::size_t count = 0;
   for (const auto& cl : clusters) {
 #if LAYERSCAN_HAS_AVX512_CLONES

@@ -160,6 +160,9 @@ constexpr std::size_t kReservedReadings = 16384;
 /// Readable values adaptive_curvature keeps before and after a scan's readings in its buffers
 /// (its vector kernel loads eight windows at once, some past a cluster's end).
 constexpr std::size_t kCurvaturePad = 8;
+/// Values of room past a scan's readings in estimate_noise's per-reading buffers (deviation,
+/// deviation_bin, deviation_r2): its vector kernel stores eight values at a time whole.
+constexpr std::size_t kDeviationSlack = 8;
 
 /// This thread's segmentation buffers.
 SegmentationScratch& segmentation_scratch();

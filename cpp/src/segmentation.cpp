@@ -126,10 +126,18 @@ void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
                      const std::vector<Eigen::Vector2d>& dirs, int half_width,
                      std::vector<float>& window, std::vector<float>& medians,
                      std::vector<Eigen::Vector2d>& points) {
-  points.assign(scan.ranges.size(), Eigen::Vector2d::Zero());
+  // The readings outside every cluster are zero; the clusters' own are all written below.
+  const auto n = static_cast<int>(scan.ranges.size());
+  points.resize(scan.ranges.size());
+  auto zero = [&](int from, int to) {
+    for (int j = from; j < to; ++j) points[j].setZero();
+  };
+  int cursor = 0;  // clusters come in scan order
   medians.resize(scan.ranges.size());
   const float* r = scan.ranges.data();
   for (const auto& cl : clusters) {
+    zero(cursor, cl.first);
+    cursor = std::max(cursor, cl.last + 1);
     auto filter = [&](int j) {
       const int lo = std::max(cl.first, j - half_width), hi = std::min(cl.last, j + half_width);
       medians[j] = median_of(r + lo, hi - lo + 1, window);
@@ -152,6 +160,7 @@ void median_filtered(const Scan& scan, const std::vector<Cluster>& clusters,
     }
     ranges_to_points(medians.data(), dirs, cl.first, cl.last, points);
   }
+  zero(cursor, n);
 }
 
 /// Clears the layer's landmark lists and reserves them to the most a scan of n readings can
