@@ -233,10 +233,10 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm256_loadu_pd simde_mm256_loadu_pd
 #define _mm256_loadu_ps simde_mm256_loadu_ps
 #define _mm256_loadu_si256 simde_mm256_loadu_si256
-#define _mm256_mask_compressstoreu_epi32 simde_mm256_mask_compressstoreu_epi32
 #define _mm256_mask_i32gather_pd simde_mm256_mask_i32gather_pd
 #define _mm256_maskload_pd emulated_mm256_maskload_pd
 #define _mm256_maskstore_pd emulated_mm256_maskstore_pd
+#define _mm256_maskz_compress_epi32 simde_mm256_maskz_compress_epi32
 #define _mm256_maskz_loadu_epi32 emulated_mm256_maskz_loadu_epi32
 #define _mm256_maskz_loadu_ps emulated_mm256_maskz_loadu_ps
 #define _mm256_max_pd simde_mm256_max_pd
@@ -268,6 +268,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm256_store_pd simde_mm256_store_pd
 #define _mm256_storeu_pd simde_mm256_storeu_pd
 #define _mm256_storeu_ps simde_mm256_storeu_ps
+#define _mm256_storeu_si256 simde_mm256_storeu_si256
 #define _mm256_sub_epi32 simde_mm256_sub_epi32
 #define _mm256_sub_pd simde_mm256_sub_pd
 #define _mm256_unpackhi_pd simde_mm256_unpackhi_pd
@@ -299,6 +300,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm512_mask_sub_pd simde_mm512_mask_sub_pd
 #define _mm512_mask_test_epi8_mask simde_mm512_mask_test_epi8_mask
 #define _mm512_maskz_alignr_epi32 emulated_mm512_maskz_alignr_epi32
+#define _mm512_maskz_compress_pd simde_mm512_maskz_compress_pd
 #define _mm512_maskz_loadu_epi32 emulated_mm512_maskz_loadu_epi32
 #define _mm512_maskz_loadu_epi8 emulated_mm512_maskz_loadu_epi8
 #define _mm512_maskz_loadu_pd emulated_mm512_maskz_loadu_pd
@@ -323,6 +325,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm512_setzero_pd simde_mm512_setzero_pd
 #define _mm512_setzero_si512 simde_mm512_setzero_si512
 #define _mm512_sqrt_pd simde_mm512_sqrt_pd
+#define _mm512_storeu_pd simde_mm512_storeu_pd
 #define _mm512_sub_pd simde_mm512_sub_pd
 #define _mm512_test_epi64_mask simde_mm512_test_epi64_mask
 #define _mm512_undefined_pd emulated_mm512_undefined_pd
