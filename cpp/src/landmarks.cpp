@@ -376,12 +376,15 @@ void find_corner_peaks(const Readings& m, const Curvature& k, Gap& gap, const Ex
       continue;
     const Run support = support_of(k, i, gap.run, c);
     // A peak of the other sign nearby is another corner (the two ends of a recess' side).
-    bool is_max = true;
-    for (int j = support.first; j <= support.last && is_max; ++j) {
-      if (k.kappa[j] * k.kappa[i] <= 0) continue;
+    auto beats = [&](int j) {  // j outdoes i as the peak of its support
+      if (k.kappa[j] * k.kappa[i] <= 0) return false;
       const double w = std::abs(k.kappa[j]);
-      is_max = !(w > v || (w == v && j < i));  // first of equal maxima wins
-    }
+      return w > v || (w == v && j < i);  // first of equal maxima wins
+    };
+    // Most readings above the threshold lie on the flank of a peak: a neighbour tells at once.
+    if ((i > support.first && beats(i - 1)) || (i < support.last && beats(i + 1))) continue;
+    bool is_max = true;
+    for (int j = support.first; j <= support.last && is_max; ++j) is_max = !beats(j);
     if (is_max && bounded_by_straight_runs(k, i, c)) candidates.push_back(i);
   }
   // The peaks of runs that two lines explain better than a circle are candidates too (their

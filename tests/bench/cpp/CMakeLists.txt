@@ -7,3 +7,8 @@ target_include_directories(bench_baselines SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_include_directories(bench_baselines PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)  # scans.hpp
 layerscan_set_warnings(bench_baselines)
 layerscan_set_sanitizers(bench_baselines)
+# process_scan's output digests and time on real scans (tests/bench/scan_instructions.py).
+add_executable(scan_work scan_work.cpp)
+target_link_libraries(scan_work PRIVATE layerscan::core)
+layerscan_set_warnings(scan_work)
+layerscan_set_sanitizers(scan_work)
