@@ -62,6 +62,9 @@ void bind_config(py::module_& m) {
       .def_property_readonly_static(
           "layer_heights_doc", [](const py::object&) { return std::string(kLayerHeightsDoc); },
           "what layer_heights means (its unit: m)")
+      .def_property_readonly_static(
+          "full_turn", [](const py::object&) { return ExtractorConfig::kFullTurn; },
+          "the widest span a scan's readings may have (rad): 2 pi, with rounding slack")
       .def_property_readonly("num_readings", &ExtractorConfig::num_readings)
       .def(
           "validate", [](const ExtractorConfig& c) { validate(c); },

@@ -10,6 +10,7 @@
 #include "layerscan/virtual_laser.hpp"
 
 #include "cpu_features.hpp"
+#include "robust_window.hpp"
 
 namespace layerscan {
 
@@ -129,28 +130,17 @@ int cells_of_block(const float* xyz, std::size_t stride, int m, const BlockGrid&
 /// no return where the window lies mostly beyond range_max).
 void robust_means(const std::vector<std::int32_t>& cell_of, const std::vector<float>& range_of,
                   const ExtractorConfig& config, SlicedRanges& out) {
-  thread_local std::vector<double> sum, far_sum;  // per-thread scratch, its capacity kept
-  thread_local std::vector<int> count, beyond;
+  thread_local std::vector<RobustWindow> windows;  // per-thread scratch, its capacity kept
   const std::size_t size = out.nearest.size();
-  sum.assign(size, 0.0);
-  far_sum.assign(size, 0.0);
-  count.assign(size, 0);
-  beyond.assign(size, 0);
+  windows.assign(size, RobustWindow{});
   for (std::size_t k = 0; k < cell_of.size(); ++k) {
     const auto at = static_cast<std::size_t>(cell_of[k]);
     const bool far = at >= size;
     const std::size_t c = far ? at - size : at;
     if (!(range_of[k] <= config.robust_limit(out.nearest[c]))) continue;
-    if (far) {
-      far_sum[c] += range_of[k];
-      ++beyond[c];
-    } else {
-      sum[c] += range_of[k];
-      ++count[c];
-    }
+    windows[c].add(range_of[k], !far);
   }
-  for (std::size_t c = 0; c < size; ++c)
-    out.robust[c] = config.robust_mean(sum[c], count[c], far_sum[c], beyond[c]);
+  for (std::size_t c = 0; c < size; ++c) out.robust[c] = windows[c].mean(config);
 }
 
 }  // namespace

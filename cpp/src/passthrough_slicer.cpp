@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "layerscan/virtual_laser.hpp"
+#include "robust_window.hpp"
 
 namespace layerscan {
 
@@ -60,29 +61,18 @@ SlicedRanges slice_with_passthrough(const pcl::PointCloud<pcl::PointXYZ>& cloud,
       // The window of each reading: its points up to robust_limit(minimum), those at or beyond
       // range_max summed apart (ExtractorConfig::robust_mean).
       const double reach = config.robust_reach();
-      std::vector<double> sum(static_cast<std::size_t>(readings), 0.0), far_sum = sum;
-      std::vector<int> count(static_cast<std::size_t>(readings), 0);
-      std::vector<int> beyond(static_cast<std::size_t>(readings), 0);
+      std::vector<RobustWindow> windows(static_cast<std::size_t>(readings));
       for (const auto index : band) {
         const auto& p = cloud[static_cast<std::size_t>(index)];
         double exact;
         const int j = binner.reading_within(p.x, p.y, reach, exact);
         const float r = static_cast<float>(exact);  // a range as the scan holds it
         if (j < 0 || !(r <= config.robust_limit(scan[j]))) continue;
-        const auto at = static_cast<std::size_t>(j);
-        if (binner.in_range(exact)) {
-          sum[at] += r;
-          ++count[at];
-        } else {
-          far_sum[at] += r;
-          ++beyond[at];
-        }
+        windows[static_cast<std::size_t>(j)].add(r, binner.in_range(exact));
       }
       float* robust = out.robust.data() + static_cast<std::ptrdiff_t>(i) * readings;
-      for (int j = 0; j < readings; ++j) {
-        const auto at = static_cast<std::size_t>(j);
-        robust[j] = config.robust_mean(sum[at], count[at], far_sum[at], beyond[at]);
-      }
+      for (int j = 0; j < readings; ++j)
+        robust[j] = windows[static_cast<std::size_t>(j)].mean(config);
     }
   }
   return out;

@@ -86,7 +86,8 @@ def main() -> None:
     if not args.binary.is_file():
         sys.exit(f"{args.binary} not found: make cpp-build builds it")
     print(f"{args.scans}, preset {args.preset}")
-    for level in levels_here():
+    levels = levels_here()
+    for level in levels:
         out = run(args.binary, args.scans, args.rounds, args.preset, level)
         digests = re.search(r"digests: (.*)", out).group(1)
         time = re.search(r"([\d.]+) us a scan", out).group(1)
@@ -94,7 +95,7 @@ def main() -> None:
     if shutil.which("valgrind") is None:
         print("valgrind not found: no instruction counts")
         return
-    for level in [lv for lv in levels_here() if lv != "avx512"]:
+    for level in [lv for lv in levels if lv != "avx512"]:  # valgrind emulates no AVX-512
         count = instructions(args.binary, args.scans, args.preset, level)
         print(f"{level:>8}: {count:,.0f} instructions a scan in process_scan (callgrind)")
 

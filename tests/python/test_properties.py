@@ -64,7 +64,7 @@ def _check_layer(layer):
 def test_any_scan_gives_a_valid_layer(ranges, angle_min, increment):
     # Readings spanning more than a full turn are no scan (angles given in degrees): a
     # ValueError saying so; any other scan gives a valid layer.
-    if (len(ranges) - 1) * increment > 2 * np.pi + 1e-9:
+    if (len(ranges) - 1) * increment > layerscan.ExtractorConfig.full_turn:
         with pytest.raises(ValueError, match="more than a full turn"):
             layerscan.Extractor().process_scan(ranges, angle_min, increment)
         return

@@ -25,11 +25,12 @@ struct ExtractorConfig {
   LAYERSCAN_CONFIG_FIELDS(LAYERSCAN_DECLARE_FIELD)
 #undef LAYERSCAN_DECLARE_FIELD
 
+  /// The widest span a scan's readings may have (rad): a full turn, with rounding slack.
+  static constexpr double kFullTurn = 2 * M_PI + 1e-9;
+
   /// The range noise measured on a scan, per metre of range (m; 0 where the scan had too few
   /// readings there). Not a parameter: the segmentation fills it in its own copy of the config
   /// when estimate_noise is set (see range_noise.hpp); empty, sigma_at() is the model's.
-  /// The widest span a scan's readings may have (rad): a full turn, with rounding slack.
-  static constexpr double kFullTurn = 2 * M_PI + 1e-9;
   static constexpr int kNoiseBins = 16;  ///< one per metre of range; the last takes the rest
   std::array<float, kNoiseBins> measured_sigma{};
   bool noise_measured = false;
@@ -57,7 +58,7 @@ struct ExtractorConfig {
   }
 
   /// The farthest a robust window reaches (m): robust_limit(range_max). The robust scan bins
-  /// points up to it, those at or beyond range_max only to count them (beyond_range).
+  /// points up to it, those at or beyond range_max apart from those inside (robust_mean).
   double robust_reach() const {
     return robust_limit(range_max);
   }

@@ -12,6 +12,7 @@ class ExtractorConfig:
     """
     Every parameter of the extractor (metres, radians, readings). Keyword construction; unset fields keep their defaults.
     """
+    full_turn: typing.ClassVar[float] = 6.283185308179586
     layer_heights_doc: typing.ClassVar[str] = 'N+1 strictly increasing heights of the cutting planes'
     @staticmethod
     def fields() -> list:

@@ -27,6 +27,7 @@
 #include "layerscan/presets.hpp"
 #include "layerscan/sim/camera.hpp"
 #include "layerscan/simd.hpp"
+#include "scan_file.hpp"
 #include "scans.hpp"
 #include "sim_rooms.hpp"
 #include "split_and_merge.hpp"
@@ -85,29 +86,19 @@ void p2l_band(const pcl::PointCloud<pcl::PointXYZ>& cloud, double min_height, do
   }
 }
 
-/// process_scan against the split-and-merge on real scans: a text file of m scans of n readings
-/// ("m n angle_min angle_increment range_max", then the ranges; tests/bench/carmen_scans.py
-/// writes one from a CARMEN log), each scan timed in turn by both, rounds times; medians.
+/// process_scan against the split-and-merge on real scans (scan_file.hpp: m scans of n readings
+/// that tests/bench/carmen_scans.py writes from a CARMEN log), each scan timed in turn by both,
+/// rounds times; medians.
 void real_scans(const char* path, int rounds) {
-  std::FILE* in = std::fopen(path, "r");
-  int m = 0, n = 0;
-  double a0 = 0, inc = 0, range_max = 0;
-  if (!in || std::fscanf(in, "%d %d %lf %lf %lf", &m, &n, &a0, &inc, &range_max) != 5 || m < 1 ||
-      n < 2) {
-    std::printf("real scans: %s not readable, skipped\n", path);
-    if (in) std::fclose(in);
+  std::string why;
+  const auto file = bench::read_scan_file(path, why);
+  if (!file) {
+    std::printf("real scans: %s %s, skipped\n", path, why.c_str());
     return;
   }
-  std::vector<std::vector<float>> ranges(static_cast<std::size_t>(m),
-                                         std::vector<float>(static_cast<std::size_t>(n)));
-  bool ok = true;
-  for (auto& scan : ranges)
-    for (float& r : scan) ok = ok && std::fscanf(in, "%f", &r) == 1;
-  std::fclose(in);
-  if (!ok) {
-    std::printf("real scans: %s ends early, skipped\n", path);
-    return;
-  }
+  const auto& ranges = file->ranges;
+  const int m = static_cast<int>(ranges.size()), n = static_cast<int>(ranges[0].size());
+  const double a0 = file->angle_min, inc = file->angle_increment, range_max = file->range_max;
   ExtractorConfig c = preset("sick_lms");
   c.num_threads = 1;
   const Extractor ex(c);

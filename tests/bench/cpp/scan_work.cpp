@@ -6,8 +6,8 @@
 //
 //     scan_work SCANS [ROUNDS [PRESET]]
 //
-// SCANS: the text file tests/bench/carmen_scans.py writes ("m n angle_min angle_increment
-// range_max", then the ranges); PRESET: a sensor preset (sick_lms).
+// SCANS: the file tests/bench/carmen_scans.py writes (scan_file.hpp); PRESET: a sensor preset
+// (sick_lms).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +21,7 @@
 #include "layerscan/extractor.hpp"
 #include "layerscan/presets.hpp"
 #include "layerscan/virtual_laser.hpp"
+#include "scan_file.hpp"
 
 namespace {
 
@@ -42,31 +43,21 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: scan_work SCANS [ROUNDS [PRESET]]\n");
     return 2;
   }
-  std::FILE* in = std::fopen(argv[1], "r");
-  int m = 0, n = 0;
-  double a0 = 0, inc = 0, range_max = 0;
-  if (!in || std::fscanf(in, "%d %d %lf %lf %lf", &m, &n, &a0, &inc, &range_max) != 5 || m < 1 ||
-      n < 2) {
-    std::fprintf(stderr, "scan_work: %s is no scan file\n", argv[1]);
-    if (in) std::fclose(in);
+  std::string why;
+  const auto file = bench::read_scan_file(argv[1], why);
+  if (!file) {
+    std::fprintf(stderr, "scan_work: %s %s\n", argv[1], why.c_str());
     return 1;
   }
+  const int m = static_cast<int>(file->ranges.size()), n = static_cast<int>(file->ranges[0].size());
   const int rounds = argc > 2 ? std::max(0, std::atoi(argv[2])) : 100;
   ExtractorConfig c = preset(argc > 3 ? argv[3] : "sick_lms");
   c.num_threads = 1;
   const Extractor ex(c);
   std::vector<Scan> scans;
-  std::vector<float> ranges(static_cast<std::size_t>(n));
-  for (int k = 0; k < m; ++k) {
-    for (float& r : ranges)
-      if (std::fscanf(in, "%f", &r) != 1) {
-        std::fprintf(stderr, "scan_work: %s ends early\n", argv[1]);
-        std::fclose(in);
-        return 1;
-      }
-    scans.push_back(make_scan(ranges, a0, inc, c.range_min, std::min(range_max, c.range_max)));
-  }
-  std::fclose(in);
+  for (const auto& ranges : file->ranges)
+    scans.push_back(make_scan(ranges, file->angle_min, file->angle_increment, c.range_min,
+                              std::min(file->range_max, c.range_max)));
 
   // Once for the digests, then the rounds for the time.
   Digest lines, curves, corners, ends, curvature, noise;
