@@ -292,10 +292,31 @@ scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature
     return std::any_of(arcs.begin(), arcs.end(), [&](Run r) { return r.contains(j); });
   };
   for (Run r : turns.straight.runs(defined.first, defined.last)) {
+    const Run straight = r;
     if (r.first == defined.first) r.first = cl.first;
     if (r.last == defined.last) r.last = cl.last;
     if (r.size() < seed_size || r.first < floor_index) continue;
-    const auto seed = m.line_distances(r.first, r.last);
+    auto seed = m.line_distances(r.first, r.last);
+    // The readings taken up to a cluster end have no curvature to say they are straight: the
+    // last ones before a jump are often mixed readings, between the two surfaces. The one lying
+    // farthest off the line (beyond 3 sigma(r)) is left out with those beyond it, until the
+    // rest fit.
+    while (seed && r.size() != straight.size()) {
+      int worst = -1;
+      double worst_excess = 1.0;  // distance over 3 sigma(r)
+      auto look = [&](int j) {
+        const double e = (*seed)(p[j]) / (3.0 * c.sigma_at(p[j].norm()));
+        if (e > worst_excess) worst_excess = e, worst = j;
+      };
+      for (int j = r.first; j < straight.first; ++j) look(j);
+      for (int j = straight.last + 1; j <= r.last; ++j) look(j);
+      if (worst < 0) break;
+      if (worst < straight.first)
+        r.first = worst + 1;
+      else
+        r.last = worst - 1;
+      seed = r.size() >= seed_size ? m.line_distances(r.first, r.last) : std::nullopt;
+    }
     if (!seed) continue;
     const DistanceTo& off_seed = *seed;
     // Reading j, next to `inner` on the line, joins it when it lies on the line and the

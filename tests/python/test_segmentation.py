@@ -109,6 +109,29 @@ def test_range_max_readings_are_no_return(ex):
     assert [p.index for p in layer.rupture_points] == [40]
 
 
+@pytest.mark.parametrize("wall_readings", [12, 40])
+@pytest.mark.parametrize("side", ["first", "last"])
+def test_a_mixed_reading_at_a_jump_stays_out_of_the_wall_line(wall_readings, side):
+    # A laser's beam on a jump edge returns a range between the two surfaces. Here the wall
+    # (normal at -30 deg, 6 m away) is seen at 1 deg between a near obstacle (4 m) and a far
+    # one (9 m), with one such reading beside it, within the breakpoint detector's reach of the
+    # wall: it joins the wall's cluster, in the readings eq. 1 gives no curvature to.
+    alpha, d, step = math.radians(-30.0), 6.0, math.radians(1.0)
+    n = wall_readings + 12
+    a = math.radians(-45.0) + step * np.arange(n)
+    r = (d / np.cos(a - alpha)).astype(np.float32)
+    r[:5], r[-5:] = 4.0, 9.0  # the obstacles
+    mixed = 5 if side == "first" else n - 6
+    r[mixed] = r[mixed] - 0.6 if side == "first" else r[mixed] + 0.6
+    ex = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
+    layer = ex.process_scan(r, float(a[0]), step)
+    assert len(layer.lines) == 1
+    line = layer.lines[0]
+    assert not line.first <= mixed <= line.last
+    assert math.degrees(abs(line.alpha - alpha)) < 0.2
+    assert line.d == pytest.approx(d, abs=0.005)
+
+
 def test_tiny_clusters_give_nothing(ex):
     a = angles(-0.6, 0.6)
     r = np.full(len(a), np.inf, np.float32)
