@@ -330,10 +330,8 @@ scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature
     while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
     while (r.last < cl.last && fits(r.last + 1, r.last)) ++r.last;
     if (r.size() < c.l_min) continue;
-    if (auto grown = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c))) {
-      lines.push_back({r, *grown});
-      floor_index = r.last + 1;
-    }
+    lines.push_back({r, {}});  // extend_lines fits it, once it has all its readings
+    floor_index = r.last + 1;
   }
   return lines;
 }
@@ -525,6 +523,57 @@ void merge_collinear(const Readings& m, const ExtractorConfig& c, scratch_vector
   }
 }
 
+/// IV.C.1 once the corners and curves are known. grow_lines stops where the curvature bends,
+/// before it is known whether a corner is there; near a corner (and a cluster's end) the
+/// adaptive window bends kappa for several readings that still belong to the face. Each line
+/// now takes the readings beside it that lie on it (within 3 sigma(r)), up to a real corner, a
+/// curve, the next line or the cluster's end, and is fitted (grow_lines leaves the fit to this
+/// step); the gaps shrink to what is left.
+void extend_lines(const Readings& m, const ExtractorConfig& c, scratch_vector<Piece>& lines,
+                  scratch_vector<Gap>& gaps) {
+  const auto& p = m.p;
+  const Cluster& cl = m.cl;
+  for (std::size_t i = 0; i < lines.size();) {
+    Run& r = lines[i].run;
+    const auto seed = m.line_distances(r.first, r.last);
+    if (!seed) {  // no line through these readings (fit_line's condition)
+      lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(i));
+      continue;
+    }
+    // The readings it may take: up to its neighbouring lines and the cluster's ends, short of
+    // any corner's reading and any curve's.
+    int lo = i > 0 ? lines[i - 1].run.last + 1 : cl.first;
+    int hi = i + 1 < lines.size() ? lines[i + 1].run.first - 1 : cl.last;
+    auto bound = [&](Run taken) {
+      if (taken.last < r.first) lo = std::max(lo, taken.last + 1);
+      if (taken.first > r.last) hi = std::min(hi, taken.first - 1);
+    };
+    for (const Gap& g : gaps) {
+      for (int q : g.peaks) bound({q, q});
+      for (Run q : g.curved) bound(q);
+      for (const CurveSegment& s : g.curves) bound({s.first, s.last});
+    }
+    auto on = [&](int j) { return (*seed)(p[j]) < 3.0 * c.sigma_at(p[j].norm()); };
+    const Run grown = r;
+    while (r.first > lo && on(r.first - 1)) --r.first;
+    while (r.last < hi && on(r.last + 1)) ++r.last;
+    auto fit = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c));
+    if (!fit) r = grown, fit = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c));
+    lines[i].line = *fit;  // the seed's readings have one
+    ++i;
+  }
+  for (Gap& g : gaps)
+    for (const Piece& piece : lines) {
+      if (piece.run.first <= g.run.first && piece.run.last >= g.run.first)
+        g.run.first = piece.run.last + 1;
+      if (piece.run.first <= g.run.last && piece.run.last >= g.run.last)
+        g.run.last = piece.run.first - 1;
+    }
+  gaps.erase(std::remove_if(gaps.begin(), gaps.end(),
+                            [](const Gap& g) { return g.run.last < g.run.first && g.empty(); }),
+             gaps.end());
+}
+
 /// The farthest (m) a real corner is moved from its reading to where its side lines cross:
 /// nearly collinear lines cross far away.
 constexpr double kCornerMaxShift = 0.25;
@@ -694,6 +743,7 @@ void find_segments_and_corners(const std::vector<Eigen::Vector2d>& p,
     auto lines = grow_lines(readings, defined, k, turns, c);
     auto gaps = gaps_between(lines, defined);
     for (Gap& gap : gaps) classify_gap(readings, defined, k, turns, c, gap);
+    extend_lines(readings, c, lines, gaps);
     merge_collinear(readings, c, lines, gaps);
     place_corners(readings, k, lines, gaps, c, layer);
     place_end_corners(readings, lines, gaps, c, layer);

@@ -132,6 +132,22 @@ def test_a_mixed_reading_at_a_jump_stays_out_of_the_wall_line(wall_readings, sid
     assert line.d == pytest.approx(d, abs=0.005)
 
 
+def test_the_lines_of_a_noisy_corner_run_up_to_it():
+    # Near a corner eq. 1's window bends kappa for several readings of each face; the faces'
+    # lines still take those readings (here 0.5 deg, 1 cm noise: a reading every 2.8 cm).
+    ex = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
+    step = math.radians(0.5)
+    a = -math.pi / 2 + step * np.arange(361)
+    clean = cast(a, [((3.0, -3.0), (3.0, 1.0)), ((3.0, 1.0), (-1.0, 1.0))])
+    for seed in range(20):
+        r = clean + np.random.default_rng(seed).normal(0.0, 0.01, len(a)).astype(np.float32)
+        layer = ex.process_scan(r, float(a[0]), step)
+        assert len(layer.lines) == 2, seed
+        for s in layer.lines:
+            gap = min(np.hypot(*(np.asarray(e) - (3.0, 1.0))) for e in (s.start, s.end))
+            assert gap < 0.12, (seed, gap)
+
+
 def test_tiny_clusters_give_nothing(ex):
     a = angles(-0.6, 0.6)
     r = np.full(len(a), np.inf, np.float32)
