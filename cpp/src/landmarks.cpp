@@ -25,6 +25,11 @@ double interior_angle(const LineSegment& a, const LineSegment& b) {
   return M_PI - angle_between(a, b);  // pi for collinear lines, pi/2 for a square corner
 }
 
+/// How far (m) reading q may lie off a line and still be on it: 3 sigma(r), r its range.
+double line_tolerance(const Eigen::Vector2d& q, const ExtractorConfig& c) {
+  return 3.0 * c.sigma_at(q.norm());
+}
+
 /// The range noise at the readings first..last (at the range of their middle).
 double sigma_of(const std::vector<Eigen::Vector2d>& p, int first, int last,
                 const ExtractorConfig& c) {
@@ -303,9 +308,9 @@ scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature
     // rest fit.
     while (seed && r.size() != straight.size()) {
       int worst = -1;
-      double worst_excess = 1.0;  // distance over 3 sigma(r)
+      double worst_excess = 1.0;  // distance over line_tolerance
       auto look = [&](int j) {
-        const double e = (*seed)(p[j]) / (3.0 * c.sigma_at(p[j].norm()));
+        const double e = (*seed)(p[j]) / line_tolerance(p[j], c);
         if (e > worst_excess) worst_excess = e, worst = j;
       };
       for (int j = r.first; j < straight.first; ++j) look(j);
@@ -324,7 +329,7 @@ scratch_vector<Piece> grow_lines(const Readings& m, Run defined, const Curvature
     auto fits = [&](int j, int inner) {
       const double kj = std::abs(k.kappa[j]), ki = std::abs(k.kappa[inner]);
       const bool past_peak = ki >= c.theta_min && kj < ki;
-      return off_seed(p[j]) < 3.0 * c.sigma_at(p[j].norm()) && !(kj >= c.corner_threshold) &&
+      return off_seed(p[j]) < line_tolerance(p[j], c) && !(kj >= c.corner_threshold) &&
              !past_peak && !in_arc(j);
     };
     while (r.first > floor_index && fits(r.first - 1, r.first)) --r.first;
@@ -553,13 +558,16 @@ void extend_lines(const Readings& m, const ExtractorConfig& c, scratch_vector<Pi
       for (Run q : g.curved) bound(q);
       for (const CurveSegment& s : g.curves) bound({s.first, s.last});
     }
-    auto on = [&](int j) { return (*seed)(p[j]) < 3.0 * c.sigma_at(p[j].norm()); };
+    auto on = [&](int j) { return (*seed)(p[j]) < line_tolerance(p[j], c); };
     const Run grown = r;
     while (r.first > lo && on(r.first - 1)) --r.first;
     while (r.last < hi && on(r.last + 1)) ++r.last;
     auto fit = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c));
-    if (!fit) r = grown, fit = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c));
-    lines[i].line = *fit;  // the seed's readings have one
+    if (!fit) {  // the seed's own readings have a line (line_distances' condition is fit_line's)
+      r = grown;
+      fit = m.line(r.first, r.last, sigma_of(p, r.first, r.last, c));
+    }
+    lines[i].line = *fit;
     ++i;
   }
   for (Gap& g : gaps)
@@ -645,7 +653,7 @@ void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
   auto at_end = [&](const LineSegment& line, int inner, int end, int step, ClusterEnd kind) {
     const DistanceTo off_line(line);
     int join = inner;  // the line's reading nearest the end
-    while (join != end && off_line(p[join + step]) < 3.0 * c.sigma_at(p[join + step].norm()))
+    while (join != end && off_line(p[join + step]) < line_tolerance(p[join + step], c))
       join += step;
     const int a = std::min(join + step, end), b = std::max(join + step, end);
     if (join == end || b - a + 1 < c.k_min + 1) return;
@@ -662,7 +670,7 @@ void place_end_corners(const Readings& m, const scratch_vector<Piece>& lines,
     if (!face) return;
     const DistanceTo off_face(*face);
     for (int j = a; j <= b; ++j)
-      if (off_face(p[j]) > 3.0 * c.sigma_at(p[j].norm())) return;
+      if (off_face(p[j]) > line_tolerance(p[j], c)) return;
     if (!lines_turn(*face, line, c)) return;
     const auto x = intersect(*face, line);
     if (!x || (*x - p[join]).norm() > kCornerMaxShift) return;
