@@ -191,10 +191,34 @@ class LazyCircle {
   mutable std::optional<CurveSegment> circle_;
 };
 
+/// Arc angle (rad) of a fitted circle between its end points, through the side facing p_mid.
+double arc_angle(const CurveSegment& s) {
+  const Eigen::Vector2d a = s.start - s.center, b = s.end - s.center;
+  return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
+}
+
+/// A circle the readings support: it fits (IV.C.2), spans min_arc_angle and bulges by
+/// curve_min_sagitta sigma, so that a near-straight run gets no metre-sized circle.
+bool supported_circle(const std::vector<Eigen::Vector2d>& p, Run arc, const CurveSegment& s,
+                      const ExtractorConfig& c) {
+  const double sigma = sigma_of(p, arc.first, arc.last, c);
+  if (s.residual > std::max(c.curve_max_residual, 2.0 * sigma)) return false;
+  const double theta = arc_angle(s);
+  const double sagitta = s.radius * (1 - std::cos(theta / 2));
+  return theta >= c.min_arc_angle && sagitta >= c.curve_min_sagitta * sigma;
+}
+
+/// two_lines_explain's tie: a circle fitting within kCircleFitsWell sigma(r) gives way to two
+/// lines only when their RMS residual is kLinesBeatCircle of its, or less (measured on simulated
+/// tabletops, docs/real_sensors.md).
+constexpr double kCircleFitsWell = 0.5;
+constexpr double kLinesBeatCircle = 0.7;
+
 /// Two straight pieces that meet, rather than a curve (section IV.C: real corners are due to a
 /// change in the orientation of the surface): the run's readings, with up to k_max straight
 /// neighbours on each side, are fitted by two lines split at the best reading at least as well
-/// as by one circle, and the lines turn by more than theta_min. Each line has more than k_min
+/// as by one circle (clearly better where the circle fits within half the noise), and the lines
+/// turn by more than theta_min. Each line has more than k_min
 /// readings besides the split (a face of k_min readings at a cluster's end bent the fit).
 /// circle: the run's own circle (no circle: two lines explain it), fitted only where the
 /// answer depends on it.
@@ -224,25 +248,17 @@ bool two_lines_explain(const Readings& m, Run run, const LazyCircle& circle,
   // (the run's circle itself when the run already spans these readings).
   const Run own = circle.run();
   const auto same = own.first == first && own.last == last ? circle.get() : m.circle(first, last);
-  if (!same || lines_rms <= same->residual) return true;
+  if (!same) return true;
+  // A circle has three parameters, two lines four and their split. Where the run's circle is
+  // one its readings support and fits them within half the noise, two lines must fit clearly
+  // better (kLinesBeatCircle of its RMS residual) to make a corner: a cup of 3 cm seen over 14
+  // bearings fits both within 2 mm, its silhouette readings bending the circle, the two lines
+  // as close. Elsewhere a tie stays a corner (a laser's bent wall or clutter fits a circle no
+  // better than the noise).
+  const bool fits_well = circle.get() && circle.get()->residual <= kCircleFitsWell * sigma &&
+                         supported_circle(m.p, circle.run(), *circle.get(), c);
+  if (lines_rms <= (fits_well ? kLinesBeatCircle : 1.0) * same->residual) return true;
   return !circle.get();  // two lines lose to the circle of the same readings
-}
-
-/// Arc angle (rad) of a fitted circle between its end points, through the side facing p_mid.
-double arc_angle(const CurveSegment& s) {
-  const Eigen::Vector2d a = s.start - s.center, b = s.end - s.center;
-  return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
-}
-
-/// A circle the readings support: it fits (IV.C.2), spans min_arc_angle and bulges by
-/// curve_min_sagitta sigma, so that a near-straight run gets no metre-sized circle.
-bool supported_circle(const std::vector<Eigen::Vector2d>& p, Run arc, const CurveSegment& s,
-                      const ExtractorConfig& c) {
-  const double sigma = sigma_of(p, arc.first, arc.last, c);
-  if (s.residual > std::max(c.curve_max_residual, 2.0 * sigma)) return false;
-  const double theta = arc_angle(s);
-  const double sagitta = s.radius * (1 - std::cos(theta / 2));
-  return theta >= c.min_arc_angle && sagitta >= c.curve_min_sagitta * sigma;
 }
 
 /// The circle through the readings of run when it explains them far better than two lines

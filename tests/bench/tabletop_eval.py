@@ -142,9 +142,13 @@ def base_frame(points, label):
     return p[ok] @ T[:3, :3].T + T[:3, 3], np.asarray(label).reshape(-1)[ok], floor
 
 
-def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True) -> dict:
+def evaluate_cloud(
+    points, label, cylinders: bool, name: str, show: bool = True, each: list | None = None
+) -> dict:
     """points: an organized (H, W, 3) cloud in the camera frame, NaN where nothing was seen;
-    label: the mOSD per-point labels (0 none, 1-9 table, 10 k + part for object k)."""
+    label: the mOSD per-point labels (0 none, 1-9 table, 10 k + part for object k). each, when
+    given, receives a dict per true landmark: layer, radius (0 for a box corner), the bearings
+    its object is seen over in the band, range (m) and found."""
     base, label, floor = base_frame(points, label)
     cfg = config()
     desc = layerscan.Extractor(cfg).process_points(base.astype(np.float32))
@@ -154,7 +158,7 @@ def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True)
     rows = []
     for i, layer in enumerate(desc.layers):
         band = (base[:, 2] >= HEIGHTS[i]) & (base[:, 2] < HEIGHTS[i + 1])
-        truths, left_out, optional = [], [], []
+        truths, left_out, optional, seen_over = [], [], [], []
         seen = np.zeros(len(base), bool)
         seen[band] = _visible(base[band, :2], cfg)
         for obj in sorted(set((label[band] // 10).astype(int)) - {0}):
@@ -171,9 +175,11 @@ def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True)
                 # A cylinder hidden (in the band) by one in front is no circle to find.
                 if len(seen_q) and _bearings(seen_q, cfg) >= MIN_BEARINGS:
                     truths.append(_circle(q))
+                    seen_over.append(_bearings(seen_q, cfg))
             else:
                 required, maybe = _seen_vertices(q, seen_q, cfg)
                 truths += [(v, 0.0) for v in required]
+                seen_over += [_bearings(seen_q, cfg) if len(seen_q) else 0] * len(required)
                 optional += maybe
 
         def counted(point, radius=0.0):
@@ -198,10 +204,20 @@ def evaluate_cloud(points, label, cylinders: bool, name: str, show: bool = True)
             ]
             match = lambda d, t: np.linalg.norm(d[0] - t[0]) <= CORNER_TOLERANCE  # noqa: E731
         used = set()
-        for t in truths:
+        for t, bearings in zip(truths, seen_over):
             j = next((j for j, d in enumerate(det) if j not in used and match(d, t)), None)
             if j is not None:
                 used.add(j)
+            if each is not None:
+                each.append(
+                    {
+                        "layer": i,
+                        "radius": t[1],
+                        "bearings": bearings,
+                        "range": float(np.hypot(*t[0])),
+                        "found": j is not None,
+                    }
+                )
         # A corner found at a vertex seen too thinly to be asked for counts neither way.
         spare = sum(
             j not in used and any(match(d, (v, 0.0)) for v in optional) for j, d in enumerate(det)

@@ -450,6 +450,21 @@ def test_simulated_tabletops_give_circles_and_box_corners():
         assert t["false"] <= fp * t["detected"], (kind, t)
 
 
+def test_small_cups_seen_over_a_wide_arc_are_circles():
+    """Cups of r <= 4 cm seen over 14 bearings or more (an arc of 80 deg and wider) on simulated
+    tabletops: both a circle and two lines meeting fit such an arc within the 5 mm noise floor
+    (the silhouette readings bend the circle), and at a tie two lines made a corner of it and
+    the cup was lost (87 of 98 cross-sections found in 20 tabletops; 93 now)."""
+    tt = _tabletop()
+    each = []
+    for seed in range(20):
+        spec = sim.random_tabletop(seed, cylinders=True)
+        tt.evaluate_cloud(*tt.simulated_cloud(spec, seed), True, spec.name, show=False, each=each)
+    small = [e for e in each if e["radius"] <= 0.04 and e["bearings"] >= 14]
+    assert len(small) >= 60, len(small)
+    assert sum(e["found"] for e in small) >= 0.93 * len(small), small
+
+
 def test_landmarks_hold_when_the_calibration_is_off_by_a_little():
     """The pitch off by 0.2 degrees or cx by half a pixel (tests/bench/stability.py): on 20
     structured-light rooms at most 3 % of a frame's lines and 5 % of its corners change (a
