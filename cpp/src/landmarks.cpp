@@ -255,9 +255,10 @@ bool two_lines_explain(const Readings& m, Run run, const LazyCircle& circle,
   // bearings fits both within 2 mm, its silhouette readings bending the circle, the two lines
   // as close. Elsewhere a tie stays a corner (a laser's bent wall or clutter fits a circle no
   // better than the noise).
-  const bool fits_well = circle.get() && circle.get()->residual <= kCircleFitsWell * sigma &&
-                         supported_circle(m.p, circle.run(), *circle.get(), c);
-  if (lines_rms <= (fits_well ? kLinesBeatCircle : 1.0) * same->residual) return true;
+  if (lines_rms <= kLinesBeatCircle * same->residual) return true;
+  if (lines_rms <= same->residual)  // a tie: the run's own circle is fitted only here
+    return !(circle.get() && circle.get()->residual <= kCircleFitsWell * sigma &&
+             supported_circle(m.p, circle.run(), *circle.get(), c));
   return !circle.get();  // two lines lose to the circle of the same readings
 }
 
