@@ -218,8 +218,8 @@ constexpr double kLinesBeatCircle = 0.7;
 /// change in the orientation of the surface): the run's readings, with up to k_max straight
 /// neighbours on each side, are fitted by two lines split at the best reading at least as well
 /// as by one circle (clearly better where the circle fits within half the noise), and the lines
-/// turn by more than theta_min. Each line has more than k_min
-/// readings besides the split (a face of k_min readings at a cluster's end bent the fit).
+/// turn by more than theta_min. Each line has more than k_min readings besides the split (a face
+/// of k_min readings at a cluster's end bent the fit).
 /// circle: the run's own circle (no circle: two lines explain it), fitted only where the
 /// answer depends on it.
 bool two_lines_explain(const Readings& m, Run run, const LazyCircle& circle,
@@ -256,10 +256,13 @@ bool two_lines_explain(const Readings& m, Run run, const LazyCircle& circle,
   // as close. Elsewhere a tie stays a corner (a laser's bent wall or clutter fits a circle no
   // better than the noise).
   if (lines_rms <= kLinesBeatCircle * same->residual) return true;
-  if (lines_rms <= same->residual)  // a tie: the run's own circle is fitted only here
-    return !(circle.get() && circle.get()->residual <= kCircleFitsWell * sigma &&
-             supported_circle(m.p, circle.run(), *circle.get(), c));
-  return !circle.get();  // two lines lose to the circle of the same readings
+  const auto& own_fit = circle.get();  // fitted here, if the same readings' circle was not it
+  if (lines_rms <= same->residual) {   // a tie
+    const bool fits_well = own_fit && own_fit->residual <= kCircleFitsWell * sigma &&
+                           supported_circle(m.p, own, *own_fit, c);
+    return !fits_well;
+  }
+  return !own_fit;  // two lines lose to the circle of the same readings
 }
 
 /// The circle through the readings of run when it explains them far better than two lines

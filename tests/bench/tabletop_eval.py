@@ -171,15 +171,16 @@ def evaluate_cloud(
             if len(q) < 30 or _bearings(q, cfg) < MIN_BEARINGS:
                 continue
             seen_q = base[band & seen & (label // 10 == obj), :2]
+            seen_bearings = _bearings(seen_q, cfg) if len(seen_q) else 0
             if cylinders:
                 # A cylinder hidden (in the band) by one in front is no circle to find.
-                if len(seen_q) and _bearings(seen_q, cfg) >= MIN_BEARINGS:
+                if seen_bearings >= MIN_BEARINGS:
                     truths.append(_circle(q))
-                    seen_over.append(_bearings(seen_q, cfg))
+                    seen_over.append(seen_bearings)
             else:
                 required, maybe = _seen_vertices(q, seen_q, cfg)
                 truths += [(v, 0.0) for v in required]
-                seen_over += [_bearings(seen_q, cfg) if len(seen_q) else 0] * len(required)
+                seen_over += [seen_bearings] * len(required)
                 optional += maybe
 
         def counted(point, radius=0.0):
