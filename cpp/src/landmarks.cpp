@@ -36,6 +36,13 @@ double sigma_of(const std::vector<Eigen::Vector2d>& p, int first, int last,
   return c.sigma_at(0.5 * (p[first].norm() + p[last].norm()));
 }
 
+/// The sensor's specified range noise at the readings first..last (at the range of their
+/// middle), before any measurement on the scan.
+double sensor_sigma_of(const std::vector<Eigen::Vector2d>& p, int first, int last,
+                       const ExtractorConfig& c) {
+  return c.sensor_sigma_at(0.5 * (p[first].norm() + p[last].norm()));
+}
+
 /// Distances to the (infinite) line of a segment: its normal taken once for many points.
 class DistanceTo {
  public:
@@ -208,9 +215,10 @@ bool supported_circle(const std::vector<Eigen::Vector2d>& p, Run arc, const Curv
   return theta >= c.min_arc_angle && sagitta >= c.curve_min_sagitta * sigma;
 }
 
-/// two_lines_explain's tie: a circle fitting within kCircleFitsWell sigma(r) gives way to two
-/// lines only when their RMS residual is kLinesBeatCircle of its, or less (measured on simulated
-/// tabletops, docs/real_sensors.md).
+/// two_lines_explain's tie: a circle fitting within kCircleFitsWell sigma(r) (the lower of the
+/// measured and the sensor's specified noise) gives way to two lines only when their RMS
+/// residual is kLinesBeatCircle of its, or less (measured on simulated tabletops,
+/// docs/real_sensors.md).
 constexpr double kCircleFitsWell = 0.5;
 constexpr double kLinesBeatCircle = 0.7;
 
@@ -258,7 +266,11 @@ bool two_lines_explain(const Readings& m, Run run, const LazyCircle& circle,
   if (lines_rms <= kLinesBeatCircle * same->residual) return true;
   const auto& own_fit = circle.get();  // fitted here, if the same readings' circle was not it
   if (lines_rms <= same->residual) {   // a tie
-    const bool fits_well = own_fit && own_fit->residual <= kCircleFitsWell * sigma &&
+    // Half the noise is the sensor's, where the scan measured more: a scan's measured noise
+    // holds its clutter too (CSAIL's laser 1.8 cm at 2 m, 20 cm at 13 m, against its 1 cm), and
+    // within half of that a loose circle on a bent wall or on far sparse clutter fits as well.
+    const double quiet = std::min(sigma, sensor_sigma_of(m.p, first, last, c));
+    const bool fits_well = own_fit && own_fit->residual <= kCircleFitsWell * quiet &&
                            supported_circle(m.p, own, *own_fit, c);
     return !fits_well;
   }

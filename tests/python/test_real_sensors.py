@@ -359,6 +359,38 @@ def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_
         assert mine["corner_repeatability"] >= 0.40, where
 
 
+# Corners of the CSAIL log (scan index, robot-frame x, y in m), annotated by hand on plots of
+# the scans: an L corner (scan 195) and the two corners of steps and bumps in walls (scans 29,
+# 236, 260), each where two straight runs of readings meet. The log's measured range noise is
+# 1.8 cm at 2 m, above the sick_lms 1 cm, and within half of that a circle fitted the few
+# readings over each as well as two lines did.
+CSAIL_CORNERS = {
+    29: [(0.441, -1.873), (0.529, -1.651)],
+    195: [(0.876, 1.377)],
+    236: [(1.897, -0.172), (1.993, 0.011)],
+    260: [(0.141, -0.953), (0.205, -0.871)],
+}
+
+
+@pytest.mark.skipif(
+    not (SHARED / "ple_radish_carmen_logs").is_dir(), reason="the real-data kit is not present"
+)
+def test_steps_and_corners_of_real_laser_walls_are_corners_not_small_curves():
+    records = read_carmen(SHARED / "ple_radish_carmen_logs" / "csail-corrected.log.gz")
+    ex = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
+    for k, corners in CSAIL_CORNERS.items():
+        r = records[k]
+        layer = ex.process_scan(r.ranges, r.angle_min, r.angle_increment, range_max=r.max_range)
+        found = [(c.x, c.y) for c in layer.corners if c.kind.name == "real"]
+        for x, y in corners:
+            where = (k, (x, y), found, [(cv.center, cv.radius) for cv in layer.curves])
+            assert any(np.hypot(x - a, y - b) <= 0.10 for a, b in found), where
+            assert not any(
+                np.hypot(x - cv.center[0], y - cv.center[1]) <= cv.radius + 0.05
+                for cv in layer.curves
+            ), where
+
+
 def test_the_baselines_corners_are_where_neighbouring_lines_meet():
     # laser_repeatability's corners of split-and-merge lines, on known geometry: an L of two
     # walls meeting at (2, 1) (their fitted ends 3 cm short of it) gives one corner there; a

@@ -35,6 +35,18 @@ struct ExtractorConfig {
   std::array<float, kNoiseBins> measured_sigma{};
   bool noise_measured = false;
 
+  /// The sensor's own noise model, sigma_r and sigma_r2 as configured: the segmentation keeps
+  /// them here where its copy of the config holds the measured ones (negative: not kept, the
+  /// config's sigma_r and sigma_r2 are the sensor's).
+  double sensor_sigma_r = -1, sensor_sigma_r2 = 0;
+
+  /// The sensor's specified range noise (m) at range r (m): sigma_r + sigma_r2 r^2 as configured,
+  /// before any measurement on a scan.
+  double sensor_sigma_at(double r) const {
+    return sensor_sigma_r < 0 ? sigma_r + sigma_r2 * r * r
+                              : sensor_sigma_r + sensor_sigma_r2 * r * r;
+  }
+
   /// Range noise (m) of a reading at range r (m), section III's statistical error: the measured
   /// one where there is one, else sigma_r + sigma_r2 r^2 (quadratic for structured light,
   /// constant for lasers).
