@@ -20,6 +20,7 @@ add_library(layerscan_core STATIC
   src/depth_projection.cpp
   src/extractor.cpp
   src/floor.cpp
+  src/interlaced_sweeps.cpp
   src/passthrough_slicer.cpp
   src/cloud_projection.cpp
   src/pose_sanity.cpp

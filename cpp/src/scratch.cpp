@@ -28,6 +28,10 @@ void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
   s.bin_run_starts.reserve(n + 1);
   s.breaks.reserve(n);
   s.measured = config;
+  s.deinterlaced.ranges.reserve(n);
+  s.deinterlaced.no_return.reserve(n);
+  s.sweep_offsets.reserve(n + 1);
+  s.sweep_deviations.reserve(n);
   // The temporaries of one scan: a few runs, gaps and fits per reading at most, with room to
   // spare (a scan that needs more grows the arena once).
   ScratchArena::local().reserve(

@@ -141,7 +141,10 @@ struct SegmentationScratch {
   std::vector<double> steps;         ///< distances between neighbouring readings (the detector's)
   std::vector<std::uint8_t> breaks;  ///< ... and where they jump (detect_clusters)
   Curvature curvature;
-  ExtractorConfig measured;    ///< the config with the scan's own noise
+  ExtractorConfig measured;              ///< the config with the scan's own noise
+  Scan deinterlaced;                     ///< the scan with its interlaced sweeps' offsets out
+  std::vector<double> sweep_offsets;     ///< ... their offsets per block (deinterlace)
+  std::vector<double> sweep_deviations;  ///< ... each reading's from the sweeps' mean
   std::vector<double> arc;     ///< adaptive_curvature: length along the scan (kCurvaturePad around)
   std::vector<double> xs, ys;  ///< ... the readings' coordinates for its vector kernel (the same)
   std::vector<double> excess_f, excess_b;  ///< ... eq. 1's noise allowance per reading and side

@@ -8,6 +8,7 @@
 #include "avx2_kernels.hpp"
 #include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
+#include "interlaced_sweeps.hpp"
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/curvature.hpp"
 #include "layerscan/landmarks.hpp"
@@ -184,6 +185,7 @@ void reserve_lists(Layer& layer, int n, int l_min) {
 
 void describe_layer(Layer& layer, const ExtractorConfig& given) {
   SegmentationScratch& ws = segmentation_scratch();
+  const Scan* segmented = &layer.scan;  // the scan as given, or with its sweeps' offsets out
   const Scan& scan = layer.scan;
   // A thread's first scan of this length sets up its memory for any scan of that length.
   if (ws.points.capacity() < scan.ranges.size()) reserve_segmentation_scratch(given, scan.size());
@@ -206,13 +208,24 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   points.resize(scan.ranges.size());
   if (scan.size() > 0) ranges_to_points(scan.ranges.data(), dirs, 0, scan.size() - 1, points);
 
-  // The range noise (section III's statistical error) is measured on the scan, on clusters cut
-  // with the config's model; the thresholds that follow use the measured one.
+  // Clusters cut with the config's noise model: where the scan interlaces sweeps, each sweep's
+  // offset is taken out within them (interlaced_sweeps.hpp) and everything that follows reads
+  // the scan so mended (layer.scan stays as given); the range noise (section III's statistical
+  // error) is measured on them, and the thresholds that follow use the measured one.
   auto& clusters = ws.clusters;
   const ExtractorConfig* config_used = &given;
   neighbour_steps(points, ws.steps);  // the detector's distances, for both of its passes
+  const int sweeps = interlaced_sweeps(scan, given);
+  if (given.estimate_noise || sweeps > 1) detect_clusters(scan, ws.steps, given, clusters);
+  if (sweeps > 1) {
+    deinterlace(scan, clusters, sweeps, given, ws.sweep_offsets, ws.sweep_deviations,
+                ws.deinterlaced);
+    segmented = &ws.deinterlaced;
+    if (scan.size() > 0)
+      ranges_to_points(segmented->ranges.data(), dirs, 0, scan.size() - 1, points);
+    neighbour_steps(points, ws.steps);
+  }
   if (given.estimate_noise) {
-    detect_clusters(scan, ws.steps, given, clusters);
     const RangeNoise noise = estimate_noise(points, clusters, given);
     ws.measured = given;  // the layer heights' memory is reused
     ws.measured.sensor_sigma_r = given.sensor_sigma_at(0);
@@ -228,7 +241,7 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   layer.noise_s2 = config.sigma_r2;
 
   // IV.A: clusters; their ends are breakpoints or rupture points.
-  detect_clusters(scan, ws.steps, config, clusters);
+  detect_clusters(*segmented, ws.steps, config, clusters);
   auto add_end = [&](ClusterEnd kind, int j) {
     const ScanPoint sp{points[j].x(), points[j].y(), j};
     if (kind == ClusterEnd::Breakpoint) layer.breakpoints.push_back(sp);
@@ -242,7 +255,7 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
 
   // IV.B: adaptive curvature, on median-filtered ranges; IV.C: landmarks, fitted to the raw
   // readings.
-  median_filtered(scan, clusters, dirs, config.smoothing, ws.window, ws.medians, ws.filtered);
+  median_filtered(*segmented, clusters, dirs, config.smoothing, ws.window, ws.medians, ws.filtered);
   adaptive_curvature(ws.filtered, clusters, config, ws.curvature);
   layer.curvature = ws.curvature.kappa;
   find_segments_and_corners(points, clusters, ws.curvature, config, layer);

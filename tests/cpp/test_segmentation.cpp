@@ -10,11 +10,14 @@
 #include <random>
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "layerscan/breakpoints.hpp"
 #include "layerscan/circle_fit.hpp"
 #include "layerscan/extractor.hpp"
 #include "layerscan/landmarks.hpp"
 #include "layerscan/line_fit.hpp"
+#include "layerscan/presets.hpp"
 #include "layerscan/range_noise.hpp"
 #include "layerscan/simd.hpp"
 #include "layerscan/virtual_laser.hpp"
@@ -456,4 +459,96 @@ TEST(Simd, TheLevelInUseIsAtMostTheOneAsked) {
     EXPECT_TRUE(level == "baseline" || level == "avx2") << level;
   }
   EXPECT_TRUE(level == "baseline" || level == "avx2" || level == "avx512") << level;
+}
+
+namespace {
+
+/// A scan of two interlaced 1-deg sweeps at 0.5 deg (a SICK LMS): the even readings seen from
+/// the origin, the odd ones from where the robot is one sweep later, moved on by `shift` (m,
+/// along x) and turned by `turn` (rad), each in the first sweep's bearings' frame.
+layerscan::Scan interlaced(const std::vector<scans::Segment>& walls,
+                           const std::vector<scans::Circle>& circles, double shift, double turn) {
+  const double step = M_PI / 360, first = -M_PI / 2;
+  // The second sweep's view: the scene moved by -shift and turned by -turn about the robot.
+  const Eigen::Rotation2Dd back(-turn);
+  auto seen = [&](const Vector2d& q) -> Vector2d { return back * (q - Vector2d(shift, 0)); };
+  std::vector<scans::Segment> walls_b;
+  for (const auto& [a, b] : walls) walls_b.emplace_back(seen(a), seen(b));
+  std::vector<scans::Circle> circles_b;
+  for (const auto& c : circles) circles_b.push_back({seen(c.center), c.radius});
+  const auto a = scans::cast(first, -first, 2 * step, walls, circles, 30.0);
+  const auto b = scans::cast(first + step, -first - step, 2 * step, walls_b, circles_b, 30.0);
+  std::vector<float> r;
+  for (int j = 0; j < a.size(); ++j) {
+    r.push_back(a.ranges[static_cast<std::size_t>(j)]);
+    if (j < b.size()) r.push_back(b.ranges[static_cast<std::size_t>(j)]);
+  }
+  return layerscan::make_scan(r, first, step, 0.1, 30.0);
+}
+
+}  // namespace
+
+TEST(Segmentation, InterlacedSweepsOfAMovingRobotGiveTheirWallsCornerAndCircle) {
+  // Two walls meeting in a corner at (4, 1.5) and a pillar of r 0.25 m; one sweep later the robot
+  // has moved on 3 cm and turned 0.8 deg (1 m/s and 30 deg/s at 75 sweeps a second), so along
+  // every surface the odd readings lie off the even ones by up to 6 cm; 1 cm of range noise.
+  // Segmented as one sweep (sweep_increment 0), 26 of these 40 scans come out right.
+  const std::vector<scans::Segment> walls = {{Vector2d(4, -4), Vector2d(4, 1.5)},
+                                             {Vector2d(4, 1.5), Vector2d(-1, 1.5)}};
+  const std::vector<scans::Circle> pillar = {{Vector2d(2.5, -1.2), 0.25}};
+  const auto clean = interlaced(walls, pillar, 0.03, 0.8 * M_PI / 180);
+  const auto config = layerscan::preset("sick_lms");
+  ASSERT_GT(config.sweep_increment, 0.0);
+  const Extractor extractor(config);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 0.01);
+  int right = 0;
+  constexpr int kTrials = 40;
+  for (int trial = 0; trial < kTrials; ++trial) {
+    auto scan = clean;
+    for (auto& r : scan.ranges)
+      if (std::isfinite(r)) r = static_cast<float>(r + noise(rng));
+    const auto layer = extractor.process_scan(scan);
+    EXPECT_EQ(layer.scan.ranges, scan.ranges);  // the layer keeps the scan as it was given
+    // Each wall one line on either side of the pillar (within the half sweep offset both sweeps
+    // are moved by), meeting in one real corner; the pillar one circle of its radius.
+    bool good =
+        layer.lines.size() == 3 && count(layer, CornerKind::Real) == 1 && layer.curves.size() == 1;
+    for (const auto& s : layer.lines) {
+      const bool x_wall = std::abs(std::cos(s.alpha)) > std::abs(std::sin(s.alpha));
+      good = good && std::abs(s.d - (x_wall ? 4.0 : 1.5)) < 0.05;
+    }
+    for (const auto& c : layer.corners)
+      good = good && (c.kind != CornerKind::Real || std::hypot(c.x - 4, c.y - 1.5) < 0.05);
+    if (good)
+      good = (layer.curves[0].center - pillar[0].center).norm() < 0.04 &&
+             std::abs(layer.curves[0].radius - 0.25) < 0.03;
+    right += good;
+  }
+  EXPECT_GE(right, kTrials - 1);
+}
+
+TEST(Segmentation, ScansOfOneSweepAreSegmentedAsGiven) {
+  // At the sweep's own step (1 deg) or coarser, sweep_increment changes nothing.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.01);
+  for (const double step_deg : {1.0, 2.0}) {
+    auto scan =
+        scans::cast(-M_PI / 2, M_PI / 2, step_deg * M_PI / 180, jittered_room(rng), {}, 30.0);
+    for (auto& r : scan.ranges) r = static_cast<float>(r + noise(rng));
+    auto one_sweep = layerscan::preset("sick_lms");
+    one_sweep.sweep_increment = 0;
+    const auto a = Extractor(layerscan::preset("sick_lms")).process_scan(scan);
+    const auto b = Extractor(one_sweep).process_scan(scan);
+    ASSERT_EQ(a.lines.size(), b.lines.size());
+    for (std::size_t i = 0; i < a.lines.size(); ++i) {
+      EXPECT_EQ(a.lines[i].alpha, b.lines[i].alpha);
+      EXPECT_EQ(a.lines[i].d, b.lines[i].d);
+    }
+    EXPECT_EQ(a.corners.size(), b.corners.size());
+    ASSERT_EQ(a.curvature.size(), b.curvature.size());
+    for (std::size_t j = 0; j < a.curvature.size(); ++j)
+      EXPECT_TRUE(a.curvature[j] == b.curvature[j] ||
+                  (std::isnan(a.curvature[j]) && std::isnan(b.curvature[j])));
+  }
 }

@@ -36,6 +36,7 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
   X(int, estimate_noise, 1, 0, 1, "0/1", "1: measure s0 + s2 r^2 on each scan (sigma_r its floor)")   \
   X(int, min_cluster_size, 3, 1, kInf, "readings", "smaller clusters carry no landmarks")               \
   X(int, smoothing, 1, 0, kInf, "readings", "half-width of the range median filter before eq. 1; 0 = off") \
+  X(double, sweep_increment, 0.0, 0, kInf, "rad", "bearing step of one sweep: a finer scan interlaces sweeps (0 = one sweep)") \
   /* Adaptive curvature, paper section IV.B, eqs. 1-3. */                                      \
   X(double, u_k, 0.01, 0, kInf, "m", "eq. 1 tolerance: chord may be this much shorter than the arc")    \
   X(double, noise_tolerance, 0.6, 0, kInf, "1", "share of sigma_r's expected arc excess added to U_k")  \

@@ -292,6 +292,14 @@ class ExtractorConfig:
     def smoothing(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def sweep_increment(self) -> float:
+        """
+        bearing step of one sweep: a finer scan interlaces sweeps (0 = one sweep) [rad], default 0
+        """
+    @sweep_increment.setter
+    def sweep_increment(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def theta_min(self) -> float:
         """
         abs(kappa) below this is straight (line readings) [rad], default 0.18

@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "interlaced_sweeps.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace layerscan {
+
+namespace {
+
+/// A reading farther than this many sigma(r) from the mean of the sweeps around it is a corner
+/// or a spike, not an offset between sweeps (a turn of 0.8 deg between sweeps moves a wall seen
+/// at 45 deg and 5.6 m by 8 cm: 5 sigma lost such walls' offsets).
+constexpr double kInterlaceGate = 10.0;
+constexpr int kMostSweeps = 16;
+
+double median_of_three(double a, double b, double c) {
+  return std::max(std::min(a, b), std::min(std::max(a, b), c));
+}
+
+}  // namespace
+
+int interlaced_sweeps(const Scan& scan, const ExtractorConfig& config) {
+  const double step = std::abs(scan.angle_increment);
+  if (!(config.sweep_increment > 0) || !(step > 0)) return 1;
+  const double ratio = config.sweep_increment / step;  // no rounding beyond int's range below
+  if (!(ratio >= 1.5)) return 1;
+  return ratio >= kMostSweeps ? kMostSweeps : static_cast<int>(std::lround(ratio));
+}
+
+namespace {
+
+/// deinterlace for n sweeps, N of them where N > 0 (the compiler then unrolls the few loops
+/// over sweeps: 2 is the common case), else `sweeps`. dev: room for a deviation per reading.
+template <int N>
+void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int sweeps,
+                   const ExtractorConfig& config, std::vector<double>& offsets, double* dev,
+                   float* out) {
+  const int n = N > 0 ? N : sweeps;
+  const int half = n / 2, even = n % 2 == 0 ? 1 : 0;
+  const double inv_n = 1.0 / n;
+  const double gate0 = kInterlaceGate * config.sigma_r, gate2 = kInterlaceGate * config.sigma_r2;
+  const int block = n * kReadingsPerSweep;
+  const auto stride = static_cast<std::size_t>(n) + 1;
+  double median[kMostSweeps];
+  for (const Cluster& cl : clusters) {
+    const int lo = cl.first + half, hi = cl.last - half;  // readings with a full mean
+    if (hi - lo + 1 < block) continue;
+    // How far each reading lies from the mean of the sweeps around it: a moving mean over n
+    // readings (n + 1 with half weights at its two ends for even n), one reading of each sweep,
+    // whose response is zero at the period-n zigzag the offsets make; NaN beyond the gate (the
+    // config's own noise model: deinterlace runs before the noise is measured).
+    for (int j = lo; j <= hi; ++j) {
+      double sum = even ? 0.5 * (r[j - half] + r[j + half]) : 0.0;
+      for (int q = j - half + even; q <= j + half - even; ++q) sum += r[q];
+      const double e = r[j] - sum * inv_n, rj = r[j];
+      dev[j] = std::abs(e) < gate0 + gate2 * rj * rj ? e : NAN;
+    }
+    // Blocks of kReadingsPerSweep readings of each sweep; per block its centre, then the n
+    // sweeps' offsets (by reading index modulo n): the median of each sweep's deviations less
+    // their mean over the sweeps. A block with a reading beyond the gate gives none.
+    offsets.clear();
+    for (int b = lo; b + block - 1 <= hi; b += block) {
+      double mean = 0;
+      for (int k = 0; k < n; ++k) {  // reading b + k and every n-th after it: one sweep
+        median[k] = median_of_three(dev[b + k], dev[b + k + n], dev[b + k + 2 * n]);
+        mean += median[k];
+      }
+      if (std::isnan(mean)) continue;  // std::max and std::min pass a NaN on, or drop it:
+      bool within = true;              // ... every deviation is looked at
+      for (int k = 0; k < block; ++k) within &= !std::isnan(dev[b + k]);
+      if (!within) continue;
+      mean *= inv_n;
+      offsets.push_back(b + 0.5 * (block - 1));
+      const std::size_t at = offsets.size();
+      offsets.resize(at + static_cast<std::size_t>(n));
+      for (int k = 0, s = b % n; k < n; ++k, s = s + 1 == n ? 0 : s + 1)
+        offsets[at + static_cast<std::size_t>(s)] = median[k] - mean;
+    }
+    const std::size_t blocks = offsets.size() / stride;
+    if (blocks == 0) continue;
+    // Each reading less its sweep's offset: the first block's up to its centre, then
+    // interpolated between the blocks' centres, the last block's beyond it.
+    auto hold = [&](int from, int to, const double* o) {
+      for (int j = from, s = from % n; j <= to; ++j, s = s + 1 == n ? 0 : s + 1)
+        out[j] = static_cast<float>(r[j] - o[s + 1]);
+    };
+    const double* first = offsets.data();
+    int from = std::min(static_cast<int>(first[0]), cl.last);  // centres lie at j or j + 0.5
+    hold(cl.first, from, first);
+    ++from;
+    double base[kMostSweeps], slope[kMostSweeps];  // a sweep's offset: base + slope j
+    for (std::size_t x = 0; x + 1 < blocks; ++x) {
+      const double* ox = offsets.data() + x * stride;
+      const double* oy = ox + stride;
+      const int to = static_cast<int>(oy[0]);
+      const double scale = 1.0 / (oy[0] - ox[0]);
+      for (int k = 0; k < n; ++k) {
+        slope[k] = (oy[k + 1] - ox[k + 1]) * scale;
+        base[k] = ox[k + 1] - ox[0] * slope[k];
+      }
+      for (int j = from, s = from % n; j <= to; ++j, s = s + 1 == n ? 0 : s + 1)
+        out[j] = static_cast<float>(r[j] - (base[s] + slope[s] * j));
+      from = to + 1;
+    }
+    hold(from, cl.last, offsets.data() + (blocks - 1) * stride);
+  }
+}
+
+}  // namespace
+
+void deinterlace(const Scan& scan, const std::vector<Cluster>& clusters, int sweeps,
+                 const ExtractorConfig& config, std::vector<double>& offsets,
+                 std::vector<double>& deviations, Scan& out) {
+  out.angle_min = scan.angle_min;
+  out.angle_increment = scan.angle_increment;
+  out.range_min = scan.range_min;
+  out.range_max = scan.range_max;
+  out.ranges = scan.ranges;
+  out.no_return = scan.no_return;
+  const int n = std::clamp(sweeps, 1, kMostSweeps);
+  const float* r = scan.ranges.data();
+  float* o = out.ranges.data();
+  deviations.resize(scan.ranges.size());
+  if (n == 2)
+    deinterlace_n<2>(r, clusters, n, config, offsets, deviations.data(), o);
+  else if (n > 2)
+    deinterlace_n<0>(r, clusters, n, config, offsets, deviations.data(), o);
+}
+
+}  // namespace layerscan
