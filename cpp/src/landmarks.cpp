@@ -30,17 +30,15 @@ double line_tolerance(const Eigen::Vector2d& q, const ExtractorConfig& c) {
   return 3.0 * c.sigma_at(q.norm());
 }
 
+/// The range of the middle of the readings first..last (m): where their noise is read.
+double middle_range(const std::vector<Eigen::Vector2d>& p, int first, int last) {
+  return 0.5 * (p[first].norm() + p[last].norm());
+}
+
 /// The range noise at the readings first..last (at the range of their middle).
 double sigma_of(const std::vector<Eigen::Vector2d>& p, int first, int last,
                 const ExtractorConfig& c) {
-  return c.sigma_at(0.5 * (p[first].norm() + p[last].norm()));
-}
-
-/// The sensor's specified range noise at the readings first..last (at the range of their
-/// middle), before any measurement on the scan.
-double sensor_sigma_of(const std::vector<Eigen::Vector2d>& p, int first, int last,
-                       const ExtractorConfig& c) {
-  return c.sensor_sigma_at(0.5 * (p[first].norm() + p[last].norm()));
+  return c.sigma_at(middle_range(p, first, last));
 }
 
 /// Distances to the (infinite) line of a segment: its normal taken once for many points.
@@ -269,7 +267,7 @@ bool two_lines_explain(const Readings& m, Run run, const LazyCircle& circle,
     // Half the noise is the sensor's, where the scan measured more: a scan's measured noise
     // holds its clutter too (CSAIL's laser 1.8 cm at 2 m, 20 cm at 13 m, against its 1 cm), and
     // within half of that a loose circle on a bent wall or on far sparse clutter fits as well.
-    const double quiet = std::min(sigma, sensor_sigma_of(m.p, first, last, c));
+    const double quiet = std::min(sigma, c.sensor_sigma_at(middle_range(m.p, first, last)));
     const bool fits_well = own_fit && own_fit->residual <= kCircleFitsWell * quiet &&
                            supported_circle(m.p, own, *own_fit, c);
     return !fits_well;

@@ -227,9 +227,9 @@ void describe_layer(Layer& layer, const ExtractorConfig& given) {
   }
   if (given.estimate_noise) {
     const RangeNoise noise = estimate_noise(points, clusters, given);
-    ws.measured = given;  // the layer heights' memory is reused
-    ws.measured.sensor_sigma_r = given.sensor_sigma_at(0);
-    ws.measured.sensor_sigma_r2 = given.sensor_sigma_r < 0 ? given.sigma_r2 : given.sensor_sigma_r2;
+    ws.measured = given;           // the layer heights' memory is reused
+    if (given.sensor_sigma_r < 0)  // else the copy kept the sensor's model already
+      ws.measured.sensor_sigma_r = given.sigma_r, ws.measured.sensor_sigma_r2 = given.sigma_r2;
     ws.measured.sigma_r = noise.s0;
     ws.measured.sigma_r2 = noise.s2;
     ws.measured.measured_sigma = noise.per_metre;
