@@ -30,19 +30,38 @@ int interlaced_sweeps(const Scan& scan, const ExtractorConfig& config) {
 
 namespace {
 
+/// out[j] = r[j] less sweep (j mod n)'s offset base[s] + slope[s] j, for j in from..to (s is j
+/// mod n: the sweeps' readings alternate from the scan's first). N > 0: n = N, written for the
+/// compiler to take N readings a step with no sweep counter (the common case, 2 sweeps, pairs).
+template <int N>
+inline void take_offsets(const float* r, int from, int to, int n, const double* base,
+                         const double* slope, float* out) {
+  auto one = [&](int j, int s) { out[j] = static_cast<float>(r[j] - (base[s] + slope[s] * j)); };
+  if constexpr (N > 0) {
+    int j = from;
+    for (; j <= to && j % N != 0; ++j) one(j, j % N);
+    for (; j + N - 1 <= to; j += N)
+      for (int s = 0; s < N; ++s) one(j + s, s);
+    for (; j <= to; ++j) one(j, j % N);
+  } else {
+    for (int j = from, s = from % n; j <= to; ++j, s = s + 1 == n ? 0 : s + 1) one(j, s);
+  }
+}
+
 /// deinterlace for n sweeps, N of them where N > 0 (the compiler then unrolls the few loops
-/// over sweeps: 2 is the common case), else `sweeps`. dev: room for a deviation per reading.
+/// over sweeps: 2 is the common case), else `sweeps`. dev: room for a deviation per reading;
+/// offsets: room for n + 1 values per block of n * kReadingsPerSweep readings.
 template <int N>
 void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int sweeps,
-                   const ExtractorConfig& config, std::vector<double>& offsets, double* dev,
-                   float* out) {
+                   const ExtractorConfig& config, double* offsets, double* dev, float* out) {
   const int n = N > 0 ? N : sweeps;
   const int half = n / 2, even = n % 2 == 0 ? 1 : 0;
   const double inv_n = 1.0 / n;
   const double gate0 = kInterlaceGate * config.sigma_r, gate2 = kInterlaceGate * config.sigma_r2;
   const int block = n * kReadingsPerSweep;
-  const auto stride = static_cast<std::size_t>(n) + 1;
+  const int stride = n + 1;
   double median[kMostSweeps];
+  double zero[kMostSweeps] = {};
   for (const Cluster& cl : clusters) {
     const int lo = cl.first + half, hi = cl.last - half;  // readings with a full mean
     if (hi - lo + 1 < block) continue;
@@ -59,7 +78,7 @@ void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int swe
     // Blocks of kReadingsPerSweep readings of each sweep; per block its centre, then the n
     // sweeps' offsets (by reading index modulo n): the median of each sweep's deviations less
     // their mean over the sweeps. A block with a reading beyond the gate gives none.
-    offsets.clear();
+    int blocks = 0;
     for (int b = lo; b + block - 1 <= hi; b += block) {
       double mean = 0;
       for (int k = 0; k < n; ++k) {  // reading b + k and every n-th after it: one sweep
@@ -71,27 +90,22 @@ void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int swe
       for (int k = 0; k < block; ++k) within &= !std::isnan(dev[b + k]);
       if (!within) continue;
       mean *= inv_n;
-      offsets.push_back(b + 0.5 * (block - 1));
-      const std::size_t at = offsets.size();
-      offsets.resize(at + static_cast<std::size_t>(n));
+      double* o = offsets + blocks++ * stride;
+      o[0] = b + 0.5 * (block - 1);
       for (int k = 0, s = b % n; k < n; ++k, s = s + 1 == n ? 0 : s + 1)
-        offsets[at + static_cast<std::size_t>(s)] = median[k] - mean;
+        o[s + 1] = median[k] - mean;
     }
-    const std::size_t blocks = offsets.size() / stride;
     if (blocks == 0) continue;
     // Each reading less its sweep's offset: the first block's up to its centre, then
-    // interpolated between the blocks' centres, the last block's beyond it.
-    auto hold = [&](int from, int to, const double* o) {
-      for (int j = from, s = from % n; j <= to; ++j, s = s + 1 == n ? 0 : s + 1)
-        out[j] = static_cast<float>(r[j] - o[s + 1]);
-    };
-    const double* first = offsets.data();
+    // interpolated between the blocks' centres, the last block's beyond it (a held offset is
+    // base o[s + 1] with slope 0).
+    const double* first = offsets;
     int from = std::min(static_cast<int>(first[0]), cl.last);  // centres lie at j or j + 0.5
-    hold(cl.first, from, first);
+    take_offsets<N>(r, cl.first, from, n, first + 1, zero, out);
     ++from;
     double base[kMostSweeps], slope[kMostSweeps];  // a sweep's offset: base + slope j
-    for (std::size_t x = 0; x + 1 < blocks; ++x) {
-      const double* ox = offsets.data() + x * stride;
+    for (int x = 0; x + 1 < blocks; ++x) {
+      const double* ox = offsets + x * stride;
       const double* oy = ox + stride;
       const int to = static_cast<int>(oy[0]);
       const double scale = 1.0 / (oy[0] - ox[0]);
@@ -99,11 +113,10 @@ void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int swe
         slope[k] = (oy[k + 1] - ox[k + 1]) * scale;
         base[k] = ox[k + 1] - ox[0] * slope[k];
       }
-      for (int j = from, s = from % n; j <= to; ++j, s = s + 1 == n ? 0 : s + 1)
-        out[j] = static_cast<float>(r[j] - (base[s] + slope[s] * j));
+      take_offsets<N>(r, from, to, n, base, slope, out);
       from = to + 1;
     }
-    hold(from, cl.last, offsets.data() + (blocks - 1) * stride);
+    take_offsets<N>(r, from, cl.last, n, offsets + (blocks - 1) * stride + 1, zero, out);
   }
 }
 
@@ -122,10 +135,13 @@ void deinterlace(const Scan& scan, const std::vector<Cluster>& clusters, int swe
   const float* r = scan.ranges.data();
   float* o = out.ranges.data();
   deviations.resize(scan.ranges.size());
+  // At most n + 1 values per 3 n readings: fewer than one per reading (a scratch buffer, only
+  // ever grown).
+  if (offsets.size() < scan.ranges.size() + 1) offsets.resize(scan.ranges.size() + 1);
   if (n == 2)
-    deinterlace_n<2>(r, clusters, n, config, offsets, deviations.data(), o);
+    deinterlace_n<2>(r, clusters, n, config, offsets.data(), deviations.data(), o);
   else if (n > 2)
-    deinterlace_n<0>(r, clusters, n, config, offsets, deviations.data(), o);
+    deinterlace_n<0>(r, clusters, n, config, offsets.data(), deviations.data(), o);
 }
 
 }  // namespace layerscan
