@@ -256,21 +256,50 @@ LAYERSCAN_AVX512 inline __m512d polynomial_bearing_avx512(__m512d x, __m512d y) 
 
 /// Eqs. 2-3 for the readings first..last, eight at a time: kappa as the scalar loop of
 /// adaptive_curvature computes it (the same operations: the same bits), NaN where f or b is 0.
+/// Window ends: `near` (k_max - k_min <= 8, every K in k_min..k_min + 8): the ends of eight
+/// readings' windows lie among sixteen readings, picked by a two-vector permute from two plain
+/// loads, not gathered (a gather of eight took most of the kernel's time); else gathered.
 LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, int last,
-                                   const int* kf, const int* kb, double* kappa) {
+                                   const int* kf, const int* kb, bool near, int k_min,
+                                   double* kappa) {
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0);
   const __m256i ramp = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512i ramp64 = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512i k_low = _mm512_set1_epi64(k_min), k_high = _mm512_set1_epi64(k_min + 8);
   for (int i = first; i <= last; i += 8) {
     const __mmask8 lanes = first_lanes(last - i + 1);
-    const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(i), ramp);
-    const __m256i ahead = _mm256_add_epi32(at, _mm256_maskz_loadu_epi32(lanes, kf + i));
-    const __m256i behind = _mm256_sub_epi32(at, _mm256_maskz_loadu_epi32(lanes, kb + i));
     const __m512d xi = _mm512_maskz_loadu_pd(lanes, x + i),
                   yi = _mm512_maskz_loadu_pd(lanes, y + i);
-    const __m512d fx = _mm512_sub_pd(_mm512_mask_i32gather_pd(xi, lanes, ahead, x, 8), xi);
-    const __m512d fy = _mm512_sub_pd(_mm512_mask_i32gather_pd(yi, lanes, ahead, y, 8), yi);
-    const __m512d bx = _mm512_sub_pd(_mm512_mask_i32gather_pd(xi, lanes, behind, x, 8), xi);
-    const __m512d by = _mm512_sub_pd(_mm512_mask_i32gather_pd(yi, lanes, behind, y, 8), yi);
+    const __m256i kf8 = _mm256_maskz_loadu_epi32(lanes, kf + i);
+    const __m256i kb8 = _mm256_maskz_loadu_epi32(lanes, kb + i);
+    __m512d fx, fy, bx, by;
+    if (near) {
+      // Lane l's ahead end i + l + K_f is value l + K_f - k_min of the sixteen from i + k_min,
+      // its behind end i + l - K_b value l - K_b + k_min + 8 of those from i - k_min - 8 (the
+      // lanes past last read what they like and store nothing).
+      const __m512i ahead =
+          _mm512_sub_epi64(_mm512_add_epi64(ramp64, _mm512_cvtepi32_epi64(kf8)), k_low);
+      const __m512i behind =
+          _mm512_add_epi64(_mm512_sub_epi64(ramp64, _mm512_cvtepi32_epi64(kb8)), k_high);
+      const double *xa = x + i + k_min, *ya = y + i + k_min;
+      const double *xb = x + i - k_min - 8, *yb = y + i - k_min - 8;
+      fx = _mm512_sub_pd(
+          _mm512_permutex2var_pd(_mm512_loadu_pd(xa), ahead, _mm512_loadu_pd(xa + 8)), xi);
+      fy = _mm512_sub_pd(
+          _mm512_permutex2var_pd(_mm512_loadu_pd(ya), ahead, _mm512_loadu_pd(ya + 8)), yi);
+      bx = _mm512_sub_pd(
+          _mm512_permutex2var_pd(_mm512_loadu_pd(xb), behind, _mm512_loadu_pd(xb + 8)), xi);
+      by = _mm512_sub_pd(
+          _mm512_permutex2var_pd(_mm512_loadu_pd(yb), behind, _mm512_loadu_pd(yb + 8)), yi);
+    } else {
+      const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(i), ramp);
+      const __m256i ahead = _mm256_add_epi32(at, kf8);
+      const __m256i behind = _mm256_sub_epi32(at, kb8);
+      fx = _mm512_sub_pd(_mm512_mask_i32gather_pd(xi, lanes, ahead, x, 8), xi);
+      fy = _mm512_sub_pd(_mm512_mask_i32gather_pd(yi, lanes, ahead, y, 8), yi);
+      bx = _mm512_sub_pd(_mm512_mask_i32gather_pd(xi, lanes, behind, x, 8), xi);
+      by = _mm512_sub_pd(_mm512_mask_i32gather_pd(yi, lanes, behind, y, 8), yi);
+    }
     const __m512d f2 = _mm512_add_pd(_mm512_mul_pd(fx, fx), _mm512_mul_pd(fy, fy));
     const __m512d b2 = _mm512_add_pd(_mm512_mul_pd(bx, bx), _mm512_mul_pd(by, by));
     const __mmask8 defined =
@@ -422,7 +451,9 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
         allowances_avx512(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
         supports_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
                         ws.excess_b.data(), c, kf, kb);
-        kappa_avx512(x, y, first, last, kf, kb, out.kappa.data());
+        // Every K_f, K_b of first..last lies in k_min..k_max (eq. 1's windows, all in the cluster).
+        const bool near = c.k_min <= c.k_max && c.k_max - c.k_min <= 8;
+        kappa_avx512(x, y, first, last, kf, kb, near, c.k_min, out.kappa.data());
       } else {
         allowances_avx2(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
         supports_avx2(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),

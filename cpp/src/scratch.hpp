@@ -161,8 +161,9 @@ struct SegmentationScratch {
 constexpr std::size_t kReservedReadings = 16384;
 
 /// Readable values adaptive_curvature keeps before and after a scan's readings in its buffers
-/// (its vector kernel loads eight windows at once, some past a cluster's end).
-constexpr std::size_t kCurvaturePad = 8;
+/// (its vector kernels load eight windows at once, some past a cluster's end, and kappa_avx512
+/// the sixteen readings from k_min past a block of eight).
+constexpr std::size_t kCurvaturePad = 16;
 /// Values of room past a scan's readings in estimate_noise's per-reading buffers (deviation,
 /// deviation_bin, deviation_r2): its vector kernel stores eight values at a time whole.
 constexpr std::size_t kDeviationSlack = 8;
