@@ -232,6 +232,30 @@ LAYERSCAN_AVX512 void allowances_avx512(const double* x, const double* y, const 
   }
 }
 
+/// The n readings' coordinates (xy interleaved) split into xs and ys, and the step from each
+/// reading to the next, |p_j - p_(j-1)| as Eigen's norm computes it (the same bits), in step[j]
+/// for j >= 1: eight readings at a time.
+LAYERSCAN_AVX512 void split_and_steps_avx512(const double* xy, int n, double* xs, double* ys,
+                                             double* step) {
+  for (int j = 0; j < n; j += 8) {
+    const int m = std::min(8, n - j);
+    __m512d x, y;
+    load_points_avx512(xy, j, m, x, y);
+    _mm512_mask_storeu_pd(xs + j, first_lanes(m), x);
+    _mm512_mask_storeu_pd(ys + j, first_lanes(m), y);
+  }
+  for (int j = 1; j < n; j += 8) {
+    const __mmask8 lanes = first_lanes(n - j);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, xs + j),
+                                     _mm512_maskz_loadu_pd(lanes, xs + j - 1));
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, ys + j),
+                                     _mm512_maskz_loadu_pd(lanes, ys + j - 1));
+    _mm512_mask_storeu_pd(
+        step + j, lanes,
+        _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy))));
+  }
+}
+
 /// polynomial_bearing(x, y) for eight pairs (the same operations in the same order).
 LAYERSCAN_AVX512 inline __m512d polynomial_bearing_avx512(__m512d x, __m512d y) {
   const __m512d sign_mask = _mm512_set1_pd(-0.0);
@@ -314,6 +338,25 @@ LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, 
   }
 }
 LAYERSCAN_AVX512_KERNELS_END
+
+/// split_and_steps_avx512 four readings at a time (xs, ys and step padded: whole stores).
+LAYERSCAN_AVX2 void split_and_steps_avx2(const double* xy, int n, double* xs, double* ys,
+                                         double* step) {
+  int j = 0;
+  for (; j + 4 <= n; j += 4) {
+    __m256d x, y;
+    load_points_avx2(xy, j, x, y);
+    _mm256_storeu_pd(xs + j, x);
+    _mm256_storeu_pd(ys + j, y);
+  }
+  for (; j < n; ++j) xs[j] = xy[2 * j], ys[j] = xy[2 * j + 1];
+  for (j = 1; j < n; j += 4) {  // the last vector's lanes past n write the pad
+    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(xs + j), _mm256_loadu_pd(xs + j - 1));
+    const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(ys + j), _mm256_loadu_pd(ys + j - 1));
+    _mm256_storeu_pd(step + j,
+                     _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy))));
+  }
+}
 
 /// allowances_avx512 four readings at a time (x, y, arc padded: plain loads; masked stores,
 /// slow on some processors, only in the last vector).
@@ -422,13 +465,19 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
     return v.data() + pad;
   };
   double* arc = padded(ws.arc);
+  bool steps_in_arc = false;  // arc[j] holds |p_j - p_(j-1)|, to be summed per cluster
 #if LAYERSCAN_HAS_AVX512_CLONES
   const bool vector_kernel = has_avx2();
-  if (vector_kernel) {
+  if (vector_kernel && n > 0) {
     double* const xs = padded(ws.xs);
     double* const ys = padded(ws.ys);
-    const double* const xy = p.empty() ? nullptr : p[0].data();
-    for (std::size_t j = 0; j < n; ++j) xs[j] = xy[2 * j], ys[j] = xy[2 * j + 1];
+    if (has_avx512())
+      split_and_steps_avx512(p[0].data(), static_cast<int>(n), xs, ys, arc);
+    else
+      split_and_steps_avx2(p[0].data(), static_cast<int>(n), xs, ys, arc);
+    // The AVX2 kernel's last vector wrote into the pad after the readings: zeros again.
+    std::fill_n(arc + n, pad, 0.0);
+    steps_in_arc = true;
   }
 #endif
   ws.excess_f.resize(n);
@@ -436,7 +485,10 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
   for (const auto& cl : clusters) {
     if (cl.size() < c.min_cluster_size) continue;
     arc[cl.first] = 0;
-    for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] = arc[j - 1] + (p[j] - p[j - 1]).norm();
+    if (steps_in_arc)
+      for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] += arc[j - 1];
+    else
+      for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] = arc[j - 1] + (p[j] - p[j - 1]).norm();
     // Readings nearer a cluster end than k_min have too little support on one side: kappa stays
     // undefined there rather than amplifying noise.
     const int first = cl.first + c.k_min, last = cl.last - c.k_min;
