@@ -59,9 +59,10 @@ set_source_files_properties(src/depth_projection.cpp src/cloud_projection.cpp PR
 # The cloud kernel's AVX-512 build must compute the ranges as the scalar ScanBinner does (the
 # reference path compares them bit for bit): no fused multiply-adds there.
 # Likewise the vector kernels of eqs. 1-3 (curvature.cpp), of the noise estimate
-# (range_noise.cpp) and of the breakpoint detector: the same supports, kappa, deviations and
-# jumps as their scalar loops.
-set_property(SOURCE src/cloud_projection.cpp src/curvature.cpp src/range_noise.cpp src/breakpoints.cpp APPEND
+# (range_noise.cpp), of the breakpoint detector and of the interlaced sweeps' offsets: the same
+# supports, kappa, deviations, jumps and mended ranges as their scalar loops.
+set_property(SOURCE src/cloud_projection.cpp src/curvature.cpp src/range_noise.cpp src/breakpoints.cpp
+             src/interlaced_sweeps.cpp APPEND
              PROPERTY COMPILE_OPTIONS "$<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>")
 # The circle fit's sums over the points vectorise as reductions (omp simd, no OpenMP runtime).
 # Clang reports an omp simd loop it leaves scalar (as it does under the sanitizers of the fuzz

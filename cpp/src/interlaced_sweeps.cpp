@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cpu_features.hpp"
+
 namespace layerscan {
 
 namespace {
@@ -120,6 +122,32 @@ void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int swe
   }
 }
 
+#if LAYERSCAN_HAS_AVX512_CLONES
+// deinterlace_n<2> compiled for the vector levels, its loops over readings vectorised by the
+// compiler four or eight wide (no fused multiply-adds in this file: the same bits).
+LAYERSCAN_AVX512 __attribute__((flatten)) void deinterlace_two_avx512(
+    const float* r, const std::vector<Cluster>& clusters, const ExtractorConfig& config,
+    double* offsets, double* dev, float* out) {
+  deinterlace_n<2>(r, clusters, 2, config, offsets, dev, out);
+}
+
+LAYERSCAN_AVX2 __attribute__((flatten)) void deinterlace_two_avx2(
+    const float* r, const std::vector<Cluster>& clusters, const ExtractorConfig& config,
+    double* offsets, double* dev, float* out) {
+  deinterlace_n<2>(r, clusters, 2, config, offsets, dev, out);
+}
+#endif
+
+/// deinterlace_n<2> at the machine's vector level.
+void deinterlace_two(const float* r, const std::vector<Cluster>& clusters,
+                     const ExtractorConfig& config, double* offsets, double* dev, float* out) {
+#if LAYERSCAN_HAS_AVX512_CLONES
+  if (has_avx512()) return deinterlace_two_avx512(r, clusters, config, offsets, dev, out);
+  if (has_avx2()) return deinterlace_two_avx2(r, clusters, config, offsets, dev, out);
+#endif
+  deinterlace_n<2>(r, clusters, 2, config, offsets, dev, out);
+}
+
 }  // namespace
 
 void deinterlace(const Scan& scan, const std::vector<Cluster>& clusters, int sweeps,
@@ -139,7 +167,7 @@ void deinterlace(const Scan& scan, const std::vector<Cluster>& clusters, int swe
   // ever grown).
   if (offsets.size() < scan.ranges.size() + 1) offsets.resize(scan.ranges.size() + 1);
   if (n == 2)
-    deinterlace_n<2>(r, clusters, n, config, offsets.data(), deviations.data(), o);
+    deinterlace_two(r, clusters, config, offsets.data(), deviations.data(), o);
   else if (n > 2)
     deinterlace_n<0>(r, clusters, n, config, offsets.data(), deviations.data(), o);
 }
