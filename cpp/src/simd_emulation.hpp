@@ -159,6 +159,14 @@ inline simde__m256i emulated_mm512_cvttpd_epi32(simde__m512d a) {
   }
   return simde_mm256_loadu_si256(y);
 }
+// VPMOVSXDQ: each 32-bit lane sign-extended to 64 bits.
+inline simde__m512i emulated_mm512_cvtepi32_epi64(simde__m256i a) {
+  std::int32_t x[8];
+  std::int64_t y[8];
+  simde_mm256_storeu_si256(x, a);
+  for (int i = 0; i < 8; ++i) y[i] = x[i];
+  return simde_mm512_loadu_si512(y);
+}
 inline simde__m512d emulated_mm512_mask_i32gather_pd(simde__m512d src, simde__mmask8 k,
                                                      simde__m256i index, const void* base,
                                                      int scale) {
@@ -276,6 +284,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm256_xor_pd simde_mm256_xor_pd
 #define _mm512_abs_pd simde_mm512_abs_pd
 #define _mm512_add_epi32 simde_mm512_add_epi32
+#define _mm512_add_epi64 simde_mm512_add_epi64
 #define _mm512_add_pd simde_mm512_add_pd
 #define _mm512_and_pd simde_mm512_and_pd
 #define _mm512_castpd_si512 simde_mm512_castpd_si512
@@ -283,6 +292,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm512_castsi256_si512 simde_mm512_castsi256_si512
 #define _mm512_cmp_pd_mask simde_mm512_cmp_pd_mask
 #define _mm512_cmplt_epu32_mask emulated_mm512_cmplt_epu32_mask
+#define _mm512_cvtepi32_epi64 emulated_mm512_cvtepi32_epi64
 #define _mm512_cvtps_pd emulated_mm512_cvtps_pd
 #define _mm512_cvttpd_epi32 emulated_mm512_cvttpd_epi32
 #define _mm512_div_pd simde_mm512_div_pd
@@ -319,6 +329,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm512_permutexvar_ps simde_mm512_permutexvar_ps
 #define _mm512_reduce_add_pd emulated_mm512_reduce_add_pd
 #define _mm512_set1_epi32 simde_mm512_set1_epi32
+#define _mm512_set1_epi64 simde_mm512_set1_epi64
 #define _mm512_set1_pd simde_mm512_set1_pd
 #define _mm512_set_epi64 simde_mm512_set_epi64
 #define _mm512_set_pd simde_mm512_set_pd
@@ -326,6 +337,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm512_setzero_si512 simde_mm512_setzero_si512
 #define _mm512_sqrt_pd simde_mm512_sqrt_pd
 #define _mm512_storeu_pd simde_mm512_storeu_pd
+#define _mm512_sub_epi64 simde_mm512_sub_epi64
 #define _mm512_sub_pd simde_mm512_sub_pd
 #define _mm512_test_epi64_mask simde_mm512_test_epi64_mask
 #define _mm512_undefined_pd emulated_mm512_undefined_pd
