@@ -190,6 +190,70 @@ inline void supports_vector(const double* x, const double* y, const double* arc,
   }
 }
 
+/// Eq. 1's test of window w from the eight readings i .. i + 7 toward step (their coordinates,
+/// length along the scan and allowance in xi, yi, ai, excess): the failing ones as lane bits.
+LAYERSCAN_AVX512 inline __mmask8 windows_fail_avx512(const double* x, const double* y,
+                                                     const double* arc, int i, int w, int step,
+                                                     __m512d xi, __m512d yi, __m512d ai,
+                                                     __m512d excess, double u_k) {
+  const int at = i + step * w;
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + at), xi);
+  const __m512d dy = _mm512_sub_pd(_mm512_loadu_pd(y + at), yi);
+  const __m512d chord2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+  const __m512d aj = _mm512_loadu_pd(arc + at);
+  const __m512d along = step > 0 ? _mm512_sub_pd(aj, ai) : _mm512_sub_pd(ai, aj);
+  const __m512d bound = _mm512_sub_pd(_mm512_sub_pd(along, _mm512_set1_pd(u_k)),
+                                      _mm512_mul_pd(_mm512_set1_pd(w), excess));
+  const __mmask8 negative = _mm512_cmp_pd_mask(bound, zero, _CMP_LT_OQ);
+  const __mmask8 pass =
+      (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
+      (~negative & _mm512_cmp_pd_mask(chord2, _mm512_mul_pd(bound, bound), _CMP_GT_OQ));
+  return static_cast<__mmask8>(~pass);
+}
+
+/// supports_vector's one-vector case (k_max - k_min <= 8) with the loops the other way round:
+/// eight readings in the lanes, the windows k_min + 1 .. k_max tested one after the other for
+/// all of them (each reading's and window's test computed as Avx512Windows::failing computes
+/// it: the same K), K = the first failing window less one, or the reading's last window.
+/// Window w is a lane's while w <= k_max and w <= its room in the cluster on that side.
+LAYERSCAN_AVX512 void supports_by_window_avx512(const double* x, const double* y, const double* arc,
+                                                int first, int last, int cl_first, int cl_last,
+                                                const double* excess_f, const double* excess_b,
+                                                const ExtractorConfig& c, int* kf, int* kb) {
+  const __m256i ramp = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m256i k_max = _mm256_set1_epi32(c.k_max);
+  for (int i = first; i <= last; i += 8) {
+    const __mmask8 lanes = first_lanes(last - i + 1);
+    const __m512d xi = _mm512_loadu_pd(x + i), yi = _mm512_loadu_pd(y + i);
+    const __m512d ai = _mm512_loadu_pd(arc + i);
+    const __m512d ef = _mm512_maskz_loadu_pd(lanes, excess_f + i),  // (not padded)
+        eb = _mm512_maskz_loadu_pd(lanes, excess_b + i);
+    const __m256i at = _mm256_add_epi32(_mm256_set1_epi32(i), ramp);
+    // Each lane's last window: k_max, or its room in the cluster.
+    __m256i k_f = _mm256_min_epi32(k_max, _mm256_sub_epi32(_mm256_set1_epi32(cl_last), at));
+    __m256i k_b = _mm256_min_epi32(k_max, _mm256_sub_epi32(at, _mm256_set1_epi32(cl_first)));
+    __mmask8 open_f = lanes, open_b = lanes;  // no window failed yet
+    for (int w = c.k_min + 1; w <= c.k_max && (open_f | open_b); ++w) {
+      // Lane l has window w forward while i + l + w <= cl_last, backward while i + l - w >=
+      // cl_first.
+      open_f &= first_lanes(cl_last - i - w + 1);
+      open_b &= static_cast<__mmask8>(~first_lanes(cl_first + w - i));
+      const __mmask8 fail_f =
+          open_f & windows_fail_avx512(x, y, arc, i, w, +1, xi, yi, ai, ef, c.u_k);
+      const __mmask8 fail_b =
+          open_b & windows_fail_avx512(x, y, arc, i, w, -1, xi, yi, ai, eb, c.u_k);
+      const __m256i k = _mm256_set1_epi32(w - 1);
+      k_f = _mm256_mask_mov_epi32(k_f, fail_f, k);
+      k_b = _mm256_mask_mov_epi32(k_b, fail_b, k);
+      open_f &= static_cast<__mmask8>(~fail_f);
+      open_b &= static_cast<__mmask8>(~fail_b);
+    }
+    _mm256_mask_storeu_epi32(kf + i, lanes, k_f);
+    _mm256_mask_storeu_epi32(kb + i, lanes, k_b);
+  }
+}
+
 LAYERSCAN_AVX512 __attribute__((flatten)) void supports_avx512(
     const double* x, const double* y, const double* arc, int first, int last, int cl_first,
     int cl_last, const double* excess_f, const double* excess_b, const ExtractorConfig& c, int* kf,
@@ -501,10 +565,14 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
       const double* y = ws.ys.data() + pad;
       if (has_avx512()) {
         allowances_avx512(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
-        supports_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
-                        ws.excess_b.data(), c, kf, kb);
         // Every K_f, K_b of first..last lies in k_min..k_max (eq. 1's windows, all in the cluster).
         const bool near = c.k_min <= c.k_max && c.k_max - c.k_min <= 8;
+        if (near)
+          supports_by_window_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
+                                    ws.excess_b.data(), c, kf, kb);
+        else
+          supports_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
+                          ws.excess_b.data(), c, kf, kb);
         kappa_avx512(x, y, first, last, kf, kb, near, c.k_min, out.kappa.data());
       } else {
         allowances_avx2(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());

@@ -84,6 +84,9 @@ inline simde__m512d emulated_mm512_maskz_loadu_pd(simde__mmask8 k, const void* p
 inline simde__m512 emulated_mm512_maskz_loadu_ps(simde__mmask16 k, const void* p) {
   return layerscan::emulated::maskz_loadu<simde__m512, float>(k, p);
 }
+inline void emulated_mm256_mask_storeu_epi32(void* p, simde__mmask8 k, simde__m256i a) {
+  layerscan::emulated::mask_storeu<std::int32_t>(p, k, a);
+}
 inline void emulated_mm512_mask_storeu_pd(void* p, simde__mmask8 k, simde__m512d a) {
   layerscan::emulated::mask_storeu<double>(p, k, a);
 }
@@ -242,6 +245,8 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm256_loadu_ps simde_mm256_loadu_ps
 #define _mm256_loadu_si256 simde_mm256_loadu_si256
 #define _mm256_mask_i32gather_pd simde_mm256_mask_i32gather_pd
+#define _mm256_mask_mov_epi32 simde_mm256_mask_mov_epi32
+#define _mm256_mask_storeu_epi32 emulated_mm256_mask_storeu_epi32
 #define _mm256_maskload_pd emulated_mm256_maskload_pd
 #define _mm256_maskstore_pd emulated_mm256_maskstore_pd
 #define _mm256_maskz_compress_epi32 simde_mm256_maskz_compress_epi32
@@ -249,6 +254,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm256_maskz_loadu_ps emulated_mm256_maskz_loadu_ps
 #define _mm256_max_pd simde_mm256_max_pd
 #define _mm256_max_ps simde_mm256_max_ps
+#define _mm256_min_epi32 simde_mm256_min_epi32
 #define _mm256_min_pd simde_mm256_min_pd
 #define _mm256_min_ps simde_mm256_min_ps
 #define _mm256_movemask_epi8 simde_mm256_movemask_epi8
