@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
 
 namespace layerscan {
@@ -53,7 +54,16 @@ inline void take_offsets(const float* r, int from, int to, int n, const double* 
 /// deinterlace for n sweeps, N of them where N > 0 (the compiler then unrolls the few loops
 /// over sweeps: 2 is the common case), else `sweeps`. dev: room for a deviation per reading;
 /// offsets: room for n + 1 values per block of n * kReadingsPerSweep readings.
+/// take_offsets as a policy of deinterlace_n.
 template <int N>
+struct TakeOffsets {
+  static void apply(const float* r, int from, int to, int n, const double* base,
+                    const double* slope, float* out) {
+    take_offsets<N>(r, from, to, n, base, slope, out);
+  }
+};
+
+template <int N, typename Take = TakeOffsets<N>>
 void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int sweeps,
                    const ExtractorConfig& config, double* offsets, double* dev, float* out) {
   const int n = N > 0 ? N : sweeps;
@@ -103,7 +113,7 @@ void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int swe
     // base o[s + 1] with slope 0).
     const double* first = offsets;
     int from = std::min(static_cast<int>(first[0]), cl.last);  // centres lie at j or j + 0.5
-    take_offsets<N>(r, cl.first, from, n, first + 1, zero, out);
+    Take::apply(r, cl.first, from, n, first + 1, zero, out);
     ++from;
     double base[kMostSweeps], slope[kMostSweeps];  // a sweep's offset: base + slope j
     for (int x = 0; x + 1 < blocks; ++x) {
@@ -115,20 +125,43 @@ void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int swe
         slope[k] = (oy[k + 1] - ox[k + 1]) * scale;
         base[k] = ox[k + 1] - ox[0] * slope[k];
       }
-      take_offsets<N>(r, from, to, n, base, slope, out);
+      Take::apply(r, from, to, n, base, slope, out);
       from = to + 1;
     }
-    take_offsets<N>(r, from, cl.last, n, offsets + (blocks - 1) * stride + 1, zero, out);
+    Take::apply(r, from, cl.last, n, offsets + (blocks - 1) * stride + 1, zero, out);
   }
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
+LAYERSCAN_AVX512_KERNELS_BEGIN
+/// take_offsets<2> eight readings at a time (the same operations: the same bits): the two
+/// sweeps' offsets alternate in the lanes, from's sweep first.
+struct TakeTwoOffsetsAvx512 {
+  LAYERSCAN_AVX512 static void apply(const float* r, int from, int to, int, const double* base,
+                                     const double* slope, float* out) {
+    const int s = from % 2, t = 1 - s;
+    const __m512d b =
+        _mm512_set_pd(base[t], base[s], base[t], base[s], base[t], base[s], base[t], base[s]);
+    const __m512d m = _mm512_set_pd(slope[t], slope[s], slope[t], slope[s], slope[t], slope[s],
+                                    slope[t], slope[s]);
+    const __m512d ramp = _mm512_set_pd(7, 6, 5, 4, 3, 2, 1, 0);
+    for (int j = from; j <= to; j += 8) {
+      const __mmask8 lanes = first_lanes(to - j + 1);
+      const __m512d rj = _mm512_cvtps_pd(_mm256_maskz_loadu_ps(lanes, r + j));
+      const __m512d at = _mm512_add_pd(_mm512_set1_pd(j), ramp);
+      const __m512d offset = _mm512_add_pd(b, _mm512_mul_pd(m, at));
+      _mm256_mask_storeu_ps(out + j, lanes, _mm512_cvtpd_ps(_mm512_sub_pd(rj, offset)));
+    }
+  }
+};
+LAYERSCAN_AVX512_KERNELS_END
+
 // deinterlace_n<2> compiled for the vector levels, its loops over readings vectorised by the
 // compiler four or eight wide (no fused multiply-adds in this file: the same bits).
 LAYERSCAN_AVX512 __attribute__((flatten)) void deinterlace_two_avx512(
     const float* r, const std::vector<Cluster>& clusters, const ExtractorConfig& config,
     double* offsets, double* dev, float* out) {
-  deinterlace_n<2>(r, clusters, 2, config, offsets, dev, out);
+  deinterlace_n<2, TakeTwoOffsetsAvx512>(r, clusters, 2, config, offsets, dev, out);
 }
 
 LAYERSCAN_AVX2 __attribute__((flatten)) void deinterlace_two_avx2(

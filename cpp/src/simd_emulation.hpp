@@ -87,6 +87,9 @@ inline simde__m512 emulated_mm512_maskz_loadu_ps(simde__mmask16 k, const void* p
 inline void emulated_mm256_mask_storeu_epi32(void* p, simde__mmask8 k, simde__m256i a) {
   layerscan::emulated::mask_storeu<std::int32_t>(p, k, a);
 }
+inline void emulated_mm256_mask_storeu_ps(void* p, simde__mmask8 k, simde__m256 a) {
+  layerscan::emulated::mask_storeu<float>(p, k, a);
+}
 inline void emulated_mm512_mask_storeu_pd(void* p, simde__mmask8 k, simde__m512d a) {
   layerscan::emulated::mask_storeu<double>(p, k, a);
 }
@@ -161,6 +164,14 @@ inline simde__m256i emulated_mm512_cvttpd_epi32(simde__m512d a) {
                                                      : std::numeric_limits<std::int32_t>::min();
   }
   return simde_mm256_loadu_si256(y);
+}
+// VCVTPD2PS: each lane rounded to float (to nearest, as MXCSR has it by default).
+inline simde__m256 emulated_mm512_cvtpd_ps(simde__m512d a) {
+  double x[8];
+  float y[8];
+  simde_mm512_storeu_pd(x, a);
+  for (int i = 0; i < 8; ++i) y[i] = static_cast<float>(x[i]);
+  return simde_mm256_loadu_ps(y);
 }
 // VPMOVSXDQ: each 32-bit lane sign-extended to 64 bits.
 inline simde__m512i emulated_mm512_cvtepi32_epi64(simde__m256i a) {
@@ -247,6 +258,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm256_mask_i32gather_pd simde_mm256_mask_i32gather_pd
 #define _mm256_mask_mov_epi32 simde_mm256_mask_mov_epi32
 #define _mm256_mask_storeu_epi32 emulated_mm256_mask_storeu_epi32
+#define _mm256_mask_storeu_ps emulated_mm256_mask_storeu_ps
 #define _mm256_maskload_pd emulated_mm256_maskload_pd
 #define _mm256_maskstore_pd emulated_mm256_maskstore_pd
 #define _mm256_maskz_compress_epi32 simde_mm256_maskz_compress_epi32
@@ -299,6 +311,7 @@ inline simde__m512d emulated_mm512_undefined_pd() {
 #define _mm512_cmp_pd_mask simde_mm512_cmp_pd_mask
 #define _mm512_cmplt_epu32_mask emulated_mm512_cmplt_epu32_mask
 #define _mm512_cvtepi32_epi64 emulated_mm512_cvtepi32_epi64
+#define _mm512_cvtpd_ps emulated_mm512_cvtpd_ps
 #define _mm512_cvtps_pd emulated_mm512_cvtps_pd
 #define _mm512_cvttpd_epi32 emulated_mm512_cvttpd_epi32
 #define _mm512_div_pd simde_mm512_div_pd
