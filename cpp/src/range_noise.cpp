@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <utility>
 
 #include "avx2_kernels.hpp"
@@ -313,6 +314,71 @@ struct ScalarSelect {
   }
 };
 
+#if LAYERSCAN_HAS_AVX512_CLONES
+/// For each 4-bit mask, the 32-bit lane pairs that pack its set lanes of four doubles to the
+/// front, in order (the rest 0): VPERMD's indices for a compress that AVX2 lacks.
+struct PackFour {
+  alignas(32) std::int32_t lanes[16][8];
+};
+constexpr PackFour make_pack_four() {
+  PackFour t{};
+  for (int m = 0; m < 16; ++m)
+    for (int l = 0, o = 0; l < 4; ++l)
+      if (m >> l & 1) t.lanes[m][2 * o] = 2 * l, t.lanes[m][2 * o + 1] = 2 * l + 1, ++o;
+  return t;
+}
+constexpr PackFour kPackFour = make_pack_four();
+
+/// kth_smallest_with's two steps four values at a time: each pass packs the values below and
+/// above the pivot (kPackFour) and stores all four lanes at the cursors, which move by the
+/// count (a pass writes at most as far as it has read: in the buffers' bounds); the last
+/// sixteen values counted against all of them at once.
+struct Avx2Select {
+  LAYERSCAN_AVX2 static __m256d pack(__m256d v, int mask) {
+    const __m256i order =
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kPackFour.lanes[mask]));
+    return _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(v), order));
+  }
+  LAYERSCAN_AVX2 static void partition(const double* in, int n, double pivot, double* below,
+                                       double* above, int& lo, int& hi) {
+    const __m256d p = _mm256_set1_pd(pivot);
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+      const __m256d v = _mm256_loadu_pd(in + i);
+      const int less = _mm256_movemask_pd(_mm256_cmp_pd(v, p, _CMP_LT_OQ));
+      const int more = _mm256_movemask_pd(_mm256_cmp_pd(v, p, _CMP_GT_OQ));
+      _mm256_storeu_pd(below + lo, pack(v, less));
+      _mm256_storeu_pd(above + hi, pack(v, more));
+      lo += __builtin_popcount(static_cast<unsigned>(less));
+      hi += __builtin_popcount(static_cast<unsigned>(more));
+    }
+    ScalarSelect::partition(in + i, n - i, pivot, below, above, lo, hi);
+  }
+  /// How many of the sixteen lanes of v0..v3 compare to x by Predicate.
+  template <int Predicate>
+  LAYERSCAN_AVX2 static int count(__m256d v0, __m256d v1, __m256d v2, __m256d v3, __m256d x) {
+    return __builtin_popcount(
+        static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(v0, x, Predicate)) |
+                              _mm256_movemask_pd(_mm256_cmp_pd(v1, x, Predicate)) << 4 |
+                              _mm256_movemask_pd(_mm256_cmp_pd(v2, x, Predicate)) << 8 |
+                              _mm256_movemask_pd(_mm256_cmp_pd(v3, x, Predicate)) << 12));
+  }
+  LAYERSCAN_AVX2 static double rank(const double* in, int n, int k) {
+    alignas(32) double v[16];  // lanes past n are NaN: no comparison counts them
+    for (int j = 0; j < 16; ++j) v[j] = j < n ? in[j] : std::numeric_limits<double>::quiet_NaN();
+    const __m256d v0 = _mm256_loadu_pd(v), v1 = _mm256_loadu_pd(v + 4), v2 = _mm256_loadu_pd(v + 8),
+                  v3 = _mm256_loadu_pd(v + 12);
+    for (int i = 0; i < n; ++i) {
+      const __m256d x = _mm256_set1_pd(in[i]);
+      const int below = count<_CMP_LT_OQ>(v0, v1, v2, v3, x);
+      const int at_or_below = count<_CMP_LE_OQ>(v0, v1, v2, v3, x);
+      if (below <= k && k < at_or_below) return in[i];
+    }
+    return in[k];  // not reached for finite values
+  }
+};
+#endif
+
 /// The k-th smallest of values[0..n) (values finite), by quickselect with three-way partitions
 /// (Select::partition puts the values below and above the pivot into the two buffers the pass
 /// does not read: a, b, c hold n values each, a the input, all three overwritten), the last
@@ -351,7 +417,7 @@ LAYERSCAN_AVX512 __attribute__((flatten)) double kth_smallest_avx512(double* a, 
 
 LAYERSCAN_AVX2 __attribute__((flatten)) double kth_smallest_avx2(double* a, double* b, double* c,
                                                                  int n, int k) {
-  return kth_smallest_with<ScalarSelect>(a, b, c, n, k);
+  return kth_smallest_with<Avx2Select>(a, b, c, n, k);
 }
 #endif
 
