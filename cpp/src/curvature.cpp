@@ -136,11 +136,26 @@ struct Avx2Windows {
   }
 };
 
-/// first_short_chord's windows eight at a time.
+/// first_short_chord's block skip: true when window `end` from reading i toward step has the
+/// scan exceed its chord by less than `tolerance` less a nanometre (for rounding), so that
+/// every window up to it whose tolerance is `tolerance` or more passes eq. 1's test (the excess
+/// never shrinks as the window grows).
+inline bool passes_up_to(const double* x, const double* y, const double* arc, int i, int end,
+                         int step, double tolerance) {
+  const int j = i + step * end;
+  const double dx = x[j] - x[i], dy = y[j] - y[i];
+  const double bound = std::abs(arc[j] - arc[i]) - (tolerance - 1e-9);
+  return bound < 0 || dx * dx + dy * dy > bound * bound;
+}
+
+/// first_short_chord's windows eight at a time, a block of them skipped when its last window
+/// passes with its first one's tolerance (first_short_chord's block skip).
 template <typename Windows>
 inline int first_short_chord_vector(const double* x, const double* y, const double* arc, int i,
                                     int k_min, int k_max, int step, double u_k, double excess) {
   for (int w0 = k_min + 1; w0 <= k_max; w0 += 8) {
+    const int end = std::min(w0 + 7, k_max);
+    if (end - w0 + 1 > 2 && passes_up_to(x, y, arc, i, end, step, u_k + w0 * excess)) continue;
     const unsigned fail =
         Windows::failing(x, y, arc, i, w0, std::min(8, k_max - w0 + 1), step, u_k, excess);
     if (fail) {
@@ -171,12 +186,25 @@ inline void supports_vector(const double* x, const double* y, const double* arc,
                             int last, int cl_first, int cl_last, const double* excess_f,
                             const double* excess_b, const ExtractorConfig& c, int* kf, int* kb) {
   if (c.k_min <= c.k_max && c.k_max - c.k_min <= 8) {
+    // first_short_chord's block skip over all the windows, where a reading's last window is
+    // k_max: the scan exceeding the chord there by less than the first window's tolerance
+    // (less a nanometre for rounding), every window passes (the excess never shrinks as the
+    // window grows, the tolerance never does either), K = k_max without the vector test.
+    const bool skips = c.k_max - c.k_min > 2;
+    auto passes_all = [&](int i, int step, double excess) {
+      return passes_up_to(x, y, arc, i, c.k_max, step, c.u_k + (c.k_min + 1) * excess);
+    };
     // Readings first..last have k_min readings at least on both sides in their cluster.
     for (int i = first; i <= last; ++i) {
-      kf[i] = one_vector_chord<Windows>(x, y, arc, i, c.k_min, std::min(c.k_max, cl_last - i), +1,
-                                        c.u_k, excess_f[i]);
-      kb[i] = one_vector_chord<Windows>(x, y, arc, i, c.k_min, std::min(c.k_max, i - cl_first), -1,
-                                        c.u_k, excess_b[i]);
+      kf[i] = skips && cl_last - i >= c.k_max && passes_all(i, +1, excess_f[i])
+                  ? c.k_max
+                  : one_vector_chord<Windows>(x, y, arc, i, c.k_min, std::min(c.k_max, cl_last - i),
+                                              +1, c.u_k, excess_f[i]);
+      kb[i] =
+          skips && i - cl_first >= c.k_max && passes_all(i, -1, excess_b[i])
+              ? c.k_max
+              : one_vector_chord<Windows>(x, y, arc, i, c.k_min, std::min(c.k_max, i - cl_first),
+                                          -1, c.u_k, excess_b[i]);
     }
     return;
   }
@@ -191,11 +219,12 @@ inline void supports_vector(const double* x, const double* y, const double* arc,
 }
 
 /// Eq. 1's test of window w from the eight readings i .. i + 7 toward step (their coordinates,
-/// length along the scan and allowance in xi, yi, ai, excess): the failing ones as lane bits.
+/// length along the scan and allowance in xi, yi, ai, excess), the tolerance u_k + per excess
+/// (per = w): the failing ones as lane bits.
 LAYERSCAN_AVX512 inline __mmask8 windows_fail_avx512(const double* x, const double* y,
                                                      const double* arc, int i, int w, int step,
                                                      __m512d xi, __m512d yi, __m512d ai,
-                                                     __m512d excess, double u_k) {
+                                                     __m512d excess, double u_k, double per) {
   const int at = i + step * w;
   const __m512d zero = _mm512_setzero_pd();
   const __m512d dx = _mm512_sub_pd(_mm512_loadu_pd(x + at), xi);
@@ -204,7 +233,7 @@ LAYERSCAN_AVX512 inline __mmask8 windows_fail_avx512(const double* x, const doub
   const __m512d aj = _mm512_loadu_pd(arc + at);
   const __m512d along = step > 0 ? _mm512_sub_pd(aj, ai) : _mm512_sub_pd(ai, aj);
   const __m512d bound = _mm512_sub_pd(_mm512_sub_pd(along, _mm512_set1_pd(u_k)),
-                                      _mm512_mul_pd(_mm512_set1_pd(w), excess));
+                                      _mm512_mul_pd(_mm512_set1_pd(per), excess));
   const __mmask8 negative = _mm512_cmp_pd_mask(bound, zero, _CMP_LT_OQ);
   const __mmask8 pass =
       (negative & _mm512_cmp_pd_mask(chord2, zero, _CMP_GE_OQ)) |
@@ -234,15 +263,35 @@ LAYERSCAN_AVX512 void supports_by_window_avx512(const double* x, const double* y
     __m256i k_f = _mm256_min_epi32(k_max, _mm256_sub_epi32(_mm256_set1_epi32(cl_last), at));
     __m256i k_b = _mm256_min_epi32(k_max, _mm256_sub_epi32(at, _mm256_set1_epi32(cl_first)));
     __mmask8 open_f = lanes, open_b = lanes;  // no window failed yet
+    // first_short_chord's block skip over all the windows: a lane whose last window is k_max
+    // and whose scan exceeds the chord there by less than the first window's tolerance (less a
+    // nanometre for rounding) passes every window (the excess never shrinks as the window
+    // grows, the tolerance never does either): K = k_max, its initial value, and no window
+    // test. Straight runs, most of a scan, take two tests a block instead of 2 (k_max - k_min).
+    if (c.k_max - c.k_min > 2) {
+      const int w = c.k_max;
+      const double start = c.u_k - 1e-9;  // first_short_chord's margin
+      const __m512d first = _mm512_set1_pd(c.k_min + 1);
+      const __mmask8 far_f = first_lanes(cl_last - i - w + 1);
+      const __mmask8 far_b = static_cast<__mmask8>(~first_lanes(cl_first + w - i));
+      const __mmask8 skip_f = open_f & far_f &
+                              ~windows_fail_avx512(x, y, arc, i, w, +1, xi, yi, ai,
+                                                   _mm512_mul_pd(first, ef), start, 1.0);
+      const __mmask8 skip_b = open_b & far_b &
+                              ~windows_fail_avx512(x, y, arc, i, w, -1, xi, yi, ai,
+                                                   _mm512_mul_pd(first, eb), start, 1.0);
+      open_f &= static_cast<__mmask8>(~skip_f);
+      open_b &= static_cast<__mmask8>(~skip_b);
+    }
     for (int w = c.k_min + 1; w <= c.k_max && (open_f | open_b); ++w) {
       // Lane l has window w forward while i + l + w <= cl_last, backward while i + l - w >=
       // cl_first.
       open_f &= first_lanes(cl_last - i - w + 1);
       open_b &= static_cast<__mmask8>(~first_lanes(cl_first + w - i));
       const __mmask8 fail_f =
-          open_f & windows_fail_avx512(x, y, arc, i, w, +1, xi, yi, ai, ef, c.u_k);
+          open_f & windows_fail_avx512(x, y, arc, i, w, +1, xi, yi, ai, ef, c.u_k, w);
       const __mmask8 fail_b =
-          open_b & windows_fail_avx512(x, y, arc, i, w, -1, xi, yi, ai, eb, c.u_k);
+          open_b & windows_fail_avx512(x, y, arc, i, w, -1, xi, yi, ai, eb, c.u_k, w);
       const __m256i k = _mm256_set1_epi32(w - 1);
       k_f = _mm256_mask_mov_epi32(k_f, fail_f, k);
       k_b = _mm256_mask_mov_epi32(k_b, fail_b, k);
