@@ -168,9 +168,9 @@ LAYERSCAN_AVX2 std::size_t deviations_avx2(const Eigen::Vector2d* p, int n, int 
 #endif
 
 /// Every cluster's deviations (deviations()) into scratch.deviation, their bins and squared
-/// ranges beside.
-void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Cluster>& clusters,
-                    SegmentationScratch& scratch) {
+/// ranges beside: the first `count` values of each, count returned.
+std::size_t all_deviations(const std::vector<Eigen::Vector2d>& p,
+                           const std::vector<Cluster>& clusters, SegmentationScratch& scratch) {
   auto& values = scratch.deviation;
   auto& bins = scratch.deviation_bin;
   auto& r2 = scratch.deviation_r2;
@@ -194,9 +194,7 @@ void all_deviations(const std::vector<Eigen::Vector2d>& p, const std::vector<Clu
     count = deviations(p.data(), cl.first + 1, cl.last - 1, values.data(), bins.data(), r2.data(),
                        count);
   }
-  values.resize(count);
-  bins.resize(count);
-  r2.resize(count);
+  return count;  // the buffers keep their size: no shrinking and zero-filling from scan to scan
 }
 
 #if LAYERSCAN_HAS_AVX512_CLONES
@@ -251,13 +249,12 @@ void run_starts(const std::int32_t* v, std::size_t n, std::vector<std::size_t>& 
   starts.push_back(n);
 }
 
-/// The deviations and squared ranges grouped by bin (a stable counting sort) into
+/// The first `count` deviations and squared ranges grouped by bin (a stable counting sort) into
 /// scratch.deviation_grouped and deviation_r2_grouped: bin b's are [start[b], start[b + 1]),
 /// start returned. Neighbouring readings mostly share a metre of range, so the counts and
 /// cursors move once per run of one bin, not once per reading.
-std::array<std::size_t, kBins + 1> group_by_metre(SegmentationScratch& scratch) {
+std::array<std::size_t, kBins + 1> group_by_metre(SegmentationScratch& scratch, std::size_t count) {
   const auto& bins = scratch.deviation_bin;
-  const std::size_t count = bins.size();
   // Where a run of one bin starts (and, last, count): found sixteen values at a time under
   // AVX-512, the runs then walked twice without looking at each value again.
   auto& starts = scratch.bin_run_starts;
@@ -269,8 +266,10 @@ std::array<std::size_t, kBins + 1> group_by_metre(SegmentationScratch& scratch) 
   std::array<std::size_t, kBins + 1> start{};
   for_each_run([&](std::size_t b, std::size_t from, std::size_t to) { start[b + 1] += to - from; });
   for (int b = 0; b < kBins; ++b) start[b + 1] += start[b];
-  scratch.deviation_grouped.resize(count);
-  scratch.deviation_r2_grouped.resize(count);
+  if (scratch.deviation_grouped.size() < count) {  // only ever grown
+    scratch.deviation_grouped.resize(count);
+    scratch.deviation_r2_grouped.resize(count);
+  }
   std::array<std::size_t, kBins> next{};
   for (int b = 0; b < kBins; ++b) next[b] = start[b];
   auto copy = [](const std::vector<double>& from_v, std::size_t from, std::size_t to,
@@ -443,8 +442,7 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
   // Per-thread scratch (this runs for every layer of every frame): each deviation with its bin,
   // then grouped by bin, in at most as many values as the scan has readings.
   SegmentationScratch& scratch = segmentation_scratch();
-  all_deviations(p, clusters, scratch);
-  const auto start = group_by_metre(scratch);
+  const auto start = group_by_metre(scratch, all_deviations(p, clusters, scratch));
   auto& grouped = scratch.deviation_grouped;
   const auto& grouped_r2 = scratch.deviation_r2_grouped;
   // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.
