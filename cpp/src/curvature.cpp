@@ -557,6 +557,63 @@ Curvature adaptive_curvature(const std::vector<Eigen::Vector2d>& p,
   return out;
 }
 
+namespace {
+
+#if LAYERSCAN_HAS_AVX512_CLONES
+/// Eqs. 1-3 for the readings first..last of cluster cl by the vector kernels (x, y, arc padded
+/// by kCurvaturePad; arc the length along the cluster).
+void cluster_curvature_vector(const double* x, const double* y, const double* arc, int first,
+                              int last, const Cluster& cl, const ExtractorConfig& c,
+                              SegmentationScratch& ws, Curvature& out) {
+  int* kf = out.k_forward.data();
+  int* kb = out.k_backward.data();
+  double* ef = ws.excess_f.data();
+  double* eb = ws.excess_b.data();
+  if (has_avx512()) {
+    allowances_avx512(x, y, arc, first, last, c, ef, eb);
+    // Every K_f, K_b of first..last lies in k_min..k_max (eq. 1's windows, all in the cluster).
+    const bool near = c.k_min <= c.k_max && c.k_max - c.k_min <= 8;
+    if (near)
+      supports_by_window_avx512(x, y, arc, first, last, cl.first, cl.last, ef, eb, c, kf, kb);
+    else
+      supports_avx512(x, y, arc, first, last, cl.first, cl.last, ef, eb, c, kf, kb);
+    kappa_avx512(x, y, first, last, kf, kb, near, c.k_min, out.kappa.data());
+  } else {
+    allowances_avx2(x, y, arc, first, last, c, ef, eb);
+    supports_avx2(x, y, arc, first, last, cl.first, cl.last, ef, eb, c, kf, kb);
+    kappa_avx2(x, y, first, last, kf, kb, out.kappa.data());
+  }
+}
+#endif
+
+/// Eqs. 1-3 for the readings first..last of cluster cl, one reading at a time.
+void cluster_curvature_scalar(const std::vector<Eigen::Vector2d>& p, const double* arc, int first,
+                              int last, const Cluster& cl, const ExtractorConfig& c,
+                              SegmentationScratch& ws, Curvature& out) {
+  int* kf = out.k_forward.data();
+  int* kb = out.k_backward.data();
+  for (int i = first; i <= last; ++i) {
+    const double sigma = c.sigma_at(p[i].norm());
+    ws.excess_f[i] = noise_excess(std::abs(arc[i + 1] - arc[i]), sigma, c);
+    ws.excess_b[i] = noise_excess(std::abs(arc[i - 1] - arc[i]), sigma, c);
+  }
+  supports_scalar(p.data(), arc, first, last, cl.first, cl.last, ws.excess_f.data(),
+                  ws.excess_b.data(), c, kf, kb);
+  for (int i = first; i <= last; ++i) {
+    const Eigen::Vector2d f = p[i + kf[i]] - p[i];  // eq. 2
+    const Eigen::Vector2d b = p[i - kb[i]] - p[i];
+    if (!(f.squaredNorm() > 0) || !(b.squaredNorm() > 0)) continue;
+    const double cross = f.x() * b.y() - f.y() * b.x();
+    // Eq. 3 gives the angle between f and b (pi on a straight line); kappa is its signed
+    // deviation from straight, so that thresholds like theta_min apply (docs/algorithm.md):
+    // pi - angle(f, b) = angle(f, -b) = atan2(|f x b|, -f . b), by the polynomial bearing
+    // (within 1.2e-8 rad; no norms, no acos).
+    out.kappa[i] = (cross >= 0 ? 1.0 : -1.0) * polynomial_bearing(-f.dot(b), std::abs(cross));
+  }
+}
+
+}  // namespace
+
 void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector<Cluster>& clusters,
                         const ExtractorConfig& c, Curvature& out) {
   const std::size_t n = p.size();
@@ -606,50 +663,14 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
     // undefined there rather than amplifying noise.
     const int first = cl.first + c.k_min, last = cl.last - c.k_min;
     if (last < first) continue;
-    int* kf = out.k_forward.data();
-    int* kb = out.k_backward.data();
 #if LAYERSCAN_HAS_AVX512_CLONES
     if (vector_kernel) {
-      const double* x = ws.xs.data() + pad;
-      const double* y = ws.ys.data() + pad;
-      if (has_avx512()) {
-        allowances_avx512(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
-        // Every K_f, K_b of first..last lies in k_min..k_max (eq. 1's windows, all in the cluster).
-        const bool near = c.k_min <= c.k_max && c.k_max - c.k_min <= 8;
-        if (near)
-          supports_by_window_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
-                                    ws.excess_b.data(), c, kf, kb);
-        else
-          supports_avx512(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
-                          ws.excess_b.data(), c, kf, kb);
-        kappa_avx512(x, y, first, last, kf, kb, near, c.k_min, out.kappa.data());
-      } else {
-        allowances_avx2(x, y, arc, first, last, c, ws.excess_f.data(), ws.excess_b.data());
-        supports_avx2(x, y, arc, first, last, cl.first, cl.last, ws.excess_f.data(),
-                      ws.excess_b.data(), c, kf, kb);
-        kappa_avx2(x, y, first, last, kf, kb, out.kappa.data());
-      }
+      cluster_curvature_vector(ws.xs.data() + pad, ws.ys.data() + pad, arc, first, last, cl, c, ws,
+                               out);
       continue;
     }
 #endif
-    for (int i = first; i <= last; ++i) {
-      const double sigma = c.sigma_at(p[i].norm());
-      ws.excess_f[i] = noise_excess(std::abs(arc[i + 1] - arc[i]), sigma, c);
-      ws.excess_b[i] = noise_excess(std::abs(arc[i - 1] - arc[i]), sigma, c);
-    }
-    supports_scalar(p.data(), arc, first, last, cl.first, cl.last, ws.excess_f.data(),
-                    ws.excess_b.data(), c, kf, kb);
-    for (int i = first; i <= last; ++i) {
-      const Eigen::Vector2d f = p[i + kf[i]] - p[i];  // eq. 2
-      const Eigen::Vector2d b = p[i - kb[i]] - p[i];
-      if (!(f.squaredNorm() > 0) || !(b.squaredNorm() > 0)) continue;
-      const double cross = f.x() * b.y() - f.y() * b.x();
-      // Eq. 3 gives the angle between f and b (pi on a straight line); kappa is its signed
-      // deviation from straight, so that thresholds like theta_min apply (docs/algorithm.md):
-      // pi - angle(f, b) = angle(f, -b) = atan2(|f x b|, -f . b), by the polynomial bearing
-      // (within 1.2e-8 rad; no norms, no acos).
-      out.kappa[i] = (cross >= 0 ? 1.0 : -1.0) * polynomial_bearing(-f.dot(b), std::abs(cross));
-    }
+    cluster_curvature_scalar(p, arc, first, last, cl, c, ws, out);
   }
 }
 
