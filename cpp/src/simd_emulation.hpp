@@ -43,6 +43,20 @@ inline Vector maskz_loadu(std::uint64_t k, const void* p) {
   return out;
 }
 
+/// Each of the N lanes of a (of type From) converted to To by static_cast: floats rounded to
+/// nearest, integers sign-extended.
+template <class Out, class To, class From, int N, class In>
+inline Out convert_lanes(const In& a) {
+  From x[N];
+  To y[N];
+  static_assert(sizeof x == sizeof(In) && sizeof y == sizeof(Out), "lanes fill the vectors");
+  std::memcpy(x, &a, sizeof x);
+  for (int i = 0; i < N; ++i) y[i] = static_cast<To>(x[i]);
+  Out out;
+  std::memcpy(&out, y, sizeof out);
+  return out;
+}
+
 /// The lanes of T of a set in mask k written to p; no other byte written.
 template <class T, class Vector>
 inline void mask_storeu(void* p, std::uint64_t k, const Vector& a) {
@@ -147,11 +161,7 @@ inline simde__mmask16 emulated_mm512_mask_cmpneq_epi32_mask(simde__mmask16 m, si
   return static_cast<simde__mmask16>(k);
 }
 inline simde__m512d emulated_mm512_cvtps_pd(simde__m256 a) {
-  float x[8];
-  double y[8];
-  simde_mm256_storeu_ps(x, a);
-  for (int i = 0; i < 8; ++i) y[i] = static_cast<double>(x[i]);
-  return simde_mm512_loadu_pd(y);
+  return layerscan::emulated::convert_lanes<simde__m512d, double, float, 8>(a);
 }
 // VCVTTPD2DQ: toward zero; NaN and values out of int32's range give 0x80000000.
 inline simde__m256i emulated_mm512_cvttpd_epi32(simde__m512d a) {
@@ -167,19 +177,11 @@ inline simde__m256i emulated_mm512_cvttpd_epi32(simde__m512d a) {
 }
 // VCVTPD2PS: each lane rounded to float (to nearest, as MXCSR has it by default).
 inline simde__m256 emulated_mm512_cvtpd_ps(simde__m512d a) {
-  double x[8];
-  float y[8];
-  simde_mm512_storeu_pd(x, a);
-  for (int i = 0; i < 8; ++i) y[i] = static_cast<float>(x[i]);
-  return simde_mm256_loadu_ps(y);
+  return layerscan::emulated::convert_lanes<simde__m256, float, double, 8>(a);
 }
 // VPMOVSXDQ: each 32-bit lane sign-extended to 64 bits.
 inline simde__m512i emulated_mm512_cvtepi32_epi64(simde__m256i a) {
-  std::int32_t x[8];
-  std::int64_t y[8];
-  simde_mm256_storeu_si256(x, a);
-  for (int i = 0; i < 8; ++i) y[i] = x[i];
-  return simde_mm512_loadu_si512(y);
+  return layerscan::emulated::convert_lanes<simde__m512i, std::int64_t, std::int32_t, 8>(a);
 }
 inline simde__m512d emulated_mm512_mask_i32gather_pd(simde__m512d src, simde__mmask8 k,
                                                      simde__m256i index, const void* base,
