@@ -100,14 +100,17 @@ def test_realtime_playback_holds_the_frame_rate(tmp_path, frames):
 
 
 def test_fast_playback_is_faster_than_real_time(tmp_path, frames):
+    # A recording at 2 frames/s spans 14.5 s: played without realtime, it is not paced by its
+    # timestamps and takes a fraction of that even where each frame is slow (a sanitizer
+    # build on a busy machine extracts about 24 VGA frames/s).
     path = tmp_path / "fast.oni"
-    write_oni(path, [frames[i % len(frames)] for i in range(30)], fps=30)
+    write_oni(path, [frames[i % len(frames)] for i in range(30)], fps=2)
     t0 = time.perf_counter()
     with layerscan.OpenNI2Grabber(path, T_base_camera=T) as g:
         n = sum(1 for _ in g)
-    rate = n / (time.perf_counter() - t0)
-    print(f"fast playback: {rate:.0f} frames/s")
-    assert n == 30 and rate > 30
+    elapsed = time.perf_counter() - t0
+    print(f"fast playback: {n / elapsed:.0f} frames/s")
+    assert n == 30 and elapsed < 0.5 * 29 / 2, elapsed
 
 
 def test_repeat_plays_on_past_the_last_frame(recording, frames):
