@@ -8,6 +8,7 @@
 #include "avx2_kernels.hpp"
 #include "avx512_kernels.hpp"
 #include "cpu_features.hpp"
+#include "layerscan/breakpoints.hpp"
 #include "layerscan/virtual_laser.hpp"
 #include "scratch.hpp"
 
@@ -20,6 +21,17 @@ namespace {
 /// top, so that noise does not shrink the window.
 double noise_excess(double s, double sigma, const ExtractorConfig& c) {
   return (std::sqrt(s * s + 2 * sigma * sigma) - s) * c.noise_tolerance;
+}
+
+/// The margin (m) below the tolerance within which the block skip of eq. 1's windows leaves a
+/// block to the window-by-window test: far above the rounding of a scan's lengths, far below
+/// any noise.
+constexpr double kSkipMargin = 1e-9;
+
+/// Eq. 1's windows k_min + 1 .. k_max fit one vector test of eight (sick_lms' 6..13): each
+/// reading's K then lies in k_min..k_min + 8.
+bool windows_in_one_vector(const ExtractorConfig& c) {
+  return c.k_min <= c.k_max && c.k_max - c.k_min <= 8;
 }
 
 /// Eq. 1 from reading i toward step (+1: K_f, -1: K_b): the first window size k + 1 in
@@ -40,7 +52,7 @@ int first_short_chord(const Eigen::Vector2d* p, const double* arc, int i, int k_
     if (block_end - k > 2) {
       const int j = i + step * block_end;
       const double excess_at_end = std::abs(arc[j] - arc[i]) - (p[j] - p[i]).norm();
-      if (excess_at_end < u_k + (k + 1) * excess - 1e-9) {
+      if (excess_at_end < u_k + (k + 1) * excess - kSkipMargin) {
         k = block_end;
         continue;
       }
@@ -136,15 +148,16 @@ struct Avx2Windows {
   }
 };
 
-/// first_short_chord's block skip: true when window `end` from reading i toward step has the
-/// scan exceed its chord by less than `tolerance` less a nanometre (for rounding), so that
+/// first_short_chord's block skip for the vector kernels: true when window `end` from reading i
+/// toward step has the scan exceed its chord by less than `tolerance` less kSkipMargin, so that
 /// every window up to it whose tolerance is `tolerance` or more passes eq. 1's test (the excess
-/// never shrinks as the window grows).
+/// never shrinks as the window grows). Blocks of fewer than three windows are tested as they
+/// are (first_short_chord's rule).
 inline bool passes_up_to(const double* x, const double* y, const double* arc, int i, int end,
                          int step, double tolerance) {
   const int j = i + step * end;
   const double dx = x[j] - x[i], dy = y[j] - y[i];
-  const double bound = std::abs(arc[j] - arc[i]) - (tolerance - 1e-9);
+  const double bound = std::abs(arc[j] - arc[i]) - (tolerance - kSkipMargin);
   return bound < 0 || dx * dx + dy * dy > bound * bound;
 }
 
@@ -185,11 +198,9 @@ template <typename Windows>
 inline void supports_vector(const double* x, const double* y, const double* arc, int first,
                             int last, int cl_first, int cl_last, const double* excess_f,
                             const double* excess_b, const ExtractorConfig& c, int* kf, int* kb) {
-  if (c.k_min <= c.k_max && c.k_max - c.k_min <= 8) {
-    // first_short_chord's block skip over all the windows, where a reading's last window is
-    // k_max: the scan exceeding the chord there by less than the first window's tolerance
-    // (less a nanometre for rounding), every window passes (the excess never shrinks as the
-    // window grows, the tolerance never does either), K = k_max without the vector test.
+  if (windows_in_one_vector(c)) {
+    // The block skip (passes_up_to) over all of a reading's windows where its last is k_max:
+    // K = k_max without the vector test.
     const bool skips = c.k_max - c.k_min > 2;
     auto passes_all = [&](int i, int step, double excess) {
       return passes_up_to(x, y, arc, i, c.k_max, step, c.u_k + (c.k_min + 1) * excess);
@@ -263,14 +274,13 @@ LAYERSCAN_AVX512 void supports_by_window_avx512(const double* x, const double* y
     __m256i k_f = _mm256_min_epi32(k_max, _mm256_sub_epi32(_mm256_set1_epi32(cl_last), at));
     __m256i k_b = _mm256_min_epi32(k_max, _mm256_sub_epi32(at, _mm256_set1_epi32(cl_first)));
     __mmask8 open_f = lanes, open_b = lanes;  // no window failed yet
-    // first_short_chord's block skip over all the windows: a lane whose last window is k_max
-    // and whose scan exceeds the chord there by less than the first window's tolerance (less a
-    // nanometre for rounding) passes every window (the excess never shrinks as the window
-    // grows, the tolerance never does either): K = k_max, its initial value, and no window
-    // test. Straight runs, most of a scan, take two tests a block instead of 2 (k_max - k_min).
+    // The block skip (passes_up_to) over all the windows, eight lanes at once: a lane whose
+    // last window is k_max and passes with the first window's tolerance keeps K = k_max, its
+    // initial value, with no window test. Straight runs, most of a scan, take two tests a
+    // block instead of 2 (k_max - k_min).
     if (c.k_max - c.k_min > 2) {
       const int w = c.k_max;
-      const double start = c.u_k - 1e-9;  // first_short_chord's margin
+      const double start = c.u_k - kSkipMargin;
       const __m512d first = _mm512_set1_pd(c.k_min + 1);
       const __mmask8 far_f = first_lanes(cl_last - i - w + 1);
       const __mmask8 far_b = static_cast<__mmask8>(~first_lanes(cl_first + w - i));
@@ -342,30 +352,6 @@ LAYERSCAN_AVX512 void allowances_avx512(const double* x, const double* y, const 
       _mm512_mask_storeu_pd((side > 0 ? excess_f : excess_b) + i, lanes,
                             _mm512_mul_pd(_mm512_sub_pd(grown, s), tolerance));
     }
-  }
-}
-
-/// The n readings' coordinates (xy interleaved) split into xs and ys, and the step from each
-/// reading to the next, |p_j - p_(j-1)| as Eigen's norm computes it (the same bits), in step[j]
-/// for j >= 1: eight readings at a time.
-LAYERSCAN_AVX512 void split_and_steps_avx512(const double* xy, int n, double* xs, double* ys,
-                                             double* step) {
-  for (int j = 0; j < n; j += 8) {
-    const int m = std::min(8, n - j);
-    __m512d x, y;
-    load_points_avx512(xy, j, m, x, y);
-    _mm512_mask_storeu_pd(xs + j, first_lanes(m), x);
-    _mm512_mask_storeu_pd(ys + j, first_lanes(m), y);
-  }
-  for (int j = 1; j < n; j += 8) {
-    const __mmask8 lanes = first_lanes(n - j);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, xs + j),
-                                     _mm512_maskz_loadu_pd(lanes, xs + j - 1));
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(lanes, ys + j),
-                                     _mm512_maskz_loadu_pd(lanes, ys + j - 1));
-    _mm512_mask_storeu_pd(
-        step + j, lanes,
-        _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy))));
   }
 }
 
@@ -451,25 +437,6 @@ LAYERSCAN_AVX512 void kappa_avx512(const double* x, const double* y, int first, 
   }
 }
 LAYERSCAN_AVX512_KERNELS_END
-
-/// split_and_steps_avx512 four readings at a time (xs, ys and step padded: whole stores).
-LAYERSCAN_AVX2 void split_and_steps_avx2(const double* xy, int n, double* xs, double* ys,
-                                         double* step) {
-  int j = 0;
-  for (; j + 4 <= n; j += 4) {
-    __m256d x, y;
-    load_points_avx2(xy, j, x, y);
-    _mm256_storeu_pd(xs + j, x);
-    _mm256_storeu_pd(ys + j, y);
-  }
-  for (; j < n; ++j) xs[j] = xy[2 * j], ys[j] = xy[2 * j + 1];
-  for (j = 1; j < n; j += 4) {  // the last vector's lanes past n write the pad
-    const __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(xs + j), _mm256_loadu_pd(xs + j - 1));
-    const __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(ys + j), _mm256_loadu_pd(ys + j - 1));
-    _mm256_storeu_pd(step + j,
-                     _mm256_sqrt_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy))));
-  }
-}
 
 /// allowances_avx512 four readings at a time (x, y, arc padded: plain loads; masked stores,
 /// slow on some processors, only in the last vector).
@@ -571,8 +538,7 @@ void cluster_curvature_vector(const double* x, const double* y, const double* ar
   double* eb = ws.excess_b.data();
   if (has_avx512()) {
     allowances_avx512(x, y, arc, first, last, c, ef, eb);
-    // Every K_f, K_b of first..last lies in k_min..k_max (eq. 1's windows, all in the cluster).
-    const bool near = c.k_min <= c.k_max && c.k_max - c.k_min <= 8;
+    const bool near = windows_in_one_vector(c);
     if (near)
       supports_by_window_avx512(x, y, arc, first, last, cl.first, cl.last, ef, eb, c, kf, kb);
     else
@@ -635,19 +601,16 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
     return v.data() + pad;
   };
   double* arc = padded(ws.arc);
-  bool steps_in_arc = false;  // arc[j] holds |p_j - p_(j-1)|, to be summed per cluster
+  // The steps |p_j - p_(j-1)| between neighbours (the breakpoint detector's, at the machine's
+  // vector level), summed along each cluster below.
+  neighbour_steps(p, ws.arc_steps);
 #if LAYERSCAN_HAS_AVX512_CLONES
   const bool vector_kernel = has_avx2();
-  if (vector_kernel && n > 0) {
+  if (vector_kernel) {
     double* const xs = padded(ws.xs);
     double* const ys = padded(ws.ys);
-    if (has_avx512())
-      split_and_steps_avx512(p[0].data(), static_cast<int>(n), xs, ys, arc);
-    else
-      split_and_steps_avx2(p[0].data(), static_cast<int>(n), xs, ys, arc);
-    // The AVX2 kernel's last vector wrote into the pad after the readings: zeros again.
-    std::fill_n(arc + n, pad, 0.0);
-    steps_in_arc = true;
+    const double* const xy = p.empty() ? nullptr : p[0].data();
+    for (std::size_t j = 0; j < n; ++j) xs[j] = xy[2 * j], ys[j] = xy[2 * j + 1];
   }
 #endif
   ws.excess_f.resize(n);
@@ -655,10 +618,7 @@ void adaptive_curvature(const std::vector<Eigen::Vector2d>& p, const std::vector
   for (const auto& cl : clusters) {
     if (cl.size() < c.min_cluster_size) continue;
     arc[cl.first] = 0;
-    if (steps_in_arc)
-      for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] += arc[j - 1];
-    else
-      for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] = arc[j - 1] + (p[j] - p[j - 1]).norm();
+    for (int j = cl.first + 1; j <= cl.last; ++j) arc[j] = arc[j - 1] + ws.arc_steps[j];
     // Readings nearer a cluster end than k_min have too little support on one side: kappa stays
     // undefined there rather than amplifying noise.
     const int first = cl.first + c.k_min, last = cl.last - c.k_min;

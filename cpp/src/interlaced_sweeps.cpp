@@ -33,36 +33,31 @@ int interlaced_sweeps(const Scan& scan, const ExtractorConfig& config) {
 
 namespace {
 
-/// out[j] = r[j] less sweep (j mod n)'s offset base[s] + slope[s] j, for j in from..to (s is j
-/// mod n: the sweeps' readings alternate from the scan's first). N > 0: n = N, written for the
-/// compiler to take N readings a step with no sweep counter (the common case, 2 sweeps, pairs).
-template <int N>
-inline void take_offsets(const float* r, int from, int to, int n, const double* base,
-                         const double* slope, float* out) {
-  auto one = [&](int j, int s) { out[j] = static_cast<float>(r[j] - (base[s] + slope[s] * j)); };
-  if constexpr (N > 0) {
-    int j = from;
-    for (; j <= to && j % N != 0; ++j) one(j, j % N);
-    for (; j + N - 1 <= to; j += N)
-      for (int s = 0; s < N; ++s) one(j + s, s);
-    for (; j <= to; ++j) one(j, j % N);
-  } else {
-    for (int j = from, s = from % n; j <= to; ++j, s = s + 1 == n ? 0 : s + 1) one(j, s);
-  }
-}
-
-/// deinterlace for n sweeps, N of them where N > 0 (the compiler then unrolls the few loops
-/// over sweeps: 2 is the common case), else `sweeps`. dev: room for a deviation per reading;
-/// offsets: room for n + 1 values per block of n * kReadingsPerSweep readings.
-/// take_offsets as a policy of deinterlace_n.
+/// How deinterlace_n takes the sweeps' offsets off the readings: out[j] = r[j] less sweep
+/// (j mod n)'s offset base[s] + slope[s] j, for j in from..to (s is j mod n: the sweeps'
+/// readings alternate from the scan's first). N > 0: n = N, written for the compiler to take N
+/// readings a step with no sweep counter (the common case, 2 sweeps, pairs).
 template <int N>
 struct TakeOffsets {
   static void apply(const float* r, int from, int to, int n, const double* base,
                     const double* slope, float* out) {
-    take_offsets<N>(r, from, to, n, base, slope, out);
+    auto one = [&](int j, int s) { out[j] = static_cast<float>(r[j] - (base[s] + slope[s] * j)); };
+    if constexpr (N > 0) {
+      int j = from;
+      for (; j <= to && j % N != 0; ++j) one(j, j % N);
+      for (; j + N - 1 <= to; j += N)
+        for (int s = 0; s < N; ++s) one(j + s, s);
+      for (; j <= to; ++j) one(j, j % N);
+    } else {
+      for (int j = from, s = from % n; j <= to; ++j, s = s + 1 == n ? 0 : s + 1) one(j, s);
+    }
   }
 };
 
+/// deinterlace for n sweeps, N of them where N > 0 (the compiler then unrolls the few loops
+/// over sweeps: 2 is the common case), else `sweeps`; Take takes the offsets off (TakeOffsets,
+/// or a vector kernel of the same operations). dev: room for a deviation per reading;
+/// offsets: room for n + 1 values per block of n * kReadingsPerSweep readings.
 template <int N, typename Take = TakeOffsets<N>>
 void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int sweeps,
                    const ExtractorConfig& config, double* offsets, double* dev, float* out) {
@@ -134,7 +129,7 @@ void deinterlace_n(const float* r, const std::vector<Cluster>& clusters, int swe
 
 #if LAYERSCAN_HAS_AVX512_CLONES
 LAYERSCAN_AVX512_KERNELS_BEGIN
-/// take_offsets<2> eight readings at a time (the same operations: the same bits): the two
+/// TakeOffsets<2> eight readings at a time (the same operations: the same bits): the two
 /// sweeps' offsets alternate in the lanes, from's sweep first.
 struct TakeTwoOffsetsAvx512 {
   LAYERSCAN_AVX512 static void apply(const float* r, int from, int to, int, const double* base,
@@ -156,8 +151,9 @@ struct TakeTwoOffsetsAvx512 {
 };
 LAYERSCAN_AVX512_KERNELS_END
 
-// deinterlace_n<2> compiled for the vector levels, its loops over readings vectorised by the
-// compiler four or eight wide (no fused multiply-adds in this file: the same bits).
+// deinterlace_n<2> compiled for the vector levels: its loops over readings vectorised by the
+// compiler, the offsets taken off by TakeTwoOffsetsAvx512 under AVX-512 (no fused
+// multiply-adds in this file: the same bits).
 LAYERSCAN_AVX512 __attribute__((flatten)) void deinterlace_two_avx512(
     const float* r, const std::vector<Cluster>& clusters, const ExtractorConfig& config,
     double* offsets, double* dev, float* out) {

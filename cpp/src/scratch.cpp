@@ -17,8 +17,8 @@ void reserve_segmentation_scratch(const ExtractorConfig& config, int readings) {
   s.window.reserve(std::min(2 * static_cast<std::size_t>(std::max(config.smoothing, 0)) + 1, n));
   s.medians.reserve(n);
   s.clusters.reserve(n);
-  for (auto* v : {&s.steps, &s.curvature.kappa, &s.excess_f, &s.excess_b, &s.deviation_grouped,
-                  &s.deviation_r2_grouped, &s.select_b, &s.select_c})
+  for (auto* v : {&s.steps, &s.arc_steps, &s.curvature.kappa, &s.excess_f, &s.excess_b,
+                  &s.deviation_grouped, &s.deviation_r2_grouped, &s.select_b, &s.select_c})
     v->reserve(n);
   for (auto* v : {&s.deviation, &s.deviation_r2}) v->reserve(n + kDeviationSlack);
   for (auto* v : {&s.arc, &s.xs, &s.ys}) v->reserve(n + 2 * kCurvaturePad);

@@ -145,7 +145,8 @@ struct SegmentationScratch {
   Scan deinterlaced;                     ///< the scan with its interlaced sweeps' offsets out
   std::vector<double> sweep_offsets;     ///< ... their offsets per block (deinterlace)
   std::vector<double> sweep_deviations;  ///< ... each reading's from the sweeps' mean
-  std::vector<double> arc;     ///< adaptive_curvature: length along the scan (kCurvaturePad around)
+  std::vector<double> arc;  ///< adaptive_curvature: length along the scan (kCurvaturePad around)
+  std::vector<double> arc_steps;  ///< ... the steps between neighbours it is summed from
   std::vector<double> xs, ys;  ///< ... the readings' coordinates for its vector kernel (the same)
   std::vector<double> excess_f, excess_b;  ///< ... eq. 1's noise allowance per reading and side
   std::vector<double> deviation, deviation_grouped;        ///< estimate_noise: per reading at most
