@@ -1,22 +1,31 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The split-and-merge line extractor that the ROS package laser_line_extraction publishes, with
-// its default parameters, written here in C++ from its published description: the baseline
-// process_scan's speed is measured against (bench_baselines.cpp). It does the package's own
-// computations, so that its cost is the package's:
+// The split-and-merge line extractor that the ROS package laser_line_extraction publishes (its
+// ROS 2 release), with its default parameters, written here in C++ from the package's published
+// description and sources: the baseline process_scan's speed is measured against
+// (bench_baselines.cpp). It does the package's own work, so that its cost is the package's:
+//  - the scan's ranges taken as doubles and turned into points (the node's callback);
 //  - readings outside [min_range, max_range] dropped, then isolated outliers (farther than
 //    outlier_dist in range from both neighbours and farther than min_split_dist from the line
-//    through them);
-//  - recursive splitting of an index list (copied for each half) at the reading farthest from
-//    the line through its end readings, that distance taken in polar form
-//    |r cos(phi - alpha) - d| with the reading's range and bearing, or at the widest gap;
+//    through them, a candidate line made for each test);
+//  - recursive splitting of an index list at the reading farthest from the line through its end
+//    readings, that distance taken in polar form |r cos(phi - alpha) - d| with the reading's
+//    range and bearing from its point (a square root and atan2), or at the widest gap. Each half
+//    is copied as the package slices it: [0, cut - 1) and [cut, size - 1), the reading before
+//    the cut and the run's last reading left out;
+//  - every candidate line holds its own copy of the scan's cached bearings and range data (the
+//    package's Line keeps them by value): each line made, and each copy of a line (into the list
+//    of splits, through the filter, into the merge's output and the caller's), copies them;
 //  - runs of min_line_points readings and min_line_length metres kept, each fitted by the
 //    iterative weighted least squares in (d, alpha) of readings with range and bearing
-//    variances (Newton steps on alpha until both change by less than 1e-4), with its
-//    covariance, the end readings projected onto the line;
+//    variances: every step recomputes each reading's scalar variance, distance terms and their
+//    derivatives (the sines and cosines per reading, inside the loops where the package
+//    evaluates them) into per-reading arrays, until d and alpha both change by less than 1e-4;
+//    then its covariance, the end readings projected onto the line;
 //  - neighbouring lines merged when the chi-squared distance of their (d, alpha) is below 3,
 //    the merged line being the information-weighted mean of the two.
 // tests/bench/split_and_merge.py is the numpy version used for the quality comparisons (total
-// least squares, the same splits), which gives the same lines within the noise.
+// least squares, the same splits without the package's slicing), which gives the same lines
+// within the noise.
 #pragma once
 
 #include <Eigen/Core>
@@ -35,11 +44,28 @@ struct SplitAndMergeParams {  // laser_line_extraction's defaults
   unsigned min_line_points = 9;
 };
 
-struct Line {
-  double alpha = 0, d = 0;           // normal direction (rad) and distance (m)
-  Eigen::Vector2d start, end;        // end points projected onto the line
-  Eigen::Matrix2d covariance;        // of (d, alpha)
+/// The scan as the package caches it (bearings, fixed per sensor) and as each scan sets it
+/// (ranges and points): what every candidate line carries a copy of.
+struct ScanData {
   std::vector<unsigned> indices;
+  std::vector<double> bearings, cos_bearings, sin_bearings;
+  std::vector<double> ranges, xs, ys;
+};
+
+/// A line, and while it is a candidate the package's per-line state: its copy of the scan, the
+/// per-reading covariances, variances and least-squares terms.
+struct Line {
+  double alpha = 0, d = 0;     // normal direction (rad) and distance (m)
+  Eigen::Vector2d start, end;  // end points projected onto the line
+  Eigen::Matrix2d covariance;  // of (d, alpha)
+  std::vector<unsigned> indices;
+  ScanData scan;                                  // empty on merged lines, as the package's
+  std::vector<std::array<double, 4>> point_covs;  // each reading's xy covariance
+  std::vector<double> point_vars;                 // each reading's variance along the normal
+  std::array<std::vector<double>, 8> terms;       // a, a', a'', b, b', b'', cos, sin per reading
+  double p_rr = 0;
+
+  double length() const { return (end - start).norm(); }
 };
 
 class SplitAndMerge {
@@ -50,49 +76,73 @@ class SplitAndMerge {
   std::vector<Line> extract(const std::vector<float>& ranges, double angle_min,
                             double angle_increment, double range_max) {
     cache(ranges.size(), angle_min, angle_increment);
-    r_.assign(ranges.begin(), ranges.end());
-    x_.resize(r_.size());
-    y_.resize(r_.size());
-    for (std::size_t i = 0; i < r_.size(); ++i) x_[i] = cos_[i] * r_[i], y_[i] = sin_[i] * r_[i];
+    set_ranges(std::vector<double>(ranges.begin(), ranges.end()));
     const double far = std::min(p_.max_range, range_max);
     std::vector<unsigned> idx;
-    for (unsigned i = 0; i < r_.size(); ++i)
-      if (r_[i] >= p_.min_range && r_[i] <= far && std::isfinite(r_[i])) idx.push_back(i);
+    for (unsigned i : scan_.indices)
+      if (scan_.ranges[i] >= p_.min_range && scan_.ranges[i] <= far) idx.push_back(i);
     idx = drop_outliers(idx);
     lines_.clear();
     if (idx.size() <= std::max(p_.min_line_points, 3u)) return {};
     split(idx);
     std::vector<Line> kept;
     for (const auto& line : lines_)
-      if (line.indices.size() >= p_.min_line_points && length(line) >= p_.min_line_length)
+      if (line.length() >= p_.min_line_length && line.indices.size() >= p_.min_line_points)
         kept.push_back(line);
-    for (auto& line : kept) least_squares(line);
-    return kept.size() > 1 ? merge(kept) : kept;
+    lines_ = kept;
+    for (auto& line : lines_) least_squares(line);
+    if (lines_.size() > 1) {
+      const std::vector<Line> merged = merge(lines_);
+      lines_ = merged;
+    }
+    return lines_;
   }
 
  private:
   void cache(std::size_t n, double angle_min, double angle_increment) {
-    if (n == bearing_.size() && angle_min == angle_min_ && angle_increment == angle_increment_)
+    if (n == scan_.bearings.size() && angle_min == angle_min_ &&
+        angle_increment == angle_increment_)
       return;
-    bearing_.resize(n);
-    cos_.resize(n);
-    sin_.resize(n);
+    scan_.indices.clear();
+    scan_.bearings.clear();
+    scan_.cos_bearings.clear();
+    scan_.sin_bearings.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      bearing_[i] = angle_min + static_cast<double>(i) * angle_increment;
-      cos_[i] = std::cos(bearing_[i]);
-      sin_[i] = std::sin(bearing_[i]);
+      const double b = angle_min + static_cast<double>(i) * angle_increment;
+      scan_.indices.push_back(static_cast<unsigned>(i));
+      scan_.bearings.push_back(b);
+      scan_.cos_bearings.push_back(std::cos(b));
+      scan_.sin_bearings.push_back(std::sin(b));
     }
     angle_min_ = angle_min;
     angle_increment_ = angle_increment;
   }
 
-  static double wrap(double a) { return std::remainder(a, 2 * M_PI); }
+  void set_ranges(const std::vector<double>& ranges) {
+    scan_.ranges = ranges;
+    scan_.xs.clear();
+    scan_.ys.clear();
+    for (unsigned i : scan_.indices) {
+      scan_.xs.push_back(scan_.cos_bearings[i] * ranges[i]);
+      scan_.ys.push_back(scan_.sin_bearings[i] * ranges[i]);
+    }
+  }
 
-  /// The line through readings i and j in (alpha, d) form, d >= 0.
-  Line through(unsigned i, unsigned j) const {
+  /// The angle in [-pi, pi), as the package wraps it (fmod).
+  static double wrap(double a) {
+    a = std::fmod(a, 2 * M_PI);
+    return a >= M_PI ? a - 2 * M_PI : a;
+  }
+
+  /// A candidate over these readings, holding its copy of the scan, fitted to its end readings
+  /// in (alpha, d) form, d >= 0.
+  Line candidate(const std::vector<unsigned>& indices) const {
     Line l;
-    l.start = {x_[i], y_[i]};
-    l.end = {x_[j], y_[j]};
+    l.scan = scan_;
+    l.indices = indices;
+    const ScanData& s = l.scan;
+    l.start = {s.xs[indices.front()], s.ys[indices.front()]};
+    l.end = {s.xs[indices.back()], s.ys[indices.back()]};
     const double dx = l.end.x() - l.start.x();
     l.alpha = std::abs(dx) > 1e-9 ? wrap(std::atan((l.end.y() - l.start.y()) / dx) + M_PI / 2) : 0;
     l.d = l.start.x() * std::cos(l.alpha) + l.start.y() * std::sin(l.alpha);
@@ -100,26 +150,29 @@ class SplitAndMerge {
     return l;
   }
 
-  /// Distance of reading i to the line, in polar form.
-  double distance(const Line& l, unsigned i) const {
-    const double rho = std::hypot(x_[i], y_[i]), phi = std::atan2(y_[i], x_[i]);
+  /// Distance of reading i to the line, in polar form from the reading's point.
+  static double distance(const Line& l, unsigned i) {
+    const double x = l.scan.xs[i], y = l.scan.ys[i];
+    const double rho = std::sqrt(x * x + y * y), phi = std::atan2(y, x);
     return std::abs(rho * std::cos(phi - l.alpha) - l.d);
   }
 
-  static double length(const Line& l) { return (l.end - l.start).norm(); }
-
-  double gap(unsigned i, unsigned j) const { return std::hypot(x_[i] - x_[j], y_[i] - y_[j]); }
+  double gap(unsigned i, unsigned j) const {
+    const double dx = scan_.xs[i] - scan_.xs[j], dy = scan_.ys[i] - scan_.ys[j];
+    return std::sqrt(dx * dx + dy * dy);
+  }
 
   std::vector<unsigned> drop_outliers(const std::vector<unsigned>& idx) const {
     if (idx.size() < 3) return idx;
     std::vector<unsigned> keep;
     const std::size_t m = idx.size();
+    const auto& r = scan_.ranges;
     for (std::size_t k = 0; k < m; ++k) {
       const unsigned i = idx[k];
       const unsigned j = k == 0 ? idx[1] : k == m - 1 ? idx[m - 2] : idx[k - 1];
       const unsigned l = k == 0 ? idx[2] : k == m - 1 ? idx[m - 3] : idx[k + 1];
-      if (std::abs(r_[i] - r_[j]) > p_.outlier_dist && std::abs(r_[i] - r_[l]) > p_.outlier_dist &&
-          distance(through(j, l), i) > p_.min_split_dist)
+      if (std::abs(r[i] - r[j]) > p_.outlier_dist && std::abs(r[i] - r[l]) > p_.outlier_dist &&
+          distance(candidate({j, l}), i) > p_.min_split_dist)
         continue;
       keep.push_back(i);
     }
@@ -128,7 +181,7 @@ class SplitAndMerge {
 
   void split(const std::vector<unsigned>& idx) {
     if (idx.size() <= 1) return;
-    Line line = through(idx.front(), idx.back());
+    const Line line = candidate(idx);
     double d_max = 0, g_max = 0;
     std::size_t i_max = 0, i_gap = 0;
     for (std::size_t k = 1; k + 1 < idx.size(); ++k) {
@@ -141,107 +194,157 @@ class SplitAndMerge {
     if (const double g = gap(idx[idx.size() - 2], idx.back()); g > g_max)
       g_max = g, i_gap = idx.size() - 1;
     if (d_max < p_.min_split_dist && g_max < p_.max_line_gap) {
-      line.indices = idx;
-      lines_.push_back(std::move(line));
+      lines_.push_back(line);
       return;
     }
     const std::size_t cut = d_max >= p_.min_split_dist ? i_max : i_gap;
-    if (cut == 0) return;
-    split(std::vector<unsigned>(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(cut)));
-    split(std::vector<unsigned>(idx.begin() + static_cast<std::ptrdiff_t>(cut), idx.end()));
+    if (cut == 0) return;  // (the package would slice before its first reading)
+    const auto at = [&](std::size_t k) { return idx.begin() + static_cast<std::ptrdiff_t>(k); };
+    split(std::vector<unsigned>(idx.begin(), at(cut - 1)));
+    split(std::vector<unsigned>(at(cut), at(idx.size() - 1)));
   }
 
   /// Iterative weighted least squares in (d, alpha) from the end-point line, with covariance.
   void least_squares(Line& l) const {
     const double var_r = p_.range_std_dev * p_.range_std_dev;
     const double var_phi = p_.bearing_std_dev * p_.bearing_std_dev;
-    const std::size_t n = l.indices.size();
-    std::vector<std::array<double, 3>> q(n);  // each reading's xy covariance (xx, xy, yy)
-    for (std::size_t k = 0; k < n; ++k) {
-      const double r = r_[l.indices[k]], phi = bearing_[l.indices[k]];
-      const double s = std::sin(phi), c = std::cos(phi), r2 = r * r;
-      q[k] = {r2 * var_phi * s * s + var_r * c * c, (var_r - r2 * var_phi) * s * c,
-              r2 * var_phi * c * c + var_r * s * s};
+    const ScanData& s = l.scan;
+    l.point_covs.clear();
+    for (unsigned i : l.indices) {
+      const double r = s.ranges[i], phi = s.bearings[i];
+      l.point_covs.push_back(
+          {r * r * var_phi * std::sin(phi) * std::sin(phi) + var_r * std::cos(phi) * std::cos(phi),
+           -r * r * var_phi * std::sin(2 * phi) / 2 + var_r * std::sin(2 * phi) / 2, 0,
+           r * r * var_phi * std::cos(phi) * std::cos(phi) +
+               var_r * std::sin(phi) * std::sin(phi)});
+      l.point_covs.back()[2] = l.point_covs.back()[1];
     }
-    std::vector<double> var(n);
-    double p_rr = 0, G = 0;
     double prev_d = 0, prev_alpha = 0;
-    for (int iteration = 0; iteration < 100 && (std::abs(l.d - prev_d) > p_.least_sq_radius_thresh ||
-                                                std::abs(l.alpha - prev_alpha) > p_.least_sq_angle_thresh);
+    // (at least one step, where the package would take none and read its empty terms below)
+    for (int iteration = 0;
+         iteration == 0 ||
+         (iteration < 100 && (std::abs(l.d - prev_d) > p_.least_sq_radius_thresh ||
+                              std::abs(l.alpha - prev_alpha) > p_.least_sq_angle_thresh));
          ++iteration) {
       prev_d = l.d;
       prev_alpha = l.alpha;
-      const double ca = std::cos(l.alpha), sa = std::sin(l.alpha);
-      double inverse_sum = 0;
-      for (std::size_t k = 0; k < n; ++k) {
-        var[k] = q[k][0] * ca * ca + 2 * q[k][1] * sa * ca + q[k][2] * sa * sa;
-        inverse_sum += 1 / var[k];
+      scalar_variances(l);
+      l.d = 0;
+      for (std::size_t k = 0; k < l.indices.size(); ++k) {
+        const unsigned i = l.indices[k];
+        l.d += s.ranges[i] * std::cos(l.alpha - s.bearings[i]) / l.point_vars[k];
       }
-      p_rr = 1 / inverse_sum;
-      double d = 0;
-      for (std::size_t k = 0; k < n; ++k)
-        d += r_[l.indices[k]] * std::cos(l.alpha - bearing_[l.indices[k]]) / var[k];
-      l.d = d * p_rr;
-      double num = 0;
-      G = 0;
-      for (std::size_t k = 0; k < n; ++k) {
-        const double r = r_[l.indices[k]], u = l.alpha - bearing_[l.indices[k]];
-        const double c = std::cos(u), s = std::sin(u), e = r * c - l.d;
-        const double a = e * e, ap = -2 * r * s * e, app = 2 * r * r * s * s - 2 * r * c * e;
-        const double b = var_r * c * c + var_phi * r * r * s * s;
-        const double bp = 2 * (r * r * var_phi - var_r) * c * s;
-        const double bpp = 2 * (r * r * var_phi - var_r) * (c * c - s * s);
-        num += (b * ap - a * bp) / (b * b);
-        G += ((app * b - a * bpp) * b - 2 * (ap * b - a * bp) * bp) / (b * b * b);
-      }
-      if (G != 0) l.alpha -= num / G;
+      l.d *= l.p_rr;
+      point_terms(l, var_r, var_phi);
+      l.alpha -= increment(l);
     }
-    double A = 0, B = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double r = r_[l.indices[k]], s = std::sin(l.alpha - bearing_[l.indices[k]]);
-      const double b = var_r * (1 - s * s) + var_phi * r * r * s * s;
-      A += 2 * r * s / b;
-      B += 4 * r * r * s * s / b;
-    }
-    l.covariance << p_rr, p_rr * A / G, p_rr * A / G, B / (G * G);
+    covariance(l);
     project(l);
   }
 
-  static void project(Line& l) {
-    const Eigen::Vector2d normal(std::cos(l.alpha), std::sin(l.alpha));
-    l.start -= (normal.dot(l.start) - l.d) * normal;
-    l.end -= (normal.dot(l.end) - l.d) * normal;
+  /// Each reading's variance along the normal, and p_rr.
+  static void scalar_variances(Line& l) {
+    l.point_vars.clear();
+    double inverse_sum = 0;
+    for (const auto& q : l.point_covs) {
+      const double v = q[0] * std::cos(l.alpha) * std::cos(l.alpha) +
+                       2 * q[1] * std::sin(l.alpha) * std::cos(l.alpha) +
+                       q[3] * std::sin(l.alpha) * std::sin(l.alpha);
+      inverse_sum += 1 / v;
+      l.point_vars.push_back(v);
+    }
+    l.p_rr = 1 / inverse_sum;
   }
 
-  std::vector<Line> merge(std::vector<Line> lines) const {
+  /// Each reading's squared distance a, its variance b and their first and second derivatives
+  /// in alpha, with cos and sin of alpha - phi, into l.terms.
+  static void point_terms(Line& l, double var_r, double var_phi) {
+    for (auto& t : l.terms) t.clear();
+    auto& [a, ap, app, b, bp, bpp, cs, sn] = l.terms;
+    const ScanData& s = l.scan;
+    for (unsigned i : l.indices) {
+      const double r = s.ranges[i], phi = s.bearings[i];
+      const double c = std::cos(l.alpha - phi), sv = std::sin(l.alpha - phi), e = r * c - l.d;
+      a.push_back(e * e);
+      ap.push_back(-2 * r * sv * e);
+      app.push_back(2 * r * r * sv * sv - 2 * r * c * e);
+      b.push_back(var_r * c * c + var_phi * r * r * sv * sv);
+      bp.push_back(2 * (r * r * var_phi - var_r) * c * sv);
+      bpp.push_back(2 * (r * r * var_phi - var_r) * (c * c - sv * sv));
+      cs.push_back(c);
+      sn.push_back(sv);
+    }
+  }
+
+  /// The second derivative of the weighted squared distances in alpha, from l.terms.
+  static double curvature_in_alpha(const Line& l, std::size_t k) {
+    const auto& [a, ap, app, b, bp, bpp, cs, sn] = l.terms;
+    return ((app[k] * b[k] - a[k] * bpp[k]) * b[k] - 2 * (ap[k] * b[k] - a[k] * bp[k]) * bp[k]) /
+           (b[k] * b[k] * b[k]);
+  }
+
+  /// Newton's step on alpha from l.terms.
+  static double increment(const Line& l) {
+    const auto& [a, ap, app, b, bp, bpp, cs, sn] = l.terms;
+    double num = 0, den = 0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      num += (b[k] * ap[k] - a[k] * bp[k]) / (b[k] * b[k]);
+      den += curvature_in_alpha(l, k);
+    }
+    return num / den;
+  }
+
+  static void covariance(Line& l) {
+    const ScanData& s = l.scan;
+    double G = 0, A = 0, B = 0;
+    for (std::size_t k = 0; k < l.indices.size(); ++k) {
+      const double r = s.ranges[l.indices[k]], phi = s.bearings[l.indices[k]];
+      G += curvature_in_alpha(l, k);
+      A += 2 * r * std::sin(l.alpha - phi) / l.terms[3][k];
+      B += 4 * r * r * std::sin(l.alpha - phi) * std::sin(l.alpha - phi) / l.terms[3][k];
+    }
+    l.covariance << l.p_rr, l.p_rr * A / G, l.p_rr * A / G, B / (G * G);
+  }
+
+  /// The end points projected onto the line, by its slope and intercept as the package does.
+  static void project(Line& l) {
+    const double s = -1.0 / std::tan(l.alpha), b = l.d / std::sin(l.alpha);
+    for (Eigen::Vector2d* q : {&l.start, &l.end}) {
+      const double x = q->x(), y = q->y();
+      *q =
+          Eigen::Vector2d((s * y + x - s * b) / (s * s + 1), (s * s * y + s * x + b) / (s * s + 1));
+    }
+  }
+
+  std::vector<Line> merge(std::vector<Line>& lines) const {
     std::vector<Line> merged;
     for (std::size_t i = 1; i < lines.size(); ++i) {
       const Line& a = lines[i - 1];
-      Line& b = lines[i];
-      const Eigen::Vector2d la(a.d, a.alpha), lb(b.d, b.alpha), dl = la - lb;
-      if (dl.dot((a.covariance + b.covariance).inverse() * dl) < 3) {
-        const Eigen::Matrix2d ia = a.covariance.inverse(), ib = b.covariance.inverse();
-        Line m;
+      const Eigen::Vector2d la(a.d, a.alpha), lb(lines[i].d, lines[i].alpha), dl = la - lb;
+      if (dl.dot((a.covariance + lines[i].covariance).inverse() * dl) < 3) {
+        const Eigen::Matrix2d ia = a.covariance.inverse(), ib = lines[i].covariance.inverse();
+        Line m;  // no copy of the scan: the package builds merged lines from their parameters
         m.covariance = (ia + ib).inverse();
         const Eigen::Vector2d lm = m.covariance * (ia * la + ib * lb);
         m.d = lm.x();
         m.alpha = lm.y();
         m.start = a.start;
-        m.end = b.end;
-        m.indices = a.indices;
-        m.indices.insert(m.indices.end(), b.indices.begin(), b.indices.end());
+        m.end = lines[i].end;
+        m.indices.resize(a.indices.size() + lines[i].indices.size());  // (sic: the package's)
+        m.indices.insert(m.indices.end(), a.indices.begin(), a.indices.end());
+        m.indices.insert(m.indices.end(), lines[i].indices.begin(), lines[i].indices.end());
         project(m);
-        b = std::move(m);
+        lines[i] = m;
       } else {
         merged.push_back(a);
       }
-      if (i + 1 == lines.size()) merged.push_back(b);
+      if (i + 1 == lines.size()) merged.push_back(lines[i]);
     }
     return merged;
   }
 
   SplitAndMergeParams p_;
-  std::vector<double> bearing_, cos_, sin_, r_, x_, y_;
+  ScanData scan_;
   double angle_min_ = NAN, angle_increment_ = NAN;
   std::vector<Line> lines_;
 };
