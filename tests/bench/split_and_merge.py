@@ -6,10 +6,11 @@ laser logs measure layerscan against (tests/bench/laser_repeatability.py).
 Steps, as published: drop readings nearer than min_range; drop isolated outliers (a reading
 farther than outlier_dist in range from both neighbours and farther than min_split_dist from
 the chord between them); split recursively at the reading farthest from the chord of its run
-(beyond min_split_dist) or at the widest gap (beyond max_line_gap); keep runs of at least
-min_line_points readings and min_line_length metres; fit each by least squares; merge
-neighbouring lines whose (r, theta) agree within a chi-squared distance of 3. Written here
-from that description, in numpy.
+(beyond min_split_dist) or at the widest gap (beyond max_line_gap), the halves sliced as the
+package slices them (the reading before the cut and the run's last reading left out); keep runs
+of at least min_line_points readings and min_line_length metres; fit each by least squares;
+merge neighbouring lines whose (r, theta) agree within a chi-squared distance of 3. Written
+here from that description, in numpy.
 """
 
 from __future__ import annotations
@@ -128,8 +129,9 @@ class SplitAndMerge:
             out.append(idx)
             return
         cut = i_max if d_max >= p.min_split_dist else i_gap
-        self._split(idx[:cut], xy, out)
-        self._split(idx[cut:], xy, out)
+        # laser_line_extraction's halves: [0, cut - 1) and [cut, size - 1).
+        self._split(idx[: cut - 1], xy, out)
+        self._split(idx[cut:-1], xy, out)
 
     def _merge(self, lines, xy):
         if not lines:
