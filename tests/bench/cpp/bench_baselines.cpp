@@ -4,7 +4,8 @@
 //  - process_points (the fused cloud path, 5 bands) against pointcloud_to_laserscan's loop, one
 //    pass over the cloud per band as its nodelet does (NaN test, height band, range, atan2,
 //    index, minimum), on a simulated VGA frame of a room, as a cloud in the base frame;
-//  - process_scan against laser_line_extraction's split-and-merge (split_and_merge.hpp) on
+//  - process_scan against laser_line_extraction's split-and-merge as the package runs it
+//    (split_and_merge.hpp, the package's copies of the scan in every candidate line included) on
 //    simulated laser scans of the same room, 221, 361 and 1081 readings, and, given a file of
 //    real scans (bench_baselines ROUNDS FILE), on those: scan by scan, and each over all of them.
 // One thread, medians over the rounds.
@@ -123,7 +124,7 @@ void real_scans(const char* path, int rounds) {
   const double a = median(a_ms), b = median(b_ms), count = static_cast<double>(a_ms.size());
   std::printf(
       "real scans (%d of %d readings, sick_lms, %s): process_scan %.1f us (%.2f lines a scan), "
-      "split-and-merge %.1f us (%.2f lines): x%.1f\n",
+      "laser_line_extraction %.1f us (%.2f lines): x%.1f\n",
       m, n, path, a * 1e3, our_lines / count, b * 1e3, their_lines / count, b / a);
   // The same scans with each method over all of them in turn (the rounds alternate): neither
   // evicts the other's memory between scans, as it does scan by scan above.
@@ -139,7 +140,7 @@ void real_scans(const char* path, int rounds) {
   const double per = 1e3 / static_cast<double>(m), la = median(a_log), lb = median(b_log);
   std::printf(
       "real scans, each method over all %d in turn: process_scan %.1f us a scan, "
-      "split-and-merge %.1f us: x%.1f\n",
+      "laser_line_extraction %.1f us: x%.1f\n",
       m, la * per, lb * per, lb / la);
 }
 
@@ -231,7 +232,7 @@ int main(int argc, char** argv) {
     }
     const double a = median(a_ms), b = median(b_ms);
     std::printf(
-        "scan of %d readings (%s): process_scan %.1f us (%zu lines), split-and-merge %.1f us "
+        "scan of %d readings (%s): process_scan %.1f us (%zu lines), laser_line_extraction %.1f us "
         "(%zu lines): x%.1f\n",
         s.readings, s.preset, a * 1e3, our_lines, b * 1e3, their_lines, b / a);
   }
