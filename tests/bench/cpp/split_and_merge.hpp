@@ -24,8 +24,7 @@
 //  - neighbouring lines merged when the chi-squared distance of their (d, alpha) is below 3,
 //    the merged line being the information-weighted mean of the two.
 // tests/bench/split_and_merge.py is the numpy version used for the quality comparisons (total
-// least squares, the same splits without the package's slicing), which gives the same lines
-// within the noise.
+// least squares, the same splits and slicing), which gives the same lines within the noise.
 #pragma once
 
 #include <Eigen/Core>
@@ -62,7 +61,9 @@ struct Line {
   ScanData scan;                                  // empty on merged lines, as the package's
   std::vector<std::array<double, 4>> point_covs;  // each reading's xy covariance
   std::vector<double> point_vars;                 // each reading's variance along the normal
-  std::array<std::vector<double>, 8> terms;       // a, a', a'', b, b', b'', cos, sin per reading
+  // a, a', a'', b, b', b'', cos, sin per reading (cos and sin stored, as the package stores
+  // them, and not read again)
+  std::array<std::vector<double>, 8> terms;
   double p_rr = 0;
 
   double length() const { return (end - start).norm(); }
@@ -296,12 +297,13 @@ class SplitAndMerge {
 
   static void covariance(Line& l) {
     const ScanData& s = l.scan;
+    const std::vector<double>& b = l.terms[3];  // each reading's variance, as point_terms left it
     double G = 0, A = 0, B = 0;
     for (std::size_t k = 0; k < l.indices.size(); ++k) {
       const double r = s.ranges[l.indices[k]], phi = s.bearings[l.indices[k]];
       G += curvature_in_alpha(l, k);
-      A += 2 * r * std::sin(l.alpha - phi) / l.terms[3][k];
-      B += 4 * r * r * std::sin(l.alpha - phi) * std::sin(l.alpha - phi) / l.terms[3][k];
+      A += 2 * r * std::sin(l.alpha - phi) / b[k];
+      B += 4 * r * r * std::sin(l.alpha - phi) * std::sin(l.alpha - phi) / b[k];
     }
     l.covariance << l.p_rr, l.p_rr * A / G, l.p_rr * A / G, B / (G * G);
   }
