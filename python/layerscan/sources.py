@@ -428,7 +428,10 @@ def _folder_source(path: Path, intrinsics, scale, depth_format, fps) -> Source:
     if kinds == {".pcd"}:
         return pcd_source([p for p in files if p.suffix.lower() == ".pcd"], fps)
     images = [p for p in files if p.suffix.lower() in IMAGE_SUFFIXES]
-    return image_source(images, intrinsics, scale, depth_format, fps)
+    # Grabbers that save colour beside depth name the depth images so (PCL's ImageGrabber
+    # frame_*_depth.tiff beside frame_*_rgb.tiff, slambook's 1_depth.png beside 1.png).
+    named = [p for p in images if "depth" in p.stem.lower()]
+    return image_source(named or images, intrinsics, scale, depth_format, fps)
 
 
 def open_source(

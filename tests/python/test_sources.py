@@ -114,6 +114,28 @@ def test_image_folder_needs_one_size_and_one_kind(tmp_path, capsys):
     assert "unknown kind of source" in capsys.readouterr().err
 
 
+def test_grabber_folder_takes_the_depth_images_beside_colour(tmp_path, capsys):
+    """PCL's ImageGrabber writes frame_*_rgb.tiff beside frame_*_depth.tiff: a folder of both is
+    its depth sequence; without depth in the names a colour image is still a clear error."""
+    from PIL import Image
+
+    folder = tmp_path / "tiff"
+    folder.mkdir()
+    colour = np.zeros((480, 640, 3), np.uint8)
+    for stamp in ("20121214T142255.8", "20121214T142256.0"):
+        shutil.copy(DATA / "pcl_boxes_depth.tiff", folder / f"frame_{stamp}_depth.tiff")
+        Image.fromarray(colour).save(folder / f"frame_{stamp}_rgb.tiff")
+    frames = list(open_source(folder))
+    want = read_depth_image(DATA / "pcl_boxes_depth.tiff")
+    assert len(frames) == 2 and all(np.array_equal(f.depth, want) for f in frames)
+    assert run("run", folder, "--floor", "auto", "--json", tmp_path / "o.jsonl") == 0
+    assert len((tmp_path / "o.jsonl").read_text().splitlines()) == 2
+    for f in folder.glob("*_depth.tiff"):
+        f.rename(f.with_name(f.name.replace("_depth", "_d")))
+    assert run("run", folder) == 2
+    assert "expected a 16-bit single-channel depth image" in capsys.readouterr().err
+
+
 def test_depth_image_with_intrinsics_flags(tmp_path):
     spec = sim.load_scene("paper_room")
     cam = spec.camera()
