@@ -415,8 +415,10 @@ def _floor_of_source(args):
     if suffix in (".png", ".tif", ".tiff", ".pgm"):
         from .io import read_depth_image
 
+        from .runner import check_depth_unit
+
         k = _core.Intrinsics(args.fx, args.fy, args.cx, args.cy)
-        return _core.estimate_floor(read_depth_image(src, args.scale), k)
+        return check_depth_unit(_core.estimate_floor(read_depth_image(src, args.scale), k))
     if args.frames < 1:
         raise ValueError(f"--frames: must be at least 1, got {args.frames}")
     with _core.OpenNI2Grabber(None if src == "kinect" else src, floor_frames=args.frames) as g:

@@ -47,13 +47,33 @@ def to_base(points: np.ndarray, T_base_camera: np.ndarray) -> np.ndarray:
     return (p @ T[:3, :3].T + T[:3, 3]).astype(np.float32)
 
 
+# A camera on a robot or a tripod (PoseLimits.max_height): a floor further below it says the
+# depth images' unit is wrong, since every distance scales with it.
+FLOOR_MAX_HEIGHT = 3.0  # m
+
+
+def check_depth_unit(floor: _core.FloorEstimate) -> _core.FloorEstimate:
+    """Warn when the floor found in depth images lies implausibly far below the camera."""
+    if floor.height > FLOOR_MAX_HEIGHT:
+        import warnings
+
+        warnings.warn(
+            f"the floor lies {floor.height:.2f} m below the camera: are the depth images' units "
+            "right? (--scale: metres per unit; 0.001 by default, 0.0002 for TUM RGB-D's PNGs)",
+            stacklevel=2,
+        )
+    return floor
+
+
 def floor_of_frames(frames: list) -> _core.FloorEstimate:
     """The floor seen by the first frames of a source: depth images pooled; organized clouds of
     one width stacked as one organized cloud (the floor's image normals need the grid), other
     clouds joined as plain points."""
     if frames[0].kind == "depth":
-        return _core.estimate_floor(
-            [f.depth for f in frames], frames[0].intrinsics, frames[0].depth_scale
+        return check_depth_unit(
+            _core.estimate_floor(
+                [f.depth for f in frames], frames[0].intrinsics, frames[0].depth_scale
+            )
         )
     clouds = [f.points for f in frames]
     if all(c.ndim == 3 and c.shape[1] == clouds[0].shape[1] for c in clouds):

@@ -170,6 +170,26 @@ def test_depth_image_with_intrinsics_flags(tmp_path):
 
 
 @pytest.mark.filterwarnings("always::UserWarning")
+def test_floor_far_below_says_the_depth_unit_is_wrong(tmp_path, capsys):
+    """TUM-style depth (1/5000 m) read as millimetres puts the floor 5 x too far below."""
+    spec = sim.load_scene("paper_room")
+    depth_m = sim.render(spec.scene, spec.camera(), sim.Noise(sim.NoiseModel.none, 0, 0))[0]
+    tum = np.where(np.isfinite(depth_m), np.round(depth_m * 5000), 0).astype(np.uint16)
+    p = _png(tmp_path / "0_depth.png", tum)
+    hint = "are the depth images' units right?"
+    assert run("calibrate", p) == 0
+    out = capsys.readouterr()
+    height = json.loads(out.out[out.out.index("{") :])["camera"]["height"]
+    assert height == pytest.approx(5 * spec.camera_height, rel=0.02) and hint in out.err
+    assert run("run", p, "--floor", "auto") == 0
+    assert hint in capsys.readouterr().err
+    assert run("calibrate", p, "--scale", 0.0002) == 0
+    out = capsys.readouterr()
+    height = json.loads(out.out[out.out.index("{") :])["camera"]["height"]
+    assert height == pytest.approx(spec.camera_height, abs=0.02) and hint not in out.err
+
+
+@pytest.mark.filterwarnings("always::UserWarning")
 def test_carmen_log_through_run(tmp_path, capsys):
     beams = np.full(181, 4.0)
     beams[:40] = 80.0  # no return
