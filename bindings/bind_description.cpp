@@ -134,8 +134,9 @@ void bind_description(py::module_& m) {
       .def_readonly("layers", &Description::layers)
       .def_readonly("timing_ms", &Description::timing_ms)
       .def_readonly("warnings", &Description::warnings,
-                    "likely input mistakes found in this frame (each also raised once per "
-                    "Extractor as a PoseWarning)")
+                    "likely input mistakes found in this frame, each also raised once per "
+                    "Extractor as a PoseWarning, and a range_max that cuts much of what the "
+                    "layers see (a RangeWarning)")
       .def(
           "to_dict",
           [](py::object self) { return python_layer("_serialize", "description_to_dict")(self); },
@@ -145,9 +146,19 @@ void bind_description(py::module_& m) {
   pose_warning().attr("__doc__") =
       "A pose (or cloud) that most likely holds a unit or sign mistake: the description of such "
       "input is empty or meaningless. Raised once per Extractor and kind.";
+  range_warning() = py::warnings::new_warning_type(m, "RangeWarning", PyExc_UserWarning);
+  range_warning().attr("__doc__") =
+      "Much of what the layers see lies only at or beyond range_max: those bearings read "
+      "range_max and no landmark reaches them (raise range_max to describe them). Raised once "
+      "per Extractor.";
 }
 
 py::object& pose_warning() {
+  static py::object category;
+  return category;
+}
+
+py::object& range_warning() {
   static py::object category;
   return category;
 }
@@ -156,8 +167,15 @@ void warn_pose(const std::vector<std::string>& messages) {
   for (const auto& w : messages) py::warnings::warn(w.c_str(), pose_warning(), 2);
 }
 
+void warn_of(const Description& d) {
+  for (std::size_t i = 0; i < d.warnings.size(); ++i) {
+    const bool range = i < d.warning_causes.size() && d.warning_causes[i] == WarningCause::range;
+    py::warnings::warn(d.warnings[i].c_str(), range ? range_warning() : pose_warning(), 2);
+  }
+}
+
 Description with_warnings(Description d) {
-  warn_pose(d.warnings);
+  warn_of(d);
   return d;
 }
 

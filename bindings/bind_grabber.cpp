@@ -65,7 +65,7 @@ FramePtr next_frame(OpenNI2Grabber& g) {
       f = g.next(0.1);
     }
     if (f) {
-      warn_pose(f->description.warnings);
+      warn_of(f->description);
       return f;
     }
     if (g.finished()) throw py::stop_iteration();

@@ -25,11 +25,14 @@ void bind_floor(py::module_& m);
 void bind_io(py::module_& m);
 void bind_oni(py::module_& m);
 
-/// The PoseWarning category, and a description handed back after its warnings were raised as
-/// Python warnings (the GIL must be held).
+/// The PoseWarning and RangeWarning categories, and a description handed back after its
+/// warnings were raised as Python warnings (the GIL must be held).
 py::object& pose_warning();
+py::object& range_warning();
 /// Each message raised as a PoseWarning (Python's warning filters then decide).
 void warn_pose(const std::vector<std::string>& messages);
+/// Each warning of d raised as its cause's category.
+void warn_of(const Description& d);
 Description with_warnings(Description d);
 
 /// A function of the Python layer (layerscan.<module>.<name>), for the few methods whose work

@@ -24,6 +24,7 @@ add_library(layerscan_core STATIC
   src/passthrough_slicer.cpp
   src/cloud_projection.cpp
   src/pose_sanity.cpp
+  src/range_cut.cpp
   src/presets.cpp
   src/range_noise.cpp
   src/scratch.cpp

@@ -17,6 +17,7 @@
 #include "cloud_projection.hpp"
 #include "depth_projection.hpp"
 #include "layerscan/pose_sanity.hpp"
+#include "layerscan/range_cut.hpp"
 #include "layerscan/segmentation.hpp"
 #include "layerscan/virtual_laser.hpp"
 #include "passthrough_slicer.hpp"
@@ -38,24 +39,38 @@ double ms_since(Clock::time_point t0) {
 }  // namespace
 
 /// The kinds of warning an Extractor reports once each (Description::warnings).
-enum WarningKind : unsigned { kPose = 1, kNoReadings = 2, kBelowGround = 4 };
+enum WarningKind : unsigned { kPose = 1, kNoReadings = 2, kBelowGround = 4, kRangeCut = 8 };
+/// The kinds a frame's sparse sample checks.
+constexpr unsigned kFrameChecks = kNoReadings | kBelowGround | kRangeCut;
 
 struct Extractor::Impl {
   explicit Impl(const ExtractorConfig& c) : binner(c), pool(c.num_threads) {}
   /// True the first time kind is raised by this extractor.
   bool first(WarningKind kind) { return (warned.fetch_or(kind) & kind) == 0; }
   bool all_warned(unsigned kinds) const { return (warned.load() & kinds) == kinds; }
-  /// Appends the warnings of a frame: sampled valid points, of which below lie under the ground.
-  void frame_warnings(const ExtractorConfig& c, int valid, int below, Description& out);
+  /// The range cut to sample this frame: every kCutEvery-th frame's (the first's too) until it
+  /// was reported (a far wall stays in view longer; most of its cost is a bearing per point).
+  RangeCut* range_cut(const ExtractorConfig& c) {
+    static constexpr unsigned kCutEvery = 8;
+    thread_local RangeCut cut;  // per calling thread, its grid kept
+    if (all_warned(kRangeCut) || frames_checked.fetch_add(1) % kCutEvery != 0) return nullptr;
+    cut.reset(c);
+    return &cut;
+  }
+  /// Appends the warnings of a frame's sparse sample: its points under the ground, and the
+  /// layers' cells the range cut empties (cut, when this frame sampled it).
+  void frame_warnings(const ExtractorConfig& c, const FrameCheck& check, const RangeCut* cut,
+                      Description& out);
   /// The same for n points in the base frame (xyz as in process_points), until each kind of
   /// warning has been raised once.
   void cloud_warnings(const ExtractorConfig& c, const float* xyz, std::size_t n, std::size_t stride,
                       Description& out) {
-    if (all_warned(kNoReadings | kBelowGround)) return;
+    if (all_warned(kFrameChecks)) return;
     // About kCloudSamples points, spread over the cloud (all of a small one).
     const auto step = static_cast<int>(std::clamp<std::size_t>(n / kCloudSamples, 1, 256));
-    const FrameCheck check = check_frame(xyz, n, stride, step);
-    frame_warnings(c, check.valid, check.below, out);
+    RangeCut* cut = range_cut(c);
+    const FrameCheck check = check_frame(xyz, n, stride, step, {}, cut);
+    frame_warnings(c, check, cut, out);
   }
 
   /// The per-pixel constants of this camera and pose: cached, else computed in the memory of
@@ -77,6 +92,7 @@ struct Extractor::Impl {
   }
 
   std::atomic<unsigned> warned{0};
+  std::atomic<unsigned> frames_checked{0};  // frames that reached the frame checks
   ScanBinner binner;
   ThreadPool pool;
   std::mutex projector_mutex;
@@ -89,16 +105,25 @@ struct Extractor::Impl {
   std::vector<WindowSums> window_sums;      // per worker
 };
 
-void Extractor::Impl::frame_warnings(const ExtractorConfig& c, int valid, int below,
-                                     Description& out) {
-  if (valid == 0) return;
+void Extractor::Impl::frame_warnings(const ExtractorConfig& c, const FrameCheck& check,
+                                     const RangeCut* cut, Description& out) {
+  if (check.valid == 0) return;
   const PoseLimits limits;
-  if (below > limits.below_share * valid && first(kBelowGround)) {
+  if (check.below > limits.below_share * check.valid && first(kBelowGround)) {
     std::ostringstream s;
-    s << 100 * below / valid << "% of the points lie more than " << limits.below_margin
+    s << 100 * check.below / check.valid << "% of the points lie more than " << limits.below_margin
       << " m below the ground: check the pitch sign, roll and height of the pose "
          "(estimate_floor finds them)";
-    out.warnings.push_back(s.str());
+    out.warn(WarningCause::input, s.str());
+  }
+  const int seen = cut ? cut->cells_seen() : 0, emptied = cut ? cut->cells_cut() : 0;
+  if (seen >= RangeCut::kMinCells && emptied >= RangeCut::kWorthWarning * seen &&
+      first(kRangeCut)) {
+    std::ostringstream s;
+    s << 100 * emptied / seen << "% of the layers' bearings see surfaces only at or beyond "
+      << "range_max (" << c.range_max << " m): their readings read range_max and no landmark "
+      << "reaches them; raise range_max to describe what lies farther";
+    out.warn(WarningCause::range, s.str());
   }
   bool any = false;
   for (const auto& layer : out.layers)
@@ -108,7 +133,7 @@ void Extractor::Impl::frame_warnings(const ExtractorConfig& c, int valid, int be
     s << "no point falls in any layer (" << c.layer_heights.front() << " to "
       << c.layer_heights.back() << " m above the ground, " << c.range_min << " to " << c.range_max
       << " m away): is the pose right (metres, radians, z up)?";
-    out.warnings.push_back(s.str());
+    out.warn(WarningCause::input, s.str());
   }
 }
 
@@ -131,6 +156,7 @@ void Extractor::segment(const std::vector<float>& nearest, const std::vector<flo
   const int readings = impl_->binner.num_readings();
   out.layers.resize(static_cast<std::size_t>(layers));
   out.warnings.clear();
+  out.warning_causes.clear();
   impl_->pool.parallel_for(layers, [&](int i) {
     const auto t_layer = Clock::now();
     Layer& layer = out.layers[static_cast<std::size_t>(i)];
@@ -235,11 +261,12 @@ void Extractor::process(const DepthImage& depth, const Intrinsics& intrinsics,
   if (!impl_->all_warned(kPose)) {
     const auto pose = pose_warnings(T_base_camera);
     if (!pose.empty() && impl_->first(kPose))
-      out.warnings.insert(out.warnings.end(), pose.begin(), pose.end());
+      for (const auto& w : pose) out.warn(WarningCause::input, w);
   }
-  if (!impl_->all_warned(kNoReadings | kBelowGround)) {
-    const FrameCheck check = check_frame(depth, intrinsics, T_base_camera, kCheckStep);
-    impl_->frame_warnings(config_, check.valid, check.below, out);
+  if (!impl_->all_warned(kFrameChecks)) {
+    RangeCut* cut = impl_->range_cut(config_);
+    const FrameCheck check = check_frame(depth, intrinsics, T_base_camera, kCheckStep, {}, cut);
+    impl_->frame_warnings(config_, check, cut, out);
   }
 }
 

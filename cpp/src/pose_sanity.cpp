@@ -44,7 +44,7 @@ namespace {
 
 template <typename Pixel>
 FrameCheck check_rows(const DepthImage& d, const Intrinsics& k, const Eigen::Matrix4d& T, int step,
-                      const PoseLimits& limits) {
+                      const PoseLimits& limits, RangeCut* cut) {
   FrameCheck c;
   const auto* bytes = static_cast<const std::uint8_t*>(d.data);
   const Eigen::RowVector3d up = T.block<1, 3>(2, 0);
@@ -55,7 +55,10 @@ FrameCheck check_rows(const DepthImage& d, const Intrinsics& k, const Eigen::Mat
       if (!(z > 0) || !std::isfinite(z)) continue;
       ++c.valid;
       const Eigen::Vector3d p((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
-      if (up.dot(p) + T(2, 3) < -limits.below_margin) ++c.below;
+      const double height = up.dot(p) + T(2, 3);
+      if (height < -limits.below_margin) ++c.below;
+      if (cut && cut->measured(z) && cut->in_layers(height))
+        cut->add(T.row(0).head<3>().dot(p) + T(0, 3), T.row(1).head<3>().dot(p) + T(1, 3), height);
     }
   }
   return c;
@@ -64,27 +67,29 @@ FrameCheck check_rows(const DepthImage& d, const Intrinsics& k, const Eigen::Mat
 }  // namespace
 
 FrameCheck check_frame(const DepthImage& depth, const Intrinsics& intrinsics,
-                       const Eigen::Matrix4d& T, int step, const PoseLimits& limits) {
+                       const Eigen::Matrix4d& T, int step, const PoseLimits& limits,
+                       RangeCut* cut) {
   return depth.encoding == DepthEncoding::UInt16
-             ? check_rows<std::uint16_t>(depth, intrinsics, T, step, limits)
-             : check_rows<float>(depth, intrinsics, T, step, limits);
+             ? check_rows<std::uint16_t>(depth, intrinsics, T, step, limits, cut)
+             : check_rows<float>(depth, intrinsics, T, step, limits, cut);
 }
 
 FrameCheck check_frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, int step,
-                       const PoseLimits& limits) {
+                       const PoseLimits& limits, RangeCut* cut) {
   if (cloud.empty()) return {};
-  return check_frame(&cloud[0].x, cloud.size(), sizeof(pcl::PointXYZ) / sizeof(float), step,
-                     limits);
+  return check_frame(&cloud[0].x, cloud.size(), sizeof(pcl::PointXYZ) / sizeof(float), step, limits,
+                     cut);
 }
 
 FrameCheck check_frame(const float* xyz, std::size_t n, std::size_t stride, int step,
-                       const PoseLimits& limits) {
+                       const PoseLimits& limits, RangeCut* cut) {
   FrameCheck c;
   for (std::size_t i = 0; i < n; i += static_cast<std::size_t>(step)) {
     const float* p = xyz + i * stride;
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
     ++c.valid;
     c.below += p[2] < -limits.below_margin;
+    if (cut) cut->add(p[0], p[1], p[2]);
   }
   return c;
 }

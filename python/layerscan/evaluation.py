@@ -4,11 +4,13 @@ layer) and Table II (TruePos / FalsePos per noise level)."""
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import _core
+from ._core import RangeWarning
 from . import sim as _sim
 
 NOISE_LEVELS = (0.0, 0.01, 0.02)  # m, the paper's sigma values
@@ -52,7 +54,10 @@ def describe_scene(extractor, spec, sigma, seed: int):
         model = _sim.NoiseModel.gaussian if sigma > 0 else _sim.NoiseModel.none
     depth, _ = _sim.render(spec.scene, spec.camera(), _sim.Noise(model, sigma, seed))
     cam = spec.camera()
-    return extractor.process_depth(depth, cam.intrinsics, cam.T_base_camera)
+    # The rooms reach past range_max on purpose: their truth ends where the scans do.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RangeWarning)
+        return extractor.process_depth(depth, cam.intrinsics, cam.T_base_camera)
 
 
 @dataclass

@@ -20,6 +20,8 @@ target_include_directories(test_depth_projection PRIVATE ${PROJECT_SOURCE_DIR}/c
 layerscan_add_test(test_thread_pool)  # the core's private thread_pool.hpp
 target_include_directories(test_thread_pool PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 target_link_libraries(test_floor PRIVATE layerscan::sim)
+layerscan_add_test(test_range_cut)
+target_link_libraries(test_range_cut PRIVATE layerscan::sim)
 layerscan_add_test(test_allocations)  # replaces operator new: a binary of its own
 target_link_libraries(test_allocations PRIVATE layerscan::sim)
 if(LAYERSCAN_WITH_OPENNI2)

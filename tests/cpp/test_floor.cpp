@@ -130,7 +130,9 @@ TEST(PoseSanity, TheExtractorWarnsOncePerKind) {
   const auto r = sim::render(room(), cam);
   const auto depth = DepthImage::float32(r.depth.data(), r.width, r.height);
   Extractor ex;
-  EXPECT_TRUE(ex.process(depth, cam.intrinsics, cam.T_base_camera).warnings.empty());
+  // The room's far wall lies beyond range_max (test_range_cut): no mistake in the input.
+  for (const auto cause : ex.process(depth, cam.intrinsics, cam.T_base_camera).warning_causes)
+    EXPECT_NE(cause, WarningCause::input);
   // Pitch in degrees: the frame misses every layer.
   const auto wrong = camera_pose(0.7, 20.0);
   const auto first = ex.process(depth, cam.intrinsics, wrong);

@@ -16,6 +16,7 @@ from layerscan.cli import main
 from layerscan.evaluation import describe_scene
 import layerscan.io
 from layerscan.io import read_carmen
+from layerscan.runner import to_base
 
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data" / "real"
 
@@ -586,3 +587,31 @@ def test_landmarks_hold_when_the_calibration_is_off_by_a_little():
     corner peak whose faces barely turn came and went with such a shift)."""
     for name, s in _bench("stability").changes(20).items():
         assert s[:, 0].mean() <= 0.03 and s[:, 1].mean() <= 0.05, (name, s.mean(0))
+
+
+def test_a_range_max_that_cuts_the_far_wall_says_so(capsys):
+    """PCL's office1 reaches 5.8 m: the Kinect default range_max of 5 m cuts its door wall,
+    which is worth one RangeWarning (not a PoseWarning: the input holds no mistake); a range_max
+    that takes the room in says nothing."""
+    import warnings
+
+    cloud = layerscan.io.read_pcd(DATA / "pcl_office1.pcd")
+    floor = layerscan.estimate_floor(cloud.points)
+    base = to_base(cloud.points, floor.T_base_camera)
+    ex = layerscan.Extractor()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        first = ex.process_points(base)
+        again = ex.process_points(base)
+    assert [w.category for w in caught] == [layerscan.RangeWarning]
+    assert not issubclass(layerscan.RangeWarning, layerscan.PoseWarning)
+    assert "beyond range_max (5 m)" in str(caught[0].message)
+    assert first.warnings == [str(caught[0].message)] and again.warnings == []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        layerscan.Extractor(layerscan.ExtractorConfig(range_max=6.0)).process_points(base)
+    assert caught == []
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert main(["run", str(DATA / "pcl_office1.pcd"), "--floor", "auto"]) == 0
+    assert "beyond range_max (5 m)" in capsys.readouterr().err

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace layerscan {
@@ -92,13 +93,26 @@ struct Layer {
   double time_ms = 0;  ///< segmentation time of this layer
 };
 
+/// What a warning of a Description is about.
+enum class WarningCause {
+  input,  ///< a likely mistake in the input (a pose in millimetres or degrees, ...)
+  range,  ///< surfaces the layers see only at or beyond range_max (a limit, not a mistake)
+};
+
 /// The multi-layer description of one frame.
 struct Description {
   std::vector<Layer> layers;
   std::map<std::string, double> timing_ms;  ///< stage -> wall time (ms)
   /// Likely mistakes in the input (a pose in millimetres or degrees, a frame that falls in no
-  /// layer or mostly below the ground), each reported once per Extractor, with its likely cause.
+  /// layer or mostly below the ground) and a range_max that cuts much of what the layers see,
+  /// each reported once per Extractor, with its likely cause.
   std::vector<std::string> warnings;
+  /// warning_causes[i] is what warnings[i] is about.
+  std::vector<WarningCause> warning_causes;
+  void warn(WarningCause cause, std::string message) {
+    warnings.push_back(std::move(message));
+    warning_causes.push_back(cause);
+  }
 };
 
 }  // namespace layerscan

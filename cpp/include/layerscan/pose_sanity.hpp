@@ -10,6 +10,7 @@
 
 #include "layerscan/depth_image.hpp"
 #include "layerscan/pcl_fwd.hpp"
+#include "layerscan/range_cut.hpp"
 
 namespace layerscan {
 
@@ -38,16 +39,17 @@ struct FrameCheck {
   int below = 0;  ///< of those, more than below_margin under the ground
 };
 
-/// Samples every step-th pixel of every step-th row of depth, moved by T_base_camera.
+/// Samples every step-th pixel of every step-th row of depth, moved by T_base_camera; cut, when
+/// given (reset for the config), also receives the sampled pixels the config measures.
 FrameCheck check_frame(const DepthImage& depth, const Intrinsics& intrinsics,
                        const Eigen::Matrix4d& T_base_camera, int step,
-                       const PoseLimits& limits = {});
+                       const PoseLimits& limits = {}, RangeCut* cut = nullptr);
 
 /// The same for a cloud already in the robot frame: every step-th point.
 FrameCheck check_frame(const pcl::PointCloud<pcl::PointXYZ>& cloud, int step,
-                       const PoseLimits& limits = {});
+                       const PoseLimits& limits = {}, RangeCut* cut = nullptr);
 /// The same for n points at xyz[i * stride + 0, 1, 2].
 FrameCheck check_frame(const float* xyz, std::size_t n, std::size_t stride, int step,
-                       const PoseLimits& limits = {});
+                       const PoseLimits& limits = {}, RangeCut* cut = nullptr);
 
 }  // namespace layerscan

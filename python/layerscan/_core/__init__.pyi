@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import sim
-__all__: list[str] = ['Corner', 'CornerKind', 'CurveSegment', 'Description', 'DeviceInfo', 'Extractor', 'ExtractorConfig', 'FloorEstimate', 'GrabbedFrame', 'GrabberError', 'Intrinsics', 'Layer', 'LineSegment', 'OniWriter', 'OpenNI2Grabber', 'PoseWarning', 'Scan', 'ScanPoint', 'breakpoint_threshold', 'camera_pose', 'estimate_floor', 'find_virtual_corners', 'list_devices', 'read_pcd', 'scan_bins', 'sim', 'simd_level', 'with_openni2']
+__all__: list[str] = ['Corner', 'CornerKind', 'CurveSegment', 'Description', 'DeviceInfo', 'Extractor', 'ExtractorConfig', 'FloorEstimate', 'GrabbedFrame', 'GrabberError', 'Intrinsics', 'Layer', 'LineSegment', 'OniWriter', 'OpenNI2Grabber', 'PoseWarning', 'RangeWarning', 'Scan', 'ScanPoint', 'breakpoint_threshold', 'camera_pose', 'estimate_floor', 'find_virtual_corners', 'list_devices', 'read_pcd', 'scan_bins', 'sim', 'simd_level', 'with_openni2']
 class ExtractorConfig:
     """
     Every parameter of the extractor (metres, radians, readings). Keyword construction; unset fields keep their defaults.
@@ -620,11 +620,15 @@ class Description:
     @property
     def warnings(self) -> list[str]:
         """
-        likely input mistakes found in this frame (each also raised once per Extractor as a PoseWarning)
+        likely input mistakes found in this frame, each also raised once per Extractor as a PoseWarning, and a range_max that cuts much of what the layers see (a RangeWarning)
         """
 class PoseWarning(UserWarning):
     """
     A pose (or cloud) that most likely holds a unit or sign mistake: the description of such input is empty or meaningless. Raised once per Extractor and kind.
+    """
+class RangeWarning(UserWarning):
+    """
+    Much of what the layers see lies only at or beyond range_max: those bearings read range_max and no landmark reaches them (raise range_max to describe them). Raised once per Extractor.
     """
 class Extractor:
     """
