@@ -36,14 +36,14 @@ TEST(RangeCut, CellsHoldingPointsOnlyBeyondRangeMaxAreCut) {
   const ExtractorConfig c;  // layers 0.1-1.1 m, bearings +-0.55 rad, ranges 0.3-5 m
   RangeCut cut;
   cut.reset(c);
-  cut.add(2.0, 0.0, 0.2);  // layer 0, bearing 0: inside
+  cut.add(2.0, 0.0, 0.2);   // layer 0, bearing 0: inside
   cut.add(6.0, 0.0, 0.25);  // the same cell, beyond: the cell is not cut
-  cut.add(6.0, 2.0, 0.5);  // layer 2 (0.5 is its lower bound), bearing 0.32: beyond only
+  cut.add(6.0, 2.0, 0.5);   // layer 2 (0.5 is its lower bound), bearing 0.32: beyond only
   cut.add(6.0, 2.05, 0.6);  // the same cell again
   cut.add(6.0, 0.0, 0.05);  // below the layers
-  cut.add(6.0, 0.0, 1.1);  // at the top boundary: above the layers
-  cut.add(1.0, 1.2, 0.5);  // bearing 0.88: outside the field of view
-  cut.add(0.2, 0.0, 0.5);  // nearer than range_min
+  cut.add(6.0, 0.0, 1.1);   // at the top boundary: above the layers
+  cut.add(1.0, 1.2, 0.5);   // bearing 0.88: outside the field of view
+  cut.add(0.2, 0.0, 0.5);   // nearer than range_min
   EXPECT_EQ(cut.cells_seen(), 2);
   EXPECT_EQ(cut.cells_cut(), 1);
   EXPECT_TRUE(cut.measured(c.depth_max));
