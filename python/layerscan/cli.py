@@ -405,26 +405,35 @@ def _cmd_run(args) -> int:
 
 
 def _floor_of_source(args):
-    """The FloorEstimate of a calibrate source: a recording or device, a depth image or a .pcd."""
+    """The FloorEstimate of a calibrate source: a recording or device through the grabber, else
+    the first --frames frames of any source 'run' reads with depth images or clouds."""
     src = args.source
-    suffix = Path(src).suffix.lower()
-    if suffix == ".pcd":
-        from .io import read_pcd
+    _require(args.frames >= 1, f"--frames: must be at least 1, got {args.frames}")
+    if _is_grabber_source(src):
+        with _core.OpenNI2Grabber(None if src == "kinect" else src, floor_frames=args.frames) as g:
+            for _ in g:
+                return g.floor
+        raise ValueError(f"{src}: no frame was captured")
+    from itertools import islice
 
-        return _core.estimate_floor(read_pcd(src).points)
-    if suffix in (".png", ".tif", ".tiff", ".pgm"):
-        from .io import read_depth_image
+    from .runner import floor_of_frames
+    from .sources import open_source
 
-        from .runner import check_depth_unit
-
-        k = _core.Intrinsics(args.fx, args.fy, args.cx, args.cy)
-        return check_depth_unit(_core.estimate_floor(read_depth_image(src, args.scale), k))
-    if args.frames < 1:
-        raise ValueError(f"--frames: must be at least 1, got {args.frames}")
-    with _core.OpenNI2Grabber(None if src == "kinect" else src, floor_frames=args.frames) as g:
-        for _ in g:
-            return g.floor
-    raise ValueError(f"{src}: no frame was captured")
+    with open_source(
+        src,
+        topic=args.topic,
+        intrinsics=_intrinsics_args(args),
+        scale=args.scale,
+        depth_format=args.depth_format,
+    ) as source:
+        if source.kind == "scan":
+            raise ValueError(
+                f"{src}: laser scans lie in the sensor's plane and need no camera pose; "
+                "calibrate looks for the floor in depth images or point clouds"
+            )
+        frames = list(islice(source, args.frames))
+    _require(bool(frames), f"{src}: no frame to look for the floor in")
+    return floor_of_frames(frames)
 
 
 def _cmd_calibrate(args) -> int:
@@ -779,9 +788,18 @@ def add_pose_and_config_options(p) -> None:
 def add_run_options(p) -> None:
     """How 'layerscan run' reads and describes a source: the options 'layerscan batch' passes
     on to it."""
-    lens = _core.Intrinsics()
     add_pose_and_config_options(p)
     p.add_argument("--frames", type=int, default=0, help="stop after N frames (0 = all)")
+    add_source_options(p)
+    p.add_argument(
+        "--fps", type=float, default=30.0, help="files without stamps: frame i is stamped i / fps"
+    )
+    p.add_argument("--timing", action="store_true", help="JSON lines: also each frame's timing_ms")
+
+
+def add_source_options(p) -> None:
+    """How files are read: a bag's topic, depth images' intrinsics, unit and encoding."""
+    lens = _core.Intrinsics()
     p.add_argument(
         "--topic",
         help="ROS bags: the topic to read (default: the one depth image, "
@@ -805,10 +823,6 @@ def add_run_options(p) -> None:
         default="raw",
         help="depth images: the dataset's encoding",
     )
-    p.add_argument(
-        "--fps", type=float, default=30.0, help="files without stamps: frame i is stamped i / fps"
-    )
-    p.add_argument("--timing", action="store_true", help="JSON lines: also each frame's timing_ms")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -894,12 +908,14 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=_cmd_convert)
 
     k = sub.add_parser("calibrate", help="the camera pose from the floor: height, pitch, roll")
-    k.add_argument("source", help="'kinect', an .oni recording, a depth image or a .pcd cloud")
-    k.add_argument("--frames", type=int, default=10, help="recordings: frames to pool")
+    k.add_argument(
+        "source",
+        help="'kinect', a device URI, an .oni recording, or what 'run' reads with depth or "
+        "clouds: depth images (a file, a folder, TUM's depth.txt), .pcd files, a ROS bag",
+    )
+    k.add_argument("--frames", type=int, default=10, help="the first N frames are pooled")
     k.add_argument("--output", help="write the pose as a config file (JSON, or YAML by suffix)")
-    k.add_argument("--scale", type=float, default=0.001, help="depth images: metres per unit")
-    for name in ("fx", "fy", "cx", "cy"):
-        k.add_argument(f"--{name}", type=float, default=getattr(lens, name))
+    add_source_options(k)
     k.set_defaults(func=_cmd_calibrate)
 
     e = sub.add_parser("eval", help="reproduce the paper's Tables I and II on the simulator")

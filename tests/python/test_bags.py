@@ -374,3 +374,13 @@ def test_stamp_of_no_return_readings_is_inf_per_rep117(tmp_path):
     for topic, msgs in read_bag(tmp_path / "o").items():
         if topic.endswith("/scan"):
             assert all(math.isinf(x) and x > 0 for x in msgs[0][1].ranges)
+
+
+def test_calibrate_finds_the_pose_in_a_depth_bag(tmp_path, capsys):
+    """calibrate reads what run reads: a bag's depth topic, its intrinsics from camera_info."""
+    bag = depth_bag(tmp_path / "d.mcap", frames(2))
+    assert run("calibrate", bag, "--output", tmp_path / "pose.json") == 0
+    cam = json.loads((tmp_path / "pose.json").read_text())["camera"]
+    assert cam["height"] == pytest.approx(SPEC.camera_height, abs=0.01)
+    assert cam["pitch"] == pytest.approx(SPEC.camera_pitch, abs=0.005)
+    assert cam["roll"] == pytest.approx(SPEC.camera_roll, abs=0.005)

@@ -169,6 +169,37 @@ def test_depth_image_with_intrinsics_flags(tmp_path):
     assert run("run", p, "--fx", -1) == 2
 
 
+def test_calibrate_reads_what_run_reads(tmp_path, capsys):
+    """A grabber's folder of depth and colour images, TUM's depth.txt (1/5000 m) and a .pcd all
+    give the simulated camera's pose; a laser log has no pose to find, and says so."""
+    from PIL import Image
+
+    spec = sim.load_scene("paper_room")
+    depth_m = sim.render(spec.scene, spec.camera(), sim.Noise(sim.NoiseModel.kinect, 0, 3))[0]
+    folder = tmp_path / "grabber"
+    folder.mkdir()
+    for i in range(2):
+        _png(folder / f"frame_{i}_depth.png", sim.to_millimetres(depth_m))
+        Image.fromarray(np.zeros((48, 64, 3), np.uint8)).save(folder / f"frame_{i}_rgb.png")
+    tum = tmp_path / "tum"
+    tum.mkdir()
+    _png(
+        tum / "0.png", np.where(np.isfinite(depth_m), np.round(depth_m * 5000), 0).astype(np.uint16)
+    )
+    (tum / "depth.txt").write_text("# timestamp filename\n1305031102.16 0.png\n")
+    for source in (folder, tum / "depth.txt"):
+        out = tmp_path / "pose.json"
+        assert run("calibrate", source, "--cx", 319.5, "--cy", 239.5, "--output", out) == 0
+        cam = json.loads(out.read_text())["camera"]
+        assert cam["height"] == pytest.approx(spec.camera_height, abs=0.01), source
+        assert cam["pitch"] == pytest.approx(spec.camera_pitch, abs=0.005), source
+    capsys.readouterr()
+    log = tmp_path / "scans.log"
+    log.write_text("FLASER 3 4.0 4.0 4.0 0 0 0 0 0 0 1.0 host 1.0\n")
+    assert run("calibrate", log) == 2
+    assert "need no camera pose" in capsys.readouterr().err
+
+
 @pytest.mark.filterwarnings("always::UserWarning")
 def test_floor_far_below_says_the_depth_unit_is_wrong(tmp_path, capsys):
     """TUM-style depth (1/5000 m) read as millimetres puts the floor 5 x too far below."""
