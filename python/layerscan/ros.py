@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import threading
 import time
+import warnings
 
 import numpy as np
 
@@ -355,7 +356,10 @@ class LayerscanNode(Node):
                     self._T = T
                 frames, self._held = self._held, []
             for f in frames:
-                self._process(extractor, T, f)
+                try:
+                    self._process(extractor, T, f)
+                except Exception as e:  # noqa: BLE001 - the worker outlives any one frame
+                    self._skip(f"{f.kind} message: {type(e).__name__}: {e}")
 
     def _process(self, extractor, T, frame) -> None:
         t0 = time.perf_counter()
@@ -364,6 +368,8 @@ class LayerscanNode(Node):
         except ValueError as e:
             self._skip(f"{frame.kind} message: {e}")
             return
+        for w in d.warnings:  # once per extractor and kind: a likely input mistake, a range cut
+            self.get_logger().warning(w)
         stamp = frame.stamp_ns
         frame_id = self.get_parameter("frame_id").value
         self._ensure_scan_publishers(len(d.layers))
@@ -421,6 +427,10 @@ def main(
     floor_frames=0,
 ) -> int:
     """Runs the node until Ctrl-C (or the ROS context shuts down). args: the --ros-args part."""
+    # The node logs its extractor's warnings through ROS (_process): Python printing them too
+    # would say each twice.
+    for category in (_core.PoseWarning, _core.RangeWarning):
+        warnings.filterwarnings("ignore", category=category)
     rclpy.init(args=args)
     node = None
     try:

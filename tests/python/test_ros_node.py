@@ -353,3 +353,77 @@ def test_frames_without_stamps_and_from_best_effort_publishers(ros):
         executor.remove_node(node)
         executor.remove_node(peer.node)
         node.destroy_node()
+
+
+def test_the_extractors_warnings_go_to_the_ros_log(ros):
+    """A range_max that cuts the room: the node says so once, through its ROS logger."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    from layerscan.ros import LayerscanNode
+
+    class Log:
+        def __init__(self):
+            self.said = []
+
+        def warning(self, message):
+            self.said.append(message)
+
+    peer, _ = ros
+    node = LayerscanNode(layerscan.ExtractorConfig(range_max=3.0), height=HEIGHT, pitch=PITCH)
+    log = Log()
+    node.get_logger = lambda: log
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.add_node(peer.node)
+    try:
+        spin = _spinner(executor)
+        assert spin(20, lambda: peer.image.get_subscription_count() > 0)
+        for _ in range(5):
+            peer.send_info(STAMP0)
+            spin(0.1, lambda: False)
+        stamps = [STAMP0 + 7 * 10**9 + i for i in range(2)]
+        for stamp, depth in zip(stamps, frames(2, seed=130)):
+            peer.send_depth(depth, stamp)
+            assert spin(20, lambda: len(peer.scans.get(stamp, {})) == LAYERS)
+        assert len(log.said) == 1 and "beyond range_max (3 m)" in log.said[0], log.said
+        assert node.skipped == 0
+    finally:
+        executor.remove_node(node)
+        executor.remove_node(peer.node)
+        node.destroy_node()
+
+
+def test_a_frame_that_raises_is_skipped_and_the_worker_goes_on(ros):
+    """Warnings made errors (this program's choice): the frame whose PoseWarning raises is
+    skipped with the reason, the next one is described; the worker never dies of one frame."""
+    import warnings
+
+    from rclpy.executors import SingleThreadedExecutor
+
+    from layerscan.ros import LayerscanNode
+
+    peer, _ = ros
+    node = LayerscanNode(layerscan.ExtractorConfig(range_max=1.0), height=HEIGHT, pitch=PITCH)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.add_node(peer.node)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", layerscan.PoseWarning)  # nothing within 1 m: it warns
+            spin = _spinner(executor)
+            assert spin(20, lambda: peer.image.get_subscription_count() > 0)
+            for _ in range(5):
+                peer.send_info(STAMP0)
+                spin(0.1, lambda: False)
+            stamps = [STAMP0 + 9 * 10**9 + i for i in range(2)]
+            depths = frames(2, seed=140)
+            peer.send_depth(depths[0], stamps[0])
+            assert spin(20, lambda: node.skipped == 1)
+            assert "PoseWarning: no point falls in any layer" in node.last_error
+            peer.send_depth(depths[1], stamps[1])
+            assert spin(20, lambda: len(peer.scans.get(stamps[1], {})) == LAYERS)
+            assert stamps[0] not in peer.scans and node.skipped == 1
+    finally:
+        executor.remove_node(node)
+        executor.remove_node(peer.node)
+        node.destroy_node()
