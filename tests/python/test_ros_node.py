@@ -4,6 +4,7 @@ of the test's own): `layerscan ros` runs in its own process; an independent rclp
 publishes depth frames and camera info and receives every layer's scan and the markers, which
 must equal process_depth on the same frames; parameter changes; malformed images are skipped."""
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -116,6 +117,28 @@ def _spinner(executor):
         return until()
 
     return spin
+
+
+@contextlib.contextmanager
+def _in_process(peer, node):
+    """node (a LayerscanNode of this process) and the peer on one executor, the peer heard and
+    camera_info sent: yields spin (_spinner's); the node is destroyed after."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.add_node(peer.node)
+    try:
+        spin = _spinner(executor)
+        assert spin(20, lambda: peer.image.get_subscription_count() > 0)
+        for _ in range(5):
+            peer.send_info(STAMP0)
+            spin(0.1, lambda: False)
+        yield spin
+    finally:
+        executor.remove_node(node)
+        executor.remove_node(peer.node)
+        node.destroy_node()
 
 
 def _stamp(msg) -> int:
@@ -269,22 +292,11 @@ def test_ctrl_c_stops_the_node_cleanly(ros):
 def test_floor_auto_in_a_python_program(ros):
     """LayerscanNode in this process (after the CLI's node stopped): the pose from the floor of
     the first two frames, which are held back and then described, none lost."""
-    from rclpy.executors import SingleThreadedExecutor
-
     from layerscan.ros import LayerscanNode
 
     peer, _ = ros
     node = LayerscanNode(floor_frames=2)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    executor.add_node(peer.node)
-    try:
-        spin = _spinner(executor)
-
-        assert spin(20, lambda: peer.image.get_subscription_count() > 0)
-        for _ in range(5):
-            peer.send_info(STAMP0)
-            spin(0.1, lambda: False)
+    with _in_process(peer, node) as spin:
         depths = frames(2, seed=120)
         stamps = [STAMP0 + 5 * 10**9 + i for i in range(2)]
         peer.send_depth(depths[0], stamps[0])
@@ -301,10 +313,6 @@ def test_floor_auto_in_a_python_program(ros):
         r[np.asarray(want.layers[1].scan.no_return)] = np.inf
         np.testing.assert_array_equal(np.asarray(peer.scans[stamps[0]][2].ranges, np.float32), r)
         assert node.dropped == 0 and node.skipped == 0
-    finally:
-        executor.remove_node(node)
-        executor.remove_node(peer.node)
-        node.destroy_node()
 
 
 def test_frames_without_stamps_and_from_best_effort_publishers(ros):
@@ -357,8 +365,6 @@ def test_frames_without_stamps_and_from_best_effort_publishers(ros):
 
 def test_the_extractors_warnings_go_to_the_ros_log(ros):
     """A range_max that cuts the room: the node says so once, through its ROS logger."""
-    from rclpy.executors import SingleThreadedExecutor
-
     from layerscan.ros import LayerscanNode
 
     class Log:
@@ -372,25 +378,13 @@ def test_the_extractors_warnings_go_to_the_ros_log(ros):
     node = LayerscanNode(layerscan.ExtractorConfig(range_max=3.0), height=HEIGHT, pitch=PITCH)
     log = Log()
     node.get_logger = lambda: log
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    executor.add_node(peer.node)
-    try:
-        spin = _spinner(executor)
-        assert spin(20, lambda: peer.image.get_subscription_count() > 0)
-        for _ in range(5):
-            peer.send_info(STAMP0)
-            spin(0.1, lambda: False)
+    with _in_process(peer, node) as spin:
         stamps = [STAMP0 + 7 * 10**9 + i for i in range(2)]
         for stamp, depth in zip(stamps, frames(2, seed=130)):
             peer.send_depth(depth, stamp)
             assert spin(20, lambda: len(peer.scans.get(stamp, {})) == LAYERS)
         assert len(log.said) == 1 and "beyond range_max (3 m)" in log.said[0], log.said
         assert node.skipped == 0
-    finally:
-        executor.remove_node(node)
-        executor.remove_node(peer.node)
-        node.destroy_node()
 
 
 def test_a_frame_that_raises_is_skipped_and_the_worker_goes_on(ros):
@@ -398,32 +392,17 @@ def test_a_frame_that_raises_is_skipped_and_the_worker_goes_on(ros):
     skipped with the reason, the next one is described; the worker never dies of one frame."""
     import warnings
 
-    from rclpy.executors import SingleThreadedExecutor
-
     from layerscan.ros import LayerscanNode
 
     peer, _ = ros
     node = LayerscanNode(layerscan.ExtractorConfig(range_max=1.0), height=HEIGHT, pitch=PITCH)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    executor.add_node(peer.node)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", layerscan.PoseWarning)  # nothing within 1 m: it warns
-            spin = _spinner(executor)
-            assert spin(20, lambda: peer.image.get_subscription_count() > 0)
-            for _ in range(5):
-                peer.send_info(STAMP0)
-                spin(0.1, lambda: False)
-            stamps = [STAMP0 + 9 * 10**9 + i for i in range(2)]
-            depths = frames(2, seed=140)
-            peer.send_depth(depths[0], stamps[0])
-            assert spin(20, lambda: node.skipped == 1)
-            assert "PoseWarning: no point falls in any layer" in node.last_error
-            peer.send_depth(depths[1], stamps[1])
-            assert spin(20, lambda: len(peer.scans.get(stamps[1], {})) == LAYERS)
-            assert stamps[0] not in peer.scans and node.skipped == 1
-    finally:
-        executor.remove_node(node)
-        executor.remove_node(peer.node)
-        node.destroy_node()
+    with warnings.catch_warnings(), _in_process(peer, node) as spin:
+        warnings.simplefilter("error", layerscan.PoseWarning)  # nothing within 1 m: it warns
+        stamps = [STAMP0 + 9 * 10**9 + i for i in range(2)]
+        depths = frames(2, seed=140)
+        peer.send_depth(depths[0], stamps[0])
+        assert spin(20, lambda: node.skipped == 1)
+        assert "PoseWarning: no point falls in any layer" in node.last_error
+        peer.send_depth(depths[1], stamps[1])
+        assert spin(20, lambda: len(peer.scans.get(stamps[1], {})) == LAYERS)
+        assert stamps[0] not in peer.scans and node.skipped == 1
