@@ -103,6 +103,7 @@ void bind_extractor(py::module_& m) {
            py::arg("angle_increment"), py::arg("range_max") = py::none(),
            "Segment one real 2-D scan: ranges [m] at angle_min + j * angle_increment [rad]. "
            "NaN, inf, 0 and ranges outside [range_min, range_max) are no return.");
+  m.attr("POSE_MAX_HEIGHT") = PoseLimits{}.max_height;  // m, for the Python layer's floor check
   m.def(
       "camera_pose",
       [](double height, double pitch, double roll, double x, double y) {

@@ -33,18 +33,26 @@ void RangeCut::add(double x, double y, double z) {
   (range2 < range_max2_ ? inside_ : beyond_)[layer] |= std::uint32_t{1} << cell;
 }
 
-int RangeCut::cells_seen() const {
+namespace {
+
+/// The cells over all layers whose bits cells(inside, beyond) sets.
+template <typename Cells>
+int count(const std::vector<std::uint32_t>& inside, const std::vector<std::uint32_t>& beyond,
+          Cells cells) {
   int n = 0;
-  for (std::size_t i = 0; i < inside_.size(); ++i)
-    n += static_cast<int>(std::bitset<kBearings>(inside_[i] | beyond_[i]).count());
+  for (std::size_t i = 0; i < inside.size(); ++i)
+    n += static_cast<int>(std::bitset<RangeCut::kBearings>(cells(inside[i], beyond[i])).count());
   return n;
 }
 
+}  // namespace
+
+int RangeCut::cells_seen() const {
+  return count(inside_, beyond_, [](std::uint32_t in, std::uint32_t out) { return in | out; });
+}
+
 int RangeCut::cells_cut() const {
-  int n = 0;
-  for (std::size_t i = 0; i < inside_.size(); ++i)
-    n += static_cast<int>(std::bitset<kBearings>(beyond_[i] & ~inside_[i]).count());
-  return n;
+  return count(inside_, beyond_, [](std::uint32_t in, std::uint32_t out) { return out & ~in; });
 }
 
 }  // namespace layerscan

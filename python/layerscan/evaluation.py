@@ -10,7 +10,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
-from ._core import RangeWarning
 from . import sim as _sim
 
 NOISE_LEVELS = (0.0, 0.01, 0.02)  # m, the paper's sigma values
@@ -56,7 +55,7 @@ def describe_scene(extractor, spec, sigma, seed: int):
     cam = spec.camera()
     # The rooms reach past range_max on purpose: their truth ends where the scans do.
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RangeWarning)
+        warnings.simplefilter("ignore", _core.RangeWarning)
         return extractor.process_depth(depth, cam.intrinsics, cam.T_base_camera)
 
 

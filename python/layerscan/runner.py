@@ -47,14 +47,11 @@ def to_base(points: np.ndarray, T_base_camera: np.ndarray) -> np.ndarray:
     return (p @ T[:3, :3].T + T[:3, 3]).astype(np.float32)
 
 
-# A camera on a robot or a tripod (PoseLimits.max_height): a floor further below it says the
-# depth images' unit is wrong, since every distance scales with it.
-FLOOR_MAX_HEIGHT = 3.0  # m
-
-
 def check_depth_unit(floor: _core.FloorEstimate) -> _core.FloorEstimate:
-    """Warn when the floor found in depth images lies implausibly far below the camera."""
-    if floor.height > FLOOR_MAX_HEIGHT:
+    """Warn when the floor found in depth images lies further below the camera than a camera
+    on a robot or a tripod stands (PoseLimits.max_height): every distance scales with the depth
+    images' unit, so the unit is wrong."""
+    if floor.height > _core.POSE_MAX_HEIGHT:
         import warnings
 
         warnings.warn(

@@ -24,6 +24,11 @@ def run(*argv):
     return cli.main([str(a) for a in argv])
 
 
+def _tum(depth_m):
+    """Depth in metres as TUM RGB-D's PNGs hold it: 5000 units a metre, 0 for no return."""
+    return np.where(np.isfinite(depth_m), np.round(depth_m * 5000), 0).astype(np.uint16)
+
+
 def _png(path, a):
     from PIL import Image
 
@@ -170,8 +175,9 @@ def test_depth_image_with_intrinsics_flags(tmp_path):
 
 
 def test_calibrate_reads_what_run_reads(tmp_path, capsys):
-    """A grabber's folder of depth and colour images, TUM's depth.txt (1/5000 m) and a .pcd all
-    give the simulated camera's pose; a laser log has no pose to find, and says so."""
+    """A grabber's folder of depth and colour images and TUM's depth.txt (1/5000 m) both give
+    the simulated camera's pose (a bag: test_bags); a laser log has no pose to find, and says
+    so."""
     from PIL import Image
 
     spec = sim.load_scene("paper_room")
@@ -183,9 +189,7 @@ def test_calibrate_reads_what_run_reads(tmp_path, capsys):
         Image.fromarray(np.zeros((48, 64, 3), np.uint8)).save(folder / f"frame_{i}_rgb.png")
     tum = tmp_path / "tum"
     tum.mkdir()
-    _png(
-        tum / "0.png", np.where(np.isfinite(depth_m), np.round(depth_m * 5000), 0).astype(np.uint16)
-    )
+    _png(tum / "0.png", _tum(depth_m))
     (tum / "depth.txt").write_text("# timestamp filename\n1305031102.16 0.png\n")
     for source in (folder, tum / "depth.txt"):
         out = tmp_path / "pose.json"
@@ -205,8 +209,7 @@ def test_floor_far_below_says_the_depth_unit_is_wrong(tmp_path, capsys):
     """TUM-style depth (1/5000 m) read as millimetres puts the floor 5 x too far below."""
     spec = sim.load_scene("paper_room")
     depth_m = sim.render(spec.scene, spec.camera(), sim.Noise(sim.NoiseModel.none, 0, 0))[0]
-    tum = np.where(np.isfinite(depth_m), np.round(depth_m * 5000), 0).astype(np.uint16)
-    p = _png(tmp_path / "0_depth.png", tum)
+    p = _png(tmp_path / "0_depth.png", _tum(depth_m))
     hint = "are the depth images' units right?"
     assert run("calibrate", p) == 0
     out = capsys.readouterr()

@@ -7,7 +7,7 @@ import numpy
 import numpy.typing
 import typing
 from . import sim
-__all__: list[str] = ['Corner', 'CornerKind', 'CurveSegment', 'Description', 'DeviceInfo', 'Extractor', 'ExtractorConfig', 'FloorEstimate', 'GrabbedFrame', 'GrabberError', 'Intrinsics', 'Layer', 'LineSegment', 'OniWriter', 'OpenNI2Grabber', 'PoseWarning', 'RangeWarning', 'Scan', 'ScanPoint', 'breakpoint_threshold', 'camera_pose', 'estimate_floor', 'find_virtual_corners', 'list_devices', 'read_pcd', 'scan_bins', 'sim', 'simd_level', 'with_openni2']
+__all__: list[str] = ['Corner', 'CornerKind', 'CurveSegment', 'Description', 'DeviceInfo', 'Extractor', 'ExtractorConfig', 'FloorEstimate', 'GrabbedFrame', 'GrabberError', 'Intrinsics', 'Layer', 'LineSegment', 'OniWriter', 'OpenNI2Grabber', 'POSE_MAX_HEIGHT', 'PoseWarning', 'RangeWarning', 'Scan', 'ScanPoint', 'breakpoint_threshold', 'camera_pose', 'estimate_floor', 'find_virtual_corners', 'list_devices', 'read_pcd', 'scan_bins', 'sim', 'simd_level', 'with_openni2']
 class ExtractorConfig:
     """
     Every parameter of the extractor (metres, radians, readings). Keyword construction; unset fields keep their defaults.
@@ -877,5 +877,6 @@ def simd_level() -> str:
     """
     The vector instructions the extractor's kernels use in this process: 'baseline', 'avx2' or 'avx512' (the widest the processor has, at most LAYERSCAN_SIMD from the environment, read once).
     """
+POSE_MAX_HEIGHT: float = 3.0
 __version__: str = '0.1.0'
 with_openni2: bool = True
