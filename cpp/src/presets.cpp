@@ -59,6 +59,7 @@ ExtractorConfig preset(const std::string& name) {
     ExtractorConfig c = laser(180.0, 1.0, 0.1, 80.0, 0.01);
     c.k_max = 13;
     c.sweep_increment = 1.0 * kDeg;  // 0.5 and 0.25 deg interlace two and four 1-deg sweeps
+    c.constant_noise = 1;            // its statistical error does not grow with range (about 5 mm)
     return c;
   }
   // Hokuyo URG-04LX: 240 deg at 0.36 deg, 0.02-4 m, +-10 mm to 1 m and +-1 % beyond.

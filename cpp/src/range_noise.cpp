@@ -434,6 +434,18 @@ double median_of(double* values, int n, SegmentationScratch& scratch) {
   return kth_smallest_with<ScalarSelect>(values, b, c, n, n / 2);
 }
 
+/// A sensor whose noise does not grow with range (a SICK LMS, section III's statistical error
+/// constant): one sigma over the whole scan, the median of all `count` deviations, at least
+/// the config's sigma_r; s2 = 0 and no value per metre. Fitting s2 there reads clutter and
+/// grazing walls far away as noise that grows, and every threshold at range with it.
+RangeNoise constant_noise(SegmentationScratch& scratch, int count, const ExtractorConfig& c) {
+  if (count < kMinPerBin) return RangeNoise{c.sigma_r, 0.0, 0};
+  RangeNoise out;
+  out.samples = count;
+  out.s0 = std::max(median_of(scratch.deviation.data(), count, scratch) / kChordFactor, c.sigma_r);
+  return out;
+}
+
 }  // namespace
 
 RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
@@ -442,7 +454,9 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
   // Per-thread scratch (this runs for every layer of every frame): each deviation with its bin,
   // then grouped by bin, in at most as many values as the scan has readings.
   SegmentationScratch& scratch = segmentation_scratch();
-  const auto start = group_by_metre(scratch, all_deviations(p, clusters, scratch));
+  const std::size_t count = all_deviations(p, clusters, scratch);
+  if (c.constant_noise) return constant_noise(scratch, static_cast<int>(count), c);
+  const auto start = group_by_metre(scratch, count);
   auto& grouped = scratch.deviation_grouped;
   const auto& grouped_r2 = scratch.deviation_r2_grouped;
   // Weighted least squares of sigma_b = s0 + s2 r_b^2 over the bins that count.

@@ -247,11 +247,9 @@ TEST(Segmentation, ClustersEqualTheBreakpointDetectorReadLiterally) {
 }
 
 // The scan's noise (range_noise.hpp) read literally: each interior reading's distance to the
-// chord of its neighbours over the sine between ray and surface (at least 0.3), its median per
-// metre of range over sqrt(3/2) times the median of |N(0, 1)| (metres with 20 readings or more).
-std::array<float, layerscan::ExtractorConfig::kNoiseBins> literal_noise_per_metre(
-    const std::vector<Vector2d>& p, const std::vector<layerscan::Cluster>& clusters,
-    const layerscan::ExtractorConfig& c) {
+// chord of its neighbours over the sine between ray and surface (at least 0.3), by metre of range.
+std::vector<std::vector<double>> literal_deviations(
+    const std::vector<Vector2d>& p, const std::vector<layerscan::Cluster>& clusters) {
   constexpr int bins = layerscan::ExtractorConfig::kNoiseBins;
   std::vector<std::vector<double>> values(bins);
   for (const auto& cl : clusters)
@@ -264,14 +262,25 @@ std::array<float, layerscan::ExtractorConfig::kNoiseBins> literal_noise_per_metr
       values[static_cast<std::size_t>(std::min(r, bins - 1.0))].push_back(
           deviation * r / std::max(across, 0.3 * len * r));
     }
-  std::array<float, bins> out{};
-  for (int b = 0; b < bins; ++b) {
-    auto& v = values[static_cast<std::size_t>(b)];
-    if (v.size() < 20) continue;
-    std::sort(v.begin(), v.end());
-    out[static_cast<std::size_t>(b)] =
-        static_cast<float>(std::max(v[v.size() / 2] / (0.6745 * 1.224744871391589), c.sigma_r));
-  }
+  return values;
+}
+
+constexpr double kChordMedian = 0.6745 * 1.224744871391589;  // sqrt(3/2) median |N(0, 1)|
+
+// The upper median of v over kChordMedian, at least sigma_r.
+double literal_sigma(std::vector<double> v, double sigma_r) {
+  std::sort(v.begin(), v.end());
+  return std::max(v[v.size() / 2] / kChordMedian, sigma_r);
+}
+
+// Its median per metre of range (metres with 20 readings or more).
+std::array<float, layerscan::ExtractorConfig::kNoiseBins> literal_noise_per_metre(
+    const std::vector<Vector2d>& p, const std::vector<layerscan::Cluster>& clusters,
+    const layerscan::ExtractorConfig& c) {
+  const auto values = literal_deviations(p, clusters);
+  std::array<float, layerscan::ExtractorConfig::kNoiseBins> out{};
+  for (std::size_t b = 0; b < out.size(); ++b)
+    if (values[b].size() >= 20) out[b] = static_cast<float>(literal_sigma(values[b], c.sigma_r));
   return out;
 }
 
@@ -316,6 +325,37 @@ TEST(Segmentation, MeasuredNoiseIsTheMedianDeviationPerMetre) {
     }
   }
   EXPECT_GT(metres, 60);
+}
+
+TEST(Segmentation, ConstantNoiseIsOneMedianOverTheScan) {
+  // A SICK LMS's noise does not grow with range: rooms 2-14 m deep with 1.5 cm of noise
+  // everywhere. With constant_noise the scan's noise is the median of all its deviations (the
+  // literal one), near the truth, with no s2 and no value per metre.
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 12; ++trial) {
+    const double depth = 2 + trial;
+    const std::vector<scans::Segment> walls = {{Vector2d(depth, -8), Vector2d(depth, 8)},
+                                               {Vector2d(-1, -1.5), Vector2d(16, -1.5)},
+                                               {Vector2d(-1, 2.5), Vector2d(16, 2.5)}};
+    auto scan = scans::cast(-M_PI / 2, M_PI / 2, M_PI / 360, walls, {}, 80.0);
+    std::normal_distribution<double> noise(0, 0.015);
+    for (auto& r : scan.ranges) r = static_cast<float>(r + noise(rng));
+    layerscan::ExtractorConfig c = layerscan::preset("sick_lms");
+    ASSERT_EQ(c.constant_noise, 1);
+    const std::vector<Vector2d> p = points_of(scan);
+    const auto clusters = layerscan::detect_clusters(scan, p, c);
+    const auto measured = layerscan::estimate_noise(p, clusters, c);
+    std::vector<double> all;
+    for (const auto& v : literal_deviations(p, clusters)) all.insert(all.end(), v.begin(), v.end());
+    EXPECT_NEAR(measured.s0, literal_sigma(all, c.sigma_r), 1e-9) << "trial " << trial;
+    EXPECT_NEAR(measured.s0, 0.015, 0.003) << "trial " << trial;
+    EXPECT_EQ(measured.s2, 0.0);
+    EXPECT_EQ(measured.samples, static_cast<int>(all.size()));
+    for (const float v : measured.per_metre) EXPECT_EQ(v, 0.0f);
+    c.constant_noise = 0;  // the same scan measured per metre: a value wherever walls are
+    const auto per_metre = layerscan::estimate_noise(p, clusters, c);
+    EXPECT_GT(per_metre.per_metre[1], 0.0f);
+  }
 }
 
 TEST(Segmentation, LineFitRecoversNormalFormAndCovariance) {

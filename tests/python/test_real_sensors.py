@@ -309,27 +309,36 @@ class _Segment:
 def test_interlaced_sweeps_of_a_moving_robot_give_the_rooms_lines():
     # A SICK LMS at 0.5 deg reads two 1-deg sweeps one rotation apart (13 ms at 75 Hz): moving
     # at 1-2 m/s and turning 30-60 deg/s, the robot reads the second sweep from 1.5-3 cm further
-    # on and 0.4-0.8 deg turned. The preset's sweep_increment takes each sweep's offset out: of
-    # 60 simulated rooms' 296 walls it finds 0.916 and 0.895 as lines, against 0.865 and 0.797
-    # when the scan is segmented as one sweep (sweep_increment 0); without an offset 0.929 both.
+    # on and 0.4-0.8 deg turned. The preset's sweep_increment takes each sweep's offset out
+    # before the noise is measured: of 60 simulated rooms' 296 walls it finds 0.916 and 0.899 as
+    # lines, with the sensor's 1 cm measured, against 0.912 and 0.821 when the scan is segmented
+    # as one sweep (sweep_increment 0), which reads the zigzag as 2.0 and 3.3 cm of noise and
+    # loosens every threshold by as much; without an offset 0.929 and 0.932.
     from layerscan.sim.scoring import line_match_cost
 
     def found(over, shift, turn):
         ex = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms", **over))
         hits = total = false = detected = 0
+        noise = []
         for seed in range(60):
             r, a, truth = _interlaced_room(seed, shift, turn)
-            lines = ex.process_scan(r, float(a[0]), float(a[1] - a[0]), range_max=80.0).lines
+            layer = ex.process_scan(r, float(a[0]), float(a[1] - a[0]), range_max=80.0)
+            lines = layer.lines
+            noise.append(layer.noise[0])
             total += len(truth)
             detected += len(lines)
             hits += sum(any(line_match_cost(d, t) is not None for d in lines) for t in truth)
             false += sum(not any(line_match_cost(d, t) is not None for t in truth) for d in lines)
-        return hits / total, false / detected
+        return hits / total, false / detected, float(np.median(noise))
 
-    for shift, turn in ((0.015, np.radians(0.4)), (0.03, np.radians(0.8))):
-        (tp, fp), (tp_one, _) = found({}, shift, turn), found({"sweep_increment": 0.0}, shift, turn)
-        assert tp >= 0.88 and tp >= tp_one + 0.04 and fp <= 0.04, (shift, tp, tp_one, fp)
-    (tp, _), (tp_one, _) = found({}, 0.0, 0.0), found({"sweep_increment": 0.0}, 0.0, 0.0)
+    for shift, turn, gain in ((0.015, np.radians(0.4), 0.0), (0.03, np.radians(0.8), 0.04)):
+        (tp, fp, sigma), (tp_one, _, sigma_one) = (
+            found({}, shift, turn),
+            found({"sweep_increment": 0.0}, shift, turn),
+        )
+        assert tp >= 0.88 and tp >= tp_one + gain and fp <= 0.04, (shift, tp, tp_one, fp)
+        assert sigma <= 0.011 and sigma_one >= 0.015, (shift, sigma, sigma_one)
+    (tp, _, _), (tp_one, _, _) = found({}, 0.0, 0.0), found({"sweep_increment": 0.0}, 0.0, 0.0)
     assert tp >= 0.91 and abs(tp - tp_one) <= 0.01, (tp, tp_one)
 
 
@@ -420,22 +429,23 @@ def test_real_carmen_logs_give_lines_in_most_scans():
     not (SHARED / "ple_radish_carmen_logs").is_dir(), reason="the real-data kit is not present"
 )
 def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_lines():
-    # Scan-to-scan repeatability (tests/bench/laser_repeatability.py) on two whole logs, one at
-    # 1 deg (Intel, 910 scans) and one at 0.5 deg (Freiburg 101, 292): the sick_lms preset's
-    # lines come back as often as laser_line_extraction's split-and-merge lines (within 0.01),
-    # with at least 0.85 times as many, and 40 % of its real corners come back (0.45 and 0.50
-    # measured).
+    # Scan-to-scan repeatability (tests/bench/laser_repeatability.py) on three whole logs, one at
+    # 1 deg (Intel, 910 scans) and two at 0.5 deg (CSAIL, 406, and Freiburg 101, 292): the
+    # sick_lms preset's lines come back more often than laser_line_extraction's split-and-merge
+    # lines (by 0.01 at least: 0.022 / 0.020 / 0.018 measured; CSAIL's 0.007 before its noise
+    # was one constant), with at least 0.85 times as many, and 40 % of its real corners come
+    # back, 30 % on CSAIL (0.45 / 0.32 / 0.52 measured).
     bench = _bench("laser_repeatability")
     baseline = _bench("split_and_merge").SplitAndMerge()
     ours = layerscan.Extractor(layerscan.ExtractorConfig.preset("sick_lms"))
-    for log in (bench.LOGS[0], bench.LOGS[3]):
+    for log, corners in ((bench.LOGS[0], 0.4), (bench.LOGS[2], 0.3), (bench.LOGS[3], 0.4)):
         records = read_carmen(SHARED / log)
         theirs = bench.repeatability(records, "split_and_merge", baseline)
         mine = bench.repeatability(records, "layerscan", ours)
         where = (log, mine, theirs)
-        assert mine["line_repeatability"] >= theirs["line_repeatability"] - 0.01, where
+        assert mine["line_repeatability"] >= theirs["line_repeatability"] + 0.01, where
         assert mine["lines_per_scan"] >= 0.85 * theirs["lines_per_scan"], where
-        assert mine["corner_repeatability"] >= 0.40, where
+        assert mine["corner_repeatability"] >= corners, where
 
 
 # Corners of the CSAIL log (scan index, robot-frame x, y in m), annotated by hand on plots of

@@ -34,6 +34,7 @@ inline constexpr double kInf = std::numeric_limits<double>::infinity();
   X(double, sigma_r, 0.005, 0, kInf, "m", "range noise of a reading at range 0")                       \
   X(double, sigma_r2, 0.0019, 0, kInf, "1/m", "noise grows as sigma_r + sigma_r2 r^2 (structured light)") \
   X(int, estimate_noise, 1, 0, 1, "0/1", "1: measure s0 + s2 r^2 on each scan (sigma_r its floor)")   \
+  X(int, constant_noise, 0, 0, 1, "0/1", "1: the noise measured is one constant, s2 = 0 (a SICK LMS)")  \
   X(int, min_cluster_size, 3, 1, kInf, "readings", "smaller clusters carry no landmarks")               \
   X(int, smoothing, 1, 0, kInf, "readings", "half-width of the range median filter before eq. 1; 0 = off") \
   X(double, sweep_increment, 0.0, 0, kInf, "rad", "bearing step of one sweep: a finer scan interlaces sweeps (0 = one sweep)") \

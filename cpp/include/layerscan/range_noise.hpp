@@ -27,7 +27,8 @@ struct RangeNoise {
 /// which is divided out) is summarised by its median per metre of range, and s0 + s2 r^2 fitted to
 /// those medians (s0, s2 >= 0, s0 at least the config's sigma_r). Clusters split the readings;
 /// corners are outliers the median ignores. With fewer than min_samples usable readings the
-/// config's own model is returned.
+/// config's own model is returned. With constant_noise the median of all the deviations gives
+/// s0 alone (s2 = 0, no value per metre).
 RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& points,
                           const std::vector<Cluster>& clusters, const ExtractorConfig& config);
 

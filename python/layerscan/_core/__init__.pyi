@@ -70,6 +70,14 @@ class ExtractorConfig:
     def angle_min(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def constant_noise(self) -> int:
+        """
+        1: the noise measured is one constant, s2 = 0 (a SICK LMS) [0/1], default 0
+        """
+    @constant_noise.setter
+    def constant_noise(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def corner_threshold(self) -> float:
         """
         a peak of abs(kappa) above this is a real corner [rad], default 0.6
