@@ -436,10 +436,12 @@ double median_of(double* values, int n, SegmentationScratch& scratch) {
 
 /// A sensor whose noise does not grow with range (a SICK LMS, section III's statistical error
 /// constant): one sigma over the whole scan, the median of all `count` deviations, at least
-/// the config's sigma_r; s2 = 0 and no value per metre. Fitting s2 there reads clutter and
-/// grazing walls far away as noise that grows, and every threshold at range with it.
-RangeNoise constant_noise(SegmentationScratch& scratch, int count, const ExtractorConfig& c) {
-  if (count < kMinPerBin) return RangeNoise{c.sigma_r, 0.0, 0};
+/// the config's sigma_r; s2 = 0 and no value per metre (the scan is one bin of kMinPerBin
+/// readings at least, else `model`). Fitting s2 there reads clutter and grazing walls far away
+/// as noise that grows, and every threshold at range with it.
+RangeNoise noise_over_the_scan(SegmentationScratch& scratch, int count, const ExtractorConfig& c,
+                               const RangeNoise& model) {
+  if (count < kMinPerBin) return model;
   RangeNoise out;
   out.samples = count;
   out.s0 = std::max(median_of(scratch.deviation.data(), count, scratch) / kChordFactor, c.sigma_r);
@@ -455,7 +457,7 @@ RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& p,
   // then grouped by bin, in at most as many values as the scan has readings.
   SegmentationScratch& scratch = segmentation_scratch();
   const std::size_t count = all_deviations(p, clusters, scratch);
-  if (c.constant_noise) return constant_noise(scratch, static_cast<int>(count), c);
+  if (c.constant_noise) return noise_over_the_scan(scratch, static_cast<int>(count), c, model);
   const auto start = group_by_metre(scratch, count);
   auto& grouped = scratch.deviation_grouped;
   const auto& grouped_r2 = scratch.deviation_r2_grouped;

@@ -428,7 +428,7 @@ def test_real_carmen_logs_give_lines_in_most_scans():
 @pytest.mark.skipif(
     not (SHARED / "ple_radish_carmen_logs").is_dir(), reason="the real-data kit is not present"
 )
-def test_laser_landmarks_come_back_in_the_next_scan_as_often_as_split_and_merge_lines():
+def test_laser_landmarks_come_back_in_the_next_scan_more_often_than_split_and_merge_lines():
     # Scan-to-scan repeatability (tests/bench/laser_repeatability.py) on three whole logs, one at
     # 1 deg (Intel, 910 scans) and two at 0.5 deg (CSAIL, 406, and Freiburg 101, 292): the
     # sick_lms preset's lines come back more often than laser_line_extraction's split-and-merge

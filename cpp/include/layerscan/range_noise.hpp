@@ -26,9 +26,9 @@ struct RangeNoise {
 /// surfaces sigma sqrt(3/2) times a standard normal, times the sine between ray and surface,
 /// which is divided out) is summarised by its median per metre of range, and s0 + s2 r^2 fitted to
 /// those medians (s0, s2 >= 0, s0 at least the config's sigma_r). Clusters split the readings;
-/// corners are outliers the median ignores. With fewer than min_samples usable readings the
-/// config's own model is returned. With constant_noise the median of all the deviations gives
-/// s0 alone (s2 = 0, no value per metre).
+/// corners are outliers the median ignores. With constant_noise the median of all the deviations
+/// gives s0 alone (s2 = 0, no value per metre). With fewer than 20 usable readings (in every
+/// metre; in the whole scan with constant_noise) the config's own model is returned.
 RangeNoise estimate_noise(const std::vector<Eigen::Vector2d>& points,
                           const std::vector<Cluster>& clusters, const ExtractorConfig& config);
 
